@@ -1,0 +1,38 @@
+cmake_minimum_required(VERSION 3.22)
+project(velopose VERSION 0.1.0 LANGUAGES CXX)
+
+# velopose: the estimator of "Likelihood-field-model-based Vehicle Pose Estimation with Velodyne"
+# and the testbed that scores it. See docs/ and ../shared/docs/design.md.
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+
+option(BUILD_TESTING "Build the GoogleTest suite" ON)
+option(VELOPOSE_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
+option(VELOPOSE_WERROR "Treat compiler warnings as errors" OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  # Not forced: a user's -DCMAKE_BUILD_TYPE wins. Release is what the figures in docs/ use.
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenCVLite REQUIRED)        # cmake/FindOpenCVLite.cmake: core + imgproc
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+
+add_library(velopose_warnings INTERFACE)
+target_compile_options(velopose_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+                       $<$<BOOL:${VELOPOSE_WERROR}>:-Werror>)
+
+add_subdirectory(estimator)
+add_subdirectory(tools)
+
+include(CTest)
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,17 @@
+# velopose::estimator: the pure algorithm. Eigen and OpenCV imgproc only: no file I/O, no printing.
+add_library(velopose_estimator
+  src/likelihood_field_model.cpp
+  src/lfm_estimator.cpp
+  src/params.cpp
+  src/point_preparation.cpp
+  src/pose_estimator.cpp
+  src/scaling_series.cpp
+  src/types.cpp)
+add_library(velopose::estimator ALIAS velopose_estimator)
+target_include_directories(velopose_estimator PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(velopose_estimator
+  PUBLIC Eigen3::Eigen
+  PRIVATE OpenCV::imgproc velopose_warnings)
+set_target_properties(velopose_estimator PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -1,0 +1,46 @@
+#pragma once
+// The paper's estimator (method `lfm`): the likelihood-field vehicle model of Section III-A,
+// annealed as in III-B, searched by the Scaling Series of Algorithm 1 from the min-area
+// rectangle.
+
+#include <memory>
+#include <vector>
+
+#include "velopose/estimator/likelihood_field_model.h"
+#include "velopose/estimator/point_preparation.h"
+#include "velopose/estimator/pose_estimator.h"
+
+namespace velopose::estimator {
+
+class LikelihoodFieldEstimator final : public PoseEstimator {
+ public:
+  // Throws std::invalid_argument with Validate()'s message for invalid params. Builds the
+  // models of every annealing level and, if enabled, their precomputed fields (once; ~0.1 s).
+  explicit LikelihoodFieldEstimator(const EstimatorParams& params);
+
+  std::string name() const override { return "lfm"; }
+  PoseEstimate Estimate(const Cluster& cluster, Rng& rng) const override;
+
+  // Eq. 2 in log form: alpha * sum_i sum_j c_j I(q_i^V, R_j) for `pose` at annealing `level`
+  // (0 .. N-1 relaxed, N real), exact (erf) or from the precomputed field.
+  double LogLikelihood(const PointsXY& points, const Eigen::Vector2d& sensor_origin, const Pose2& pose, int level,
+                       bool exact) const;
+
+  const EstimatorParams& params() const { return params_; }
+  const LikelihoodFieldModel& model(int level) const { return models_[level]; }
+  int num_levels() const { return static_cast<int>(models_.size()); }
+  double alpha() const { return alpha_; }
+
+ private:
+  EstimatorParams params_;
+  ScalingSeries search_;
+  double alpha_;
+  std::vector<LikelihoodFieldModel> models_;  // one per level
+  std::vector<PrecomputedField> fields_;      // one per level when use_precomputed_field
+};
+
+// Algorithm 1, line 1: the min-area rectangle of the xy points, its yaw along the longer side.
+// Returns false for an empty set.
+bool MinAreaRectPose(const PointsXY& points, Pose2* pose, double* long_side, double* short_side);
+
+}  // namespace velopose::estimator

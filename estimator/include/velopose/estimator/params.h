@@ -1,0 +1,94 @@
+#pragma once
+// Parameters of the paper's estimator: one struct per component, defaults and units in comments.
+// Validate() names the broken field and its bound, so the CLI can print it and exit 2.
+
+#include <string>
+
+namespace velopose::estimator {
+
+// The likelihood-field vehicle measurement model (Section III-A, Eq. 1-4).
+// Regions in the vehicle frame: R0 the visible length side, R1 the visible width side (bands of
+// width Delta along those edges), R2 the inside, R3 a band of width `outside_band` around the box.
+// The values of c0..c3, sigma and the band placement are not given by the paper:
+// docs/estimator.md says what was chosen and why.
+struct LikelihoodFieldParams {
+  double length = 4.8;          // L [m], fixed model length (paper: 4.8)
+  double width = 1.8;           // W [m], fixed model width (paper: 1.8)
+  double visible_band = 0.4;    // Delta [m], band width for the straddle and balanced placements
+                                // (paper: 0.4); the outside placement derives its own width
+  double outside_band = 1.0;    // [m], width of the outside region R3 around the box (paper: 1 m)
+  double sigma = 0.10;          // [m], std. dev. of each point's 2D Gaussian (Eq. 1)
+  double c_length_side = 1.0;   // c0, weight of R0 (> 0)
+  double c_width_side = 1.0;    // c1, weight of R1 (> 0)
+  double c_inside = 0.3;        // c2, weight of R2 (>= 0, < c0 and c1)
+  double c_outside = -2.0;      // c3, weight of R3 (< 0)
+  // [m], R3 starts this far beyond the *hidden* edges (weight 0 in between). Points seen over
+  // the box (its roof) reach right up to the hidden edges; with R3 adjacent, the Gaussian of
+  // Eq. 1 spills c3 onto them and pushes the box away from the sensor (measured: 8 cm at 5 m).
+  // About 2.5 sigma removes that push. 0 = R3 adjacent to every edge, as the paper draws it.
+  double hidden_edge_gap = 0.25;
+  // Where each visible band lies across its edge (docs/estimator.md shows the measurements):
+  //  kOutside  (default) the band is [edge, edge + a_o] with a_o = sqrt(2 sigma^2
+  //            ln((c - c3) / (c - c2))) (0.171 m at the defaults): the model's optimum sits on
+  //            the edge (d/du [(c - c2) Phi(u) + (c3 - c) Phi(u - a_o)] = 0 at u = 0), and points
+  //            inside the box (roofs, bonnets) score c2 whether or not a side is visible, so
+  //            they neither pull the box away from the sensor nor reward switching a side on.
+  //  kBalanced a_i + a_o = Delta with a_o^2 = a_i^2 + 2 sigma^2 ln((c - c3) / (c - c2)): also
+  //            unbiased for points on the edge, but the inner part rewards interior points.
+  //  kStraddle a_i = a_o = Delta / 2, as Fig. 2 draws it: biased towards the sensor by ~sigma.
+  enum class BandPlacement { kOutside, kBalanced, kStraddle };
+  BandPlacement band_placement = BandPlacement::kOutside;
+  // alpha of Eq. 3 multiplies every point's sum of integrals. 0 = the paper's normalisation
+  // alpha = 1 / sqrt(sum_k c_k^2 |R_k|), computed for the real (not inflated) model.
+  double alpha = 0.0;
+
+  bool Validate(std::string* error) const;
+};
+
+// The Scaling Series search (Section III-C, Algorithm 1).
+struct ScalingSeriesParams {
+  int particles_per_neighbourhood = 20;  // M, particles drawn per neighbourhood (paper: 20)
+  int iterations = 8;                    // N, annealing iterations (paper: 8)
+  double initial_inflation = 1.0;        // w [m] at the first iteration (Algorithm 1, line 2)
+  double initial_yaw_radius = 1.5707963267948966;  // theta [rad] of V0 (line 2: pi/2)
+  double zoom = 0.7071067811865476;      // factor applied to w and theta each iteration (1/sqrt 2)
+  // Pruning (line 6): particles whose normalised weight is below prune_ratio x the best weight
+  // are dropped.
+  double prune_ratio = 0.01;
+  // Cap on the neighbourhoods kept after pruning (line 7): the best `max_neighbourhoods` survive.
+  // Bounds the cost of an iteration to max_neighbourhoods x M particles.
+  int max_neighbourhoods = 30;
+  // Draw attempts per particle in the rejection sampler before a neighbourhood is left short.
+  int max_draw_attempts = 50;
+  // A short compass search on the real model from the best particle (line 12), in evaluations.
+  // 0 = the paper's algorithm without refinement.
+  int refine_evaluations = 120;
+  double refine_step_xy = 0.04;   // [m], first compass step in x and y
+  double refine_step_yaw = 0.02;  // [rad], first compass step in yaw
+
+  bool Validate(std::string* error) const;
+};
+
+// Everything the paper's estimator (method `lfm`) takes.
+struct EstimatorParams {
+  LikelihoodFieldParams model;
+  ScalingSeriesParams search;
+  // Points are merged on an xy grid of this cell size [m] before scoring (centroid per cell):
+  // flattens the weights of dense clusters and bounds the cost. 0 disables it.
+  double voxel_size = 0.1;
+  // Each merged point weighs (points in its cell)^voxel_weight_exponent, normalised to mean 1
+  // (point_preparation.h). 1 scores faces, which stack many points per cell, above roofs, as
+  // the raw points would; 0 weighs every cell alike.
+  double voxel_weight_exponent = 0.5;
+  // Score with the precomputed likelihood field (bilinear lookups) rather than the exact erf
+  // model (Eq. 4). The two agree within 1 cm and 0.2 degrees (tests/test_lfm_estimator.cpp).
+  bool use_precomputed_field = true;
+  double field_resolution = 0.02;  // [m], cell size of the precomputed field
+  int min_points = 3;              // fewer valid points give Status::kTooFewPoints
+  // Points farther than this from the sensor origin in x or y [m] are dropped as invalid.
+  double max_abs_coordinate = 1.0e4;
+
+  bool Validate(std::string* error) const;
+};
+
+}  // namespace velopose::estimator

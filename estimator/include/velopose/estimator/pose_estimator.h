@@ -1,0 +1,34 @@
+#pragma once
+// The interface every pose estimator shares (the paper's method and the ones it is compared
+// against), and the factory that names them for `--method`.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "velopose/estimator/params.h"
+#include "velopose/estimator/scaling_series.h"
+#include "velopose/estimator/types.h"
+
+namespace velopose::estimator {
+
+class PoseEstimator {
+ public:
+  virtual ~PoseEstimator() = default;
+  // The name `--method` selects it by.
+  virtual std::string name() const = 0;
+  // Estimates the pose of the vehicle whose points are `cluster`. Never throws for bad points:
+  // empty, degenerate or non-finite input gives a status and a reason. Every random draw comes
+  // from `rng`: the same generator state and input give the same estimate, bit for bit.
+  virtual PoseEstimate Estimate(const Cluster& cluster, Rng& rng) const = 0;
+};
+
+// The methods CreateEstimator knows, in a stable order.
+std::vector<std::string> EstimatorNames();
+
+// Makes the estimator called `method` with `params` (validated here). Returns nullptr and sets
+// `error` for an unknown name or invalid parameters.
+std::unique_ptr<PoseEstimator> CreateEstimator(const std::string& method, const EstimatorParams& params,
+                                               std::string* error);
+
+}  // namespace velopose::estimator

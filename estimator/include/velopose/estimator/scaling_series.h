@@ -1,0 +1,68 @@
+#pragma once
+// Petrovskaya's Scaling Series (Section III-C, Algorithm 1 of the paper), generic over the
+// scoring function so other measurement models (e.g. Petrovskaya and Thrun's) can share it.
+
+#include <cstdint>
+#include <functional>
+#include <random>
+#include <vector>
+
+#include "velopose/estimator/params.h"
+#include "velopose/estimator/types.h"
+
+namespace velopose::estimator {
+
+using Rng = std::mt19937_64;
+
+// An ellipsoidal neighbourhood in (x, y, yaw): (dx^2 + dy^2) / r_xy^2 + dyaw^2 / r_yaw^2 <= 1,
+// with dyaw taken modulo pi (a rectangle's orientation is pi-periodic).
+struct Neighbourhood {
+  Pose2 centre;
+  double radius_xy;   // [m]
+  double radius_yaw;  // [rad]
+  bool Contains(const Pose2& p) const;
+};
+
+// Uniform draw in the unit interval [0, 1) from 53 bits of the generator: the same bytes on any
+// standard library, unlike std::uniform_real_distribution.
+double UniformUnit(Rng& rng);
+
+// Rejection Sampling of Algorithm 1 (lines 4, 10) with Petrovskaya's even-density cover of a
+// union of neighbourhoods: for each neighbourhood in turn, count the particles already inside it,
+// then draw the rest of its M uniformly in it, rejecting draws that fall in an earlier one. The
+// union is then covered with about M particles per neighbourhood's volume and no double density
+// where neighbourhoods overlap. A draw is retried at most `max_attempts` times.
+std::vector<Pose2> RejectionSample(const std::vector<Neighbourhood>& union_of, int particles_per_neighbourhood,
+                                   int max_attempts, Rng& rng);
+
+// Scores a pose at an annealing level: level 0 .. N-1 are the relaxed models of iterations
+// 1 .. N (inflation w = initial_inflation * zoom^level), level N the real model.
+// Returns a log-likelihood (larger is better).
+using PoseScorer = std::function<double(const Pose2& pose, int level)>;
+
+struct ScalingSeriesResult {
+  Pose2 best;                    // X* of Algorithm 1 (after the optional refinement)
+  double score = 0.0;            // its log-likelihood under the real model
+  std::size_t poses_evaluated = 0;
+  std::vector<std::size_t> particles_per_iteration;  // |chi_n| for n = 1..N, then the final set
+};
+
+class ScalingSeries {
+ public:
+  explicit ScalingSeries(const ScalingSeriesParams& params) : params_(params) {}
+
+  // The inflation w of each level: N relaxed levels, then 0 for the real model.
+  std::vector<double> Inflations() const;
+
+  // Algorithm 1 from line 2 on: V0 is the neighbourhood of radii (initial_radius_xy,
+  // initial_yaw_radius) around `initial` (the paper: the min-area rectangle and L/2).
+  ScalingSeriesResult Estimate(const Pose2& initial, double initial_radius_xy, const PoseScorer& score,
+                               Rng& rng) const;
+
+  const ScalingSeriesParams& params() const { return params_; }
+
+ private:
+  ScalingSeriesParams params_;
+};
+
+}  // namespace velopose::estimator

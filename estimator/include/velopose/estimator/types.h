@@ -1,0 +1,55 @@
+#pragma once
+// Value types shared by every pose estimator: a 2D pose, a cluster, an estimate.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace velopose::estimator {
+
+// A vehicle pose in the sensor frame's xy plane (design.md: x forward, y left, z up).
+// (x, y) is the box's geometric centre in metres; yaw is counter-clockwise from +x in radians.
+// A rectangle cannot tell its front from its back, so estimators return yaw in (-pi/2, pi/2].
+struct Pose2 {
+  double x = 0.0;
+  double y = 0.0;
+  double yaw = 0.0;
+};
+
+// The points a segmentation assigned to one vehicle, in the sensor frame, ground removed.
+struct Cluster {
+  std::vector<Eigen::Vector3f> points;       // metres; z is kept but the LFM ignores it (Eq. 1)
+  Eigen::Vector2d sensor_origin{0.0, 0.0};   // the sensor's xy in the same frame (visibility rule)
+};
+
+enum class Status {
+  kOk,           // pose is the estimator's answer
+  kTooFewPoints, // fewer valid points than the estimator's minimum: no pose
+  kNotVisible,   // the method cannot see the vehicle (e.g. no virtual-scan ray on it)
+  kError,        // anything else; reason says what
+};
+
+const char* ToString(Status status);
+
+struct PoseEstimate {
+  Status status = Status::kError;
+  std::string reason;               // empty when status is kOk
+  Pose2 pose;                       // valid when status is kOk
+  double score = 0.0;               // the method's own score of pose (LFM: log-likelihood, Eq. 2)
+  std::size_t num_points = 0;       // points the caller gave
+  std::size_t num_dropped = 0;      // of those, dropped as NaN/Inf or absurdly far
+  std::size_t num_used = 0;         // points the model scored (after downsampling)
+  std::size_t poses_evaluated = 0;  // particles and refinement steps scored
+  bool ok() const { return status == Status::kOk; }
+};
+
+// Wraps an angle into (-pi/2, pi/2]: a rectangle's orientation is defined modulo pi.
+double WrapHalfPi(double angle);
+// Wraps an angle into (-pi, pi].
+double WrapPi(double angle);
+// Orientation difference modulo pi, in [0, pi/2] (design.md: how orientation error is measured).
+double OrientationError(double yaw_a, double yaw_b);
+
+}  // namespace velopose::estimator

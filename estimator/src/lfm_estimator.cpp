@@ -1,0 +1,110 @@
+#include "velopose/estimator/lfm_estimator.h"
+
+#include <cmath>
+#include <stdexcept>
+
+#include <opencv2/imgproc.hpp>
+
+namespace velopose::estimator {
+
+bool MinAreaRectPose(const PointsXY& points, Pose2* pose, double* long_side, double* short_side) {
+  if (points.size() == 0) return false;  // cv::minAreaRect asserts on an empty set
+  std::vector<cv::Point2f> cv_points(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) cv_points[i] = {points.x[i], points.y[i]};
+  const cv::RotatedRect r = cv::minAreaRect(cv_points);
+  // OpenCV 4.6: angle in (0, 90] degrees, the direction of `width`. Length axis = longer side.
+  double yaw = r.angle * M_PI / 180.0;
+  double a = r.size.width, b = r.size.height;
+  if (b > a) {
+    yaw += M_PI_2;
+    std::swap(a, b);
+  }
+  *pose = {r.center.x, r.center.y, WrapHalfPi(yaw)};
+  if (long_side != nullptr) *long_side = a;
+  if (short_side != nullptr) *short_side = b;
+  return true;
+}
+
+LikelihoodFieldEstimator::LikelihoodFieldEstimator(const EstimatorParams& params)
+    : params_(params), search_(params.search) {
+  std::string error;
+  if (!params_.Validate(&error)) throw std::invalid_argument(error);
+  alpha_ = params_.model.alpha > 0 ? params_.model.alpha : PaperAlpha(params_.model);
+  for (double w : search_.Inflations()) {
+    models_.emplace_back(params_.model, w);
+    if (params_.use_precomputed_field) fields_.emplace_back(models_.back(), params_.field_resolution);
+  }
+}
+
+double LikelihoodFieldEstimator::LogLikelihood(const PointsXY& points, const Eigen::Vector2d& sensor_origin,
+                                               const Pose2& pose, int level, bool exact) const {
+  const LikelihoodFieldParams& p = params_.model;
+  // Eq. 3: q^V = R(theta)^T (q - (x, y)); then mirror so the sensor lies at x >= 0, y >= 0.
+  const Eigen::Vector2d o = SensorInVehicleFrame(pose, sensor_origin);
+  const Visibility vis = VisibleSides(o, p.length, p.width);
+  const double mx = o.x() >= 0 ? 1.0 : -1.0;
+  const double my = o.y() >= 0 ? 1.0 : -1.0;
+  const double c = std::cos(pose.yaw), s = std::sin(pose.yaw);
+  const std::size_t n = points.size();
+  double sum = 0.0;
+  if (exact) {
+    const LikelihoodFieldModel& model = models_[level];
+    for (std::size_t i = 0; i < n; ++i) {
+      const double dx = points.x[i] - pose.x, dy = points.y[i] - pose.y;
+      sum += points.weight[i] * model.PointScore({mx * (c * dx + s * dy), my * (-s * dx + c * dy)}, vis);
+    }
+  } else {
+    // The hot path: rotation folded with the mirror, float lookups, one bilinear read per point.
+    const PrecomputedField& field = fields_[level];
+    const float a00 = static_cast<float>(mx * c), a01 = static_cast<float>(mx * s);
+    const float a10 = static_cast<float>(-my * s), a11 = static_cast<float>(my * c);
+    const float px = static_cast<float>(pose.x), py = static_cast<float>(pose.y);
+    const float* xs = points.x.data();
+    const float* ys = points.y.data();
+    const float* ws = points.weight.data();
+    float acc = 0.f;
+    for (std::size_t i = 0; i < n; ++i) {
+      const float dx = xs[i] - px, dy = ys[i] - py;
+      acc += ws[i] * field.Lookup(a00 * dx + a01 * dy, a10 * dx + a11 * dy, vis);
+    }
+    sum = acc;
+  }
+  return alpha_ * sum;  // Eq. 2 in logs: log p(Z|X) = sum_i log p(q_i|X), eta_i dropped
+}
+
+PoseEstimate LikelihoodFieldEstimator::Estimate(const Cluster& cluster, Rng& rng) const {
+  PoseEstimate e;
+  e.num_points = cluster.points.size();
+  const PreparedPoints prep = PreparePoints(cluster, params_.voxel_size, params_.max_abs_coordinate, params_.voxel_weight_exponent);
+  e.num_dropped = prep.num_dropped;
+  e.num_used = prep.points.size();
+  if (prep.num_valid < static_cast<std::size_t>(params_.min_points)) {
+    e.status = Status::kTooFewPoints;
+    e.reason = "needs at least " + std::to_string(params_.min_points) + " valid points, got " +
+               std::to_string(prep.num_valid) +
+               (prep.num_dropped > 0 ? " (" + std::to_string(prep.num_dropped) + " dropped as non-finite or too far)"
+                                     : std::string());
+    return e;
+  }
+  try {
+    // Algorithm 1, line 1: C_mb, theta_mb = minAreaRect(Z).
+    Pose2 initial;
+    MinAreaRectPose(prep.points, &initial, nullptr, nullptr);
+    const bool exact = !params_.use_precomputed_field;
+    const PoseScorer score = [&](const Pose2& pose, int level) {
+      return LogLikelihood(prep.points, cluster.sensor_origin, pose, level, exact);
+    };
+    // Lines 2-12, V0 of radius L/2 in position.
+    const ScalingSeriesResult r = search_.Estimate(initial, 0.5 * params_.model.length, score, rng);
+    e.pose = {r.best.x, r.best.y, WrapHalfPi(r.best.yaw)};
+    e.score = r.score;
+    e.poses_evaluated = r.poses_evaluated;
+    e.status = Status::kOk;
+  } catch (const std::exception& ex) {
+    e.status = Status::kError;
+    e.reason = std::string("estimation failed: ") + ex.what();
+  }
+  return e;
+}
+
+}  // namespace velopose::estimator

@@ -1,0 +1,105 @@
+#include "velopose/estimator/params.h"
+
+#include <cmath>
+#include <sstream>
+
+namespace velopose::estimator {
+namespace {
+
+// Writes "Struct::field must be BOUND (got VALUE)" and returns false when !ok.
+template <typename T>
+bool Check(bool ok, const std::string& field, const char* bound, T value, std::string* error) {
+  if (ok) return true;
+  if (error != nullptr) {
+    std::ostringstream out;
+    out << field << " must be " << bound << " (got " << value << ")";
+    *error = out.str();
+  }
+  return false;
+}
+
+bool Finite(double v) { return std::isfinite(v); }
+
+}  // namespace
+
+bool LikelihoodFieldParams::Validate(std::string* error) const {
+  const std::string p = "LikelihoodFieldParams::";
+  if (!Check(Finite(length) && length > 0, p + "length", "> 0", length, error)) return false;
+  if (!Check(Finite(width) && width > 0, p + "width", "> 0", width, error)) return false;
+  if (!Check(Finite(visible_band) && visible_band > 0 && visible_band <= width,
+             p + "visible_band", "in (0, width]", visible_band, error)) return false;
+  if (!Check(Finite(outside_band) && outside_band > 0, p + "outside_band", "> 0",
+             outside_band, error)) return false;
+  if (!Check(Finite(sigma) && sigma > 0, p + "sigma", "> 0", sigma, error)) return false;
+  if (!Check(Finite(c_outside) && c_outside < 0, p + "c_outside", "< 0", c_outside, error))
+    return false;
+  if (!Check(Finite(hidden_edge_gap) && hidden_edge_gap >= 0 && hidden_edge_gap <= outside_band,
+             p + "hidden_edge_gap", "in [0, outside_band]", hidden_edge_gap, error)) return false;
+  if (!Check(Finite(c_inside) && c_inside >= 0, p + "c_inside", ">= 0", c_inside, error))
+    return false;
+  if (!Check(Finite(c_length_side) && c_length_side > c_inside, p + "c_length_side",
+             "> c_inside", c_length_side, error)) return false;
+  if (!Check(Finite(c_width_side) && c_width_side > c_inside, p + "c_width_side",
+             "> c_inside", c_width_side, error)) return false;
+  if (!Check(Finite(alpha) && alpha >= 0, p + "alpha", ">= 0 (0 = paper's normalisation)",
+             alpha, error)) return false;
+  if (band_placement == BandPlacement::kBalanced) {
+    // The balanced offsets need a_i >= 0: 2 sigma^2 ln((c - c3) / (c - c2)) <= Delta^2.
+    for (double c : {c_length_side, c_width_side}) {
+      const double k = 2.0 * sigma * sigma * std::log((c - c_outside) / (c - c_inside));
+      if (!Check(k <= visible_band * visible_band, p + "visible_band",
+                 ">= sqrt(2 sigma^2 ln((c - c_outside) / (c - c_inside))) for band_placement balanced",
+                 visible_band, error)) return false;
+    }
+  }
+  return true;
+}
+
+bool ScalingSeriesParams::Validate(std::string* error) const {
+  const std::string p = "ScalingSeriesParams::";
+  if (!Check(particles_per_neighbourhood >= 1 && particles_per_neighbourhood <= 100000,
+             p + "particles_per_neighbourhood", "in [1, 100000]",
+             particles_per_neighbourhood, error)) return false;
+  if (!Check(iterations >= 1 && iterations <= 64, p + "iterations", "in [1, 64]",
+             iterations, error)) return false;
+  if (!Check(Finite(initial_inflation) && initial_inflation >= 0,
+             p + "initial_inflation", ">= 0", initial_inflation, error)) return false;
+  if (!Check(Finite(initial_yaw_radius) && initial_yaw_radius > 0 && initial_yaw_radius <= M_PI_2,
+             p + "initial_yaw_radius", "in (0, pi/2]", initial_yaw_radius, error))
+    return false;
+  if (!Check(Finite(zoom) && zoom > 0 && zoom < 1, p + "zoom", "in (0, 1)", zoom, error))
+    return false;
+  if (!Check(Finite(prune_ratio) && prune_ratio >= 0 && prune_ratio < 1,
+             p + "prune_ratio", "in [0, 1)", prune_ratio, error)) return false;
+  if (!Check(max_neighbourhoods >= 1 && max_neighbourhoods <= 10000,
+             p + "max_neighbourhoods", "in [1, 10000]", max_neighbourhoods, error))
+    return false;
+  if (!Check(max_draw_attempts >= 1, p + "max_draw_attempts", ">= 1", max_draw_attempts,
+             error)) return false;
+  if (!Check(refine_evaluations >= 0 && refine_evaluations <= 100000,
+             p + "refine_evaluations", "in [0, 100000]", refine_evaluations, error))
+    return false;
+  if (!Check(Finite(refine_step_xy) && refine_step_xy > 0, p + "refine_step_xy", "> 0",
+             refine_step_xy, error)) return false;
+  if (!Check(Finite(refine_step_yaw) && refine_step_yaw > 0, p + "refine_step_yaw",
+             "> 0", refine_step_yaw, error)) return false;
+  return true;
+}
+
+bool EstimatorParams::Validate(std::string* error) const {
+  if (!model.Validate(error) || !search.Validate(error)) return false;
+  const std::string p = "EstimatorParams::";
+  if (!Check(voxel_size == 0 || (Finite(voxel_size) && voxel_size >= 0.001 && voxel_size <= 10),
+             p + "voxel_size", "0 (off) or in [0.001, 10]", voxel_size, error)) return false;
+  if (!Check(Finite(voxel_weight_exponent) && voxel_weight_exponent >= 0 && voxel_weight_exponent <= 2,
+             p + "voxel_weight_exponent", "in [0, 2]", voxel_weight_exponent, error)) return false;
+  if (!Check(Finite(field_resolution) && field_resolution >= 0.001 && field_resolution <= 0.5 * model.sigma,
+             p + "field_resolution", "in [0.001, sigma / 2]", field_resolution, error))
+    return false;
+  if (!Check(min_points >= 1, p + "min_points", ">= 1", min_points, error)) return false;
+  if (!Check(Finite(max_abs_coordinate) && max_abs_coordinate > 0,
+             p + "max_abs_coordinate", "> 0", max_abs_coordinate, error)) return false;
+  return true;
+}
+
+}  // namespace velopose::estimator

@@ -1,0 +1,64 @@
+#include "velopose/estimator/point_preparation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <numeric>
+
+namespace velopose::estimator {
+
+PreparedPoints PreparePoints(const Cluster& cluster, double voxel_size, double max_abs_coordinate,
+                             double weight_exponent) {
+  PreparedPoints out;
+  out.num_input = cluster.points.size();
+  const double ox = cluster.sensor_origin.x(), oy = cluster.sensor_origin.y();
+  std::vector<double> xs, ys;
+  xs.reserve(out.num_input);
+  ys.reserve(out.num_input);
+  for (const Eigen::Vector3f& p : cluster.points) {
+    const bool finite = std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z());
+    if (!finite || std::abs(p.x() - ox) > max_abs_coordinate || std::abs(p.y() - oy) > max_abs_coordinate) {
+      ++out.num_dropped;
+      continue;
+    }
+    xs.push_back(p.x());
+    ys.push_back(p.y());
+  }
+  out.num_valid = xs.size();
+  if (voxel_size <= 0) {
+    out.points.x.assign(xs.begin(), xs.end());
+    out.points.y.assign(ys.begin(), ys.end());
+    out.points.weight.assign(xs.size(), 1.f);
+    return out;
+  }
+  // Cell indices fit in 64 bits: |coordinate| <= max_abs_coordinate and voxel_size >= 1 mm.
+  std::vector<std::int64_t> cx(xs.size()), cy(xs.size());
+  for (std::size_t i = 0; i < xs.size(); ++i) {
+    cx[i] = static_cast<std::int64_t>(std::floor((xs[i] - ox) / voxel_size));
+    cy[i] = static_cast<std::int64_t>(std::floor((ys[i] - oy) / voxel_size));
+  }
+  std::vector<std::size_t> order(xs.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return cx[a] != cx[b] ? cx[a] < cx[b] : cy[a] < cy[b];
+  });
+  for (std::size_t k = 0; k < order.size();) {
+    const std::size_t first = order[k];
+    double sx = 0, sy = 0;
+    std::size_t n = 0;
+    for (; k < order.size() && cx[order[k]] == cx[first] && cy[order[k]] == cy[first]; ++k, ++n) {
+      sx += xs[order[k]];
+      sy += ys[order[k]];
+    }
+    out.points.x.push_back(static_cast<float>(sx / n));
+    out.points.y.push_back(static_cast<float>(sy / n));
+    out.points.weight.push_back(static_cast<float>(std::pow(static_cast<double>(n), weight_exponent)));
+  }
+  double total = 0;
+  for (float w : out.points.weight) total += w;
+  const double scale = out.points.weight.empty() ? 1.0 : out.points.weight.size() / total;
+  for (float& w : out.points.weight) w = static_cast<float>(w * scale);
+  return out;
+}
+
+}  // namespace velopose::estimator

@@ -1,0 +1,31 @@
+#include "velopose/estimator/types.h"
+
+#include <cmath>
+
+namespace velopose::estimator {
+
+const char* ToString(Status status) {
+  switch (status) {
+    case Status::kOk: return "ok";
+    case Status::kTooFewPoints: return "too_few_points";
+    case Status::kNotVisible: return "not_visible";
+    case Status::kError: return "error";
+  }
+  return "error";
+}
+
+double WrapPi(double angle) {
+  double a = std::remainder(angle, 2.0 * M_PI);  // [-pi, pi]
+  if (a <= -M_PI) a += 2.0 * M_PI;
+  return a;
+}
+
+double WrapHalfPi(double angle) {
+  double a = std::remainder(angle, M_PI);  // [-pi/2, pi/2]
+  if (a <= -M_PI_2) a += M_PI;
+  return a;
+}
+
+double OrientationError(double yaw_a, double yaw_b) { return std::abs(WrapHalfPi(yaw_a - yaw_b)); }
+
+}  // namespace velopose::estimator

@@ -1,0 +1,22 @@
+#pragma once
+// Subcommands of the `velopose` command line. Each registers its options on the app and sets
+// `*run` to the function that runs it; that function returns the process exit code.
+//
+// Exit codes (docs/usage.md): 0 success, 1 internal failure, 2 bad input (a missing or
+// malformed file, an invalid parameter), 3 reserved for regression gates.
+
+#include <functional>
+
+#include <CLI/CLI.hpp>
+
+namespace velopose::cli {
+
+constexpr int kExitOk = 0;
+constexpr int kExitInternal = 1;
+constexpr int kExitBadInput = 2;
+
+using Runner = std::function<int()>;
+
+void AddEstimateCommand(CLI::App& app, Runner* run);
+
+}  // namespace velopose::cli

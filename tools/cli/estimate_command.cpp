@@ -1,0 +1,116 @@
+// velopose estimate CLOUD... : one JSON line per cluster file.
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "commands.h"
+#include "velopose/estimator/pose_estimator.h"
+#include "velopose/io/estimator_params_yaml.h"
+#include "velopose/io/point_cloud.h"
+
+namespace velopose::cli {
+namespace {
+
+struct EstimateOptions {
+  std::vector<std::string> clouds;
+  std::string method = "lfm";
+  std::uint64_t seed = 1;
+  std::string params_file;
+  bool print_params = false;
+};
+
+// JSON has no NaN or Inf: write null for them.
+nlohmann::json Number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+int RunEstimate(const EstimateOptions& o) {
+  estimator::EstimatorParams params;
+  if (!o.params_file.empty()) {
+    try {
+      params = io::LoadEstimatorParams(o.params_file);
+    } catch (const io::InputError& e) {
+      std::cerr << "velopose estimate: " << e.what() << "\n";
+      return kExitBadInput;
+    }
+  }
+  if (o.print_params) {
+    std::cout << io::EstimatorParamsToYaml(params);
+    if (o.clouds.empty()) return kExitOk;
+  }
+  if (o.clouds.empty()) {
+    std::cerr << "velopose estimate: no CLOUD given (see --help)\n";
+    return kExitBadInput;
+  }
+  std::string error;
+  const std::unique_ptr<estimator::PoseEstimator> est = estimator::CreateEstimator(o.method, params, &error);
+  if (!est) {
+    std::cerr << "velopose estimate: " << error << "\n";
+    return kExitBadInput;
+  }
+  int exit_code = kExitOk;
+  for (const std::string& path : o.clouds) {
+    nlohmann::json line;
+    line["file"] = path;
+    line["method"] = est->name();
+    estimator::Cluster cluster;
+    try {
+      cluster.points = io::ReadCloud(path).xyz;
+    } catch (const io::InputError& e) {
+      line["status"] = "error";
+      line["reason"] = e.what();
+      std::cout << line.dump() << std::endl;
+      exit_code = kExitBadInput;
+      continue;
+    }
+    // Each file gets a generator seeded alike: its estimate does not depend on the other files.
+    estimator::Rng rng(o.seed);
+    const auto t0 = std::chrono::steady_clock::now();
+    const estimator::PoseEstimate e = est->Estimate(cluster, rng);
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    line["status"] = e.ok() ? "ok" : "error";
+    line["reason"] = e.ok() ? std::string() : std::string(estimator::ToString(e.status)) + ": " + e.reason;
+    if (e.ok()) {
+      line["x"] = Number(e.pose.x);
+      line["y"] = Number(e.pose.y);
+      line["yaw"] = Number(e.pose.yaw);
+      line["score"] = Number(e.score);
+    }
+    line["num_points"] = e.num_points;
+    line["num_dropped"] = e.num_dropped;
+    line["num_used"] = e.num_used;
+    line["elapsed_ms"] = ms;
+    std::cout << line.dump() << std::endl;
+  }
+  return exit_code;
+}
+
+}  // namespace
+
+void AddEstimateCommand(CLI::App& app, Runner* run) {
+  auto o = std::make_shared<EstimateOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "estimate",
+      "Estimate the pose of the vehicle in each cluster file and print one JSON object per line:\n"
+      "{file, method, status (ok|error), reason, x, y (box centre, m), yaw (rad, in (-pi/2, pi/2]: a box has no "
+      "front), score, num_points, num_dropped, num_used, elapsed_ms}.\n"
+      "Clusters are in the sensor frame (x forward, y left, z up; sensor at the origin), ground removed.\n"
+      "Exit code 0 if every file was estimated, 2 if any file was missing or malformed (the others are still "
+      "estimated) or the parameters are invalid.");
+  cmd->add_option("clouds", o->clouds, "Cluster files: PCD v0.7 (ascii or binary, fields x y z at least) or KITTI "
+                                       "velodyne .bin (float32 x y z intensity)");
+  const auto names = estimator::EstimatorNames();
+  cmd->add_option("--method", o->method, "Estimator to run")->check(CLI::IsMember(names))->capture_default_str();
+  cmd->add_option("--seed", o->seed, "Seed of the random generator (same seed, same input: same output)")
+      ->capture_default_str();
+  cmd->add_option("--params", o->params_file,
+                  "YAML file of estimator parameters (see --print-params for every key and its default)");
+  cmd->add_flag("--print-params", o->print_params, "Print the parameters in effect as YAML and exit if no CLOUD");
+  // Runs only when this subcommand was the one given.
+  cmd->callback([o, run]() { *run = [o]() { return RunEstimate(*o); }; });
+}
+
+}  // namespace velopose::cli

@@ -1,0 +1,25 @@
+// velopose: the command line. Thin: parse, hand over to a subcommand, map errors to exit codes.
+#include <exception>
+#include <iostream>
+
+#include "commands.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"velopose: vehicle pose estimation from Velodyne points (likelihood field model + Scaling "
+               "Series) and the testbed that scores it"};
+  app.require_subcommand(1);
+  velopose::cli::Runner run;
+  velopose::cli::AddEstimateCommand(app, &run);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : velopose::cli::kExitBadInput;
+  }
+  try {
+    return run();
+  } catch (const std::exception& e) {
+    std::cerr << "velopose: internal error: " << e.what() << "\n";
+    return velopose::cli::kExitInternal;
+  }
+}
