@@ -30,9 +30,13 @@ LikelihoodFieldEstimator::LikelihoodFieldEstimator(const EstimatorParams& params
   std::string error;
   if (!params_.Validate(&error)) throw std::invalid_argument(error);
   alpha_ = params_.model.alpha > 0 ? params_.model.alpha : PaperAlpha(params_.model);
-  for (double w : search_.Inflations()) {
-    models_.emplace_back(params_.model, w);
-    if (params_.use_precomputed_field) fields_.emplace_back(models_.back(), params_.field_resolution);
+  const std::vector<double> inflations = search_.Inflations();
+  for (std::size_t level = 0; level < inflations.size(); ++level) {
+    models_.emplace_back(params_.model, inflations[level]);
+    const bool real = level + 1 == inflations.size();
+    if (params_.use_precomputed_field) {
+      fields_.emplace_back(models_.back(), real ? params_.field_resolution : 2 * params_.field_resolution);
+    }
   }
 }
 

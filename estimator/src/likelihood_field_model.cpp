@@ -132,11 +132,13 @@ std::vector<LikelihoodFieldModel::WeightedRect> LikelihoodFieldModel::Regions(Vi
 
   std::vector<WeightedRect> regions;
   regions.push_back({{-hx - o, hx + o, -hy - o, hy + o}, p.c_outside});  // R3
-  // Gaps of weight 0 between R3 and the hidden edges (params.h, hidden_edge_gap). In the
-  // mirrored frame x = -L/2 and y = -W/2 are always hidden.
+  // Weight 0 between R3 and the hidden edges (params.h, hidden_edge_gap), and over the outer
+  // corners beyond a visible band's end: a face's end points spill there, and with c3 they
+  // score less than on the band of a longer side, which favours the 90-degree flip of a car
+  // seen end-on. In the mirrored frame x = -L/2 and y = -W/2 are always hidden.
   const double g = std::min(p.hidden_edge_gap, o);
   if (g > 0) {
-    const double gx1 = width_visible ? hx : hx + g, gy1 = length_visible ? hy : hy + g;
+    const double gx1 = hx + (width_visible ? out1 : g), gy1 = hy + (length_visible ? out0 : g);
     regions.push_back({{-hx - g, gx1, -hy - g, gy1}, 0.0});
   }
   regions.push_back({{-hx, hx, -hy, hy}, p.c_inside});                   // R2

@@ -93,8 +93,8 @@ bool EstimatorParams::Validate(std::string* error) const {
              p + "voxel_size", "0 (off) or in [0.001, 10]", voxel_size, error)) return false;
   if (!Check(Finite(voxel_weight_exponent) && voxel_weight_exponent >= 0 && voxel_weight_exponent <= 2,
              p + "voxel_weight_exponent", "in [0, 2]", voxel_weight_exponent, error)) return false;
-  if (!Check(Finite(field_resolution) && field_resolution >= 0.001 && field_resolution <= 0.5 * model.sigma,
-             p + "field_resolution", "in [0.001, sigma / 2]", field_resolution, error))
+  if (!Check(Finite(field_resolution) && field_resolution >= 0.002 && field_resolution <= 0.25 * model.sigma,
+             p + "field_resolution", "in [0.002, sigma / 4]", field_resolution, error))
     return false;
   if (!Check(min_points >= 1, p + "min_points", ">= 1", min_points, error)) return false;
   if (!Check(Finite(max_abs_coordinate) && max_abs_coordinate > 0,

@@ -83,7 +83,10 @@ struct EstimatorParams {
   // Score with the precomputed likelihood field (bilinear lookups) rather than the exact erf
   // model (Eq. 4). The two agree within 1 cm and 0.2 degrees (tests/test_lfm_estimator.cpp).
   bool use_precomputed_field = true;
-  double field_resolution = 0.02;  // [m], cell size of the precomputed field
+  // [m], cell size of the precomputed field of the real model (Algorithm 1, lines 10-12); the
+  // relaxed levels use twice it: they only rank particles. 0.01 m: 5.6 MB for the real model,
+  // 11 MB for the 8 relaxed levels; 0.02 m misses the exact model's optimum by up to 1.3 cm.
+  double field_resolution = 0.01;
   int min_points = 3;              // fewer valid points give Status::kTooFewPoints
   // Points farther than this from the sensor origin in x or y [m] are dropped as invalid.
   double max_abs_coordinate = 1.0e4;
