@@ -1,1 +1,117 @@
+// The Scaling Series of Algorithm 1: the even-density rejection sampler, the annealing
+// schedule, and the search on scores whose optimum is known.
+#include <cmath>
+
 #include <gtest/gtest.h>
+
+#include "velopose/estimator/scaling_series.h"
+
+namespace velopose::estimator {
+namespace {
+
+TEST(Neighbourhood, YawDistanceWrapsModuloPi) {
+  const Neighbourhood n{{0.0, 0.0, M_PI_2 - 0.05}, 1.0, 0.1};
+  EXPECT_TRUE(n.Contains({0.0, 0.0, -M_PI_2 + 0.02}));  // 0.07 rad away across the wrap
+  EXPECT_FALSE(n.Contains({0.0, 0.0, 0.0}));
+  EXPECT_TRUE(n.Contains({0.6, 0.0, M_PI_2 - 0.05 + 0.06}));  // 0.36 + 0.36 <= 1
+  EXPECT_FALSE(n.Contains({0.9, 0.0, M_PI_2 - 0.05 + 0.06}));
+}
+
+TEST(RejectionSample, DrawsMPerNeighbourhoodWithEvenDensity) {
+  Rng rng(1);
+  const int m = 50;
+  const Neighbourhood a{{0, 0, 0}, 1.0, 0.2}, b{{5, 0, 0}, 1.0, 0.2};
+  // Disjoint: M in each.
+  std::vector<Pose2> p = RejectionSample({a, b}, m, 50, rng);
+  ASSERT_EQ(p.size(), 2u * m);
+  for (int i = 0; i < m; ++i) EXPECT_TRUE(a.Contains(p[i]));
+  for (int i = m; i < 2 * m; ++i) EXPECT_TRUE(b.Contains(p[i]));
+  // Identical: the second finds M already inside and draws none (no double density).
+  p = RejectionSample({a, a}, m, 50, rng);
+  EXPECT_EQ(p.size(), static_cast<std::size_t>(m));
+  // Half-overlapping: the second draws only outside the first, and tops up to M.
+  const Neighbourhood c{{1.0, 0, 0}, 1.0, 0.2};
+  p = RejectionSample({a, c}, m, 50, rng);
+  int in_c = 0;
+  for (const Pose2& x : p) in_c += c.Contains(x);
+  EXPECT_EQ(in_c, m);
+  EXPECT_GT(p.size(), static_cast<std::size_t>(m));
+  EXPECT_LT(p.size(), 2u * m);
+  for (std::size_t i = m; i < p.size(); ++i) EXPECT_FALSE(a.Contains(p[i]));
+}
+
+TEST(RejectionSample, IsUniformInTheEllipsoid) {
+  // In a uniform ball the share of draws inside radius 1/2 is 1/8.
+  Rng rng(2);
+  const Neighbourhood n{{3, -2, 0.4}, 2.0, 0.5};
+  const std::vector<Pose2> p = RejectionSample({n}, 40000, 50, rng);
+  int inner = 0;
+  for (const Pose2& x : p) inner += Neighbourhood{n.centre, 1.0, 0.25}.Contains(x);
+  EXPECT_NEAR(inner / 40000.0, 0.125, 0.006);
+}
+
+TEST(ScalingSeries, InflationsAnnealToTheRealModel) {
+  ScalingSeriesParams p;
+  const std::vector<double> w = ScalingSeries(p).Inflations();
+  ASSERT_EQ(w.size(), 9u);
+  EXPECT_EQ(w[0], 1.0);
+  for (int n = 1; n < 8; ++n) EXPECT_NEAR(w[n], std::pow(1 / std::sqrt(2.0), n), 1e-12);
+  EXPECT_EQ(w[8], 0.0);
+}
+
+TEST(ScalingSeries, FindsTheOptimumOfASharpScore) {
+  // A log-likelihood peaked at (1, -2, 0.3), sharper at the real level than at relaxed ones;
+  // yaw compared modulo pi, as the rectangle's is.
+  const Pose2 truth{1.0, -2.0, 0.3};
+  const PoseScorer score = [&](const Pose2& x, int level) {
+    const double scale = level == 8 ? 1.0 : 1.0 + level;
+    const double d = std::hypot(x.x - truth.x, x.y - truth.y), a = WrapHalfPi(x.yaw - truth.yaw);
+    return -scale * (d * d / 0.01 + a * a / 0.001);
+  };
+  const ScalingSeries search{ScalingSeriesParams{}};
+  for (std::uint64_t seed = 0; seed < 20; ++seed) {
+    Rng rng(seed);
+    const ScalingSeriesResult r = search.Estimate({0.0, -1.0, -1.0}, 2.4, score, rng);
+    EXPECT_LT(std::hypot(r.best.x - truth.x, r.best.y - truth.y), 0.01) << "seed " << seed;
+    EXPECT_LT(OrientationError(r.best.yaw, truth.yaw), 0.2 * M_PI / 180) << "seed " << seed;
+    EXPECT_EQ(r.particles_per_iteration.size(), 9u);
+    EXPECT_GT(r.poses_evaluated, 9u * 20u);
+  }
+}
+
+TEST(ScalingSeries, NeighbourhoodCapBoundsTheCost) {
+  // A flat score keeps every particle: the cap of 30 neighbourhoods x M = 20 bounds each
+  // iteration at 600 particles, whatever the score does.
+  const PoseScorer flat = [](const Pose2&, int) { return 0.0; };
+  ScalingSeriesParams p;
+  p.refine_evaluations = 0;
+  Rng rng(3);
+  const ScalingSeriesResult r = ScalingSeries(p).Estimate({0, 0, 0}, 2.4, flat, rng);
+  for (std::size_t n : r.particles_per_iteration) EXPECT_LE(n, 30u * 20u + 30u);
+  EXPECT_LE(r.poses_evaluated, 9u * (600u + 30u));
+}
+
+TEST(ScalingSeries, SameSeedSameResult) {
+  const PoseScorer score = [](const Pose2& x, int) { return -std::hypot(x.x - 0.3, x.y) - std::abs(x.yaw); };
+  const ScalingSeries search{ScalingSeriesParams{}};
+  Rng a(9), b(9);
+  const ScalingSeriesResult ra = search.Estimate({0, 0, 0}, 2.4, score, a);
+  const ScalingSeriesResult rb = search.Estimate({0, 0, 0}, 2.4, score, b);
+  EXPECT_EQ(ra.best.x, rb.best.x);
+  EXPECT_EQ(ra.best.y, rb.best.y);
+  EXPECT_EQ(ra.best.yaw, rb.best.yaw);
+  EXPECT_EQ(ra.particles_per_iteration, rb.particles_per_iteration);
+}
+
+TEST(Angles, WrapAndOrientationError) {
+  EXPECT_NEAR(WrapPi(3 * M_PI / 2), -M_PI_2, 1e-12);
+  EXPECT_NEAR(WrapPi(-M_PI), M_PI, 1e-12);  // (-pi, pi]
+  EXPECT_NEAR(WrapHalfPi(-M_PI_2), M_PI_2, 1e-12);
+  EXPECT_NEAR(WrapHalfPi(0.75 * M_PI), -0.25 * M_PI, 1e-12);
+  EXPECT_NEAR(OrientationError(0.1, 0.1 + M_PI), 0.0, 1e-12);
+  EXPECT_NEAR(OrientationError(0.0, M_PI_2), M_PI_2, 1e-12);
+  EXPECT_NEAR(OrientationError(-1.5, 1.5), M_PI - 3.0, 1e-12);
+}
+
+}  // namespace
+}  // namespace velopose::estimator

@@ -35,7 +35,8 @@ struct LikelihoodFieldParams {
   //            they neither pull the box away from the sensor nor reward switching a side on.
   //  kBalanced a_i + a_o = Delta with a_o^2 = a_i^2 + 2 sigma^2 ln((c - c3) / (c - c2)): also
   //            unbiased for points on the edge, but the inner part rewards interior points.
-  //  kStraddle a_i = a_o = Delta / 2, as Fig. 2 draws it: biased towards the sensor by ~sigma.
+  //  kStraddle a_i = a_o = Delta / 2, as Fig. 2 draws it: biased towards the sensor by
+  //            sigma^2 ln((c - c3) / (c - c2)) / Delta (3.6 cm at the defaults).
   enum class BandPlacement { kOutside, kBalanced, kStraddle };
   BandPlacement band_placement = BandPlacement::kOutside;
   // alpha of Eq. 3 multiplies every point's sum of integrals. 0 = the paper's normalisation
