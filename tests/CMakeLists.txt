@@ -5,13 +5,19 @@ add_library(velopose_test_support STATIC support/synthetic_cluster.cpp)
 target_include_directories(velopose_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(velopose_test_support PUBLIC velopose::estimator PRIVATE velopose_warnings)
 
+# Regenerates tools/examples/clusters/ (test_cli checks the committed files match it).
+add_executable(velopose-make-example-clusters support/make_example_clusters.cpp)
+target_link_libraries(velopose-make-example-clusters PRIVATE velopose_test_support velopose::io
+                      nlohmann_json::nlohmann_json velopose_warnings)
+
 # velopose_test(name [libs...]): tests/test_<name>.cpp as one gtest binary, registered with ctest.
 function(velopose_test name)
   add_executable(test_${name} test_${name}.cpp)
   target_link_libraries(test_${name} PRIVATE GTest::gtest_main velopose_test_support velopose_warnings ${ARGN})
   target_compile_definitions(test_${name} PRIVATE
     VELOPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    VELOPOSE_BINARY="$<TARGET_FILE:velopose>")
+    VELOPOSE_BINARY="$<TARGET_FILE:velopose>"
+    VELOPOSE_MAKE_EXAMPLES="$<TARGET_FILE:velopose-make-example-clusters>")
   gtest_discover_tests(test_${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
@@ -21,7 +27,8 @@ velopose_test(scaling_series)
 velopose_test(lfm_estimator)
 velopose_test(point_cloud velopose::io)
 velopose_test(estimator_params_yaml velopose::io)
-velopose_test(cli velopose::io)
+velopose_test(cli velopose::io nlohmann_json::nlohmann_json)
+add_dependencies(test_cli velopose velopose-make-example-clusters)
 
 if(VELOPOSE_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)

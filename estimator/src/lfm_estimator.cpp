@@ -58,20 +58,11 @@ double LikelihoodFieldEstimator::LogLikelihood(const PointsXY& points, const Eig
       sum += points.weight[i] * model.PointScore({mx * (c * dx + s * dy), my * (-s * dx + c * dy)}, vis);
     }
   } else {
-    // The hot path: rotation folded with the mirror, float lookups, one bilinear read per point.
-    const PrecomputedField& field = fields_[level];
-    const float a00 = static_cast<float>(mx * c), a01 = static_cast<float>(mx * s);
-    const float a10 = static_cast<float>(-my * s), a11 = static_cast<float>(my * c);
-    const float px = static_cast<float>(pose.x), py = static_cast<float>(pose.y);
-    const float* xs = points.x.data();
-    const float* ys = points.y.data();
-    const float* ws = points.weight.data();
-    float acc = 0.f;
-    for (std::size_t i = 0; i < n; ++i) {
-      const float dx = xs[i] - px, dy = ys[i] - py;
-      acc += ws[i] * field.Lookup(a00 * dx + a01 * dy, a10 * dx + a11 * dy, vis);
-    }
-    sum = acc;
+    // The hot path: rotation folded with the mirror, one bilinear read per point.
+    sum = fields_[level].WeightedSum(points.x.data(), points.y.data(), points.weight.data(), n,
+                                     static_cast<float>(mx * c), static_cast<float>(mx * s),
+                                     static_cast<float>(-my * s), static_cast<float>(my * c),
+                                     static_cast<float>(pose.x), static_cast<float>(pose.y), vis);
   }
   return alpha_ * sum;  // Eq. 2 in logs: log p(Z|X) = sum_i log p(q_i|X), eta_i dropped
 }

@@ -3,6 +3,10 @@
 #include <algorithm>
 #include <cmath>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace velopose::estimator {
 namespace {
 
@@ -235,6 +239,57 @@ PrecomputedField::PrecomputedField(const LikelihoodFieldModel& model, double res
       }
     }
   }
+}
+
+double PrecomputedField::WeightedSum(const float* xs, const float* ys, const float* ws, std::size_t n, float a00,
+                                     float a01, float a10, float a11, float tx, float ty, Visibility vis) const {
+  std::size_t i = 0;
+  float partial[4] = {0.f, 0.f, 0.f, 0.f};
+#if defined(__SSE2__)
+  // The same float operations as Lookup, lane by lane; the four lanes are summed in a fixed
+  // order, so the result is deterministic.
+  const float* grid = grids_[vis].data();
+  const __m128 m00 = _mm_set1_ps(a00), m01 = _mm_set1_ps(a01), m10 = _mm_set1_ps(a10), m11 = _mm_set1_ps(a11);
+  const __m128 vtx = _mm_set1_ps(tx), vty = _mm_set1_ps(ty);
+  const __m128 vx0 = _mm_set1_ps(x0_), vy0 = _mm_set1_ps(y0_), vinv = _mm_set1_ps(inv_resolution_);
+  const __m128 vmaxx = _mm_set1_ps(max_gx_), vmaxy = _mm_set1_ps(max_gy_), zero = _mm_setzero_ps();
+  __m128 acc = _mm_setzero_ps();
+  alignas(16) float fx_lane[4];
+  alignas(16) std::int32_t ix[4], iy[4];
+  for (; i + 4 <= n; i += 4) {
+    const __m128 dx = _mm_sub_ps(_mm_loadu_ps(xs + i), vtx);
+    const __m128 dy = _mm_sub_ps(_mm_loadu_ps(ys + i), vty);
+    const __m128 qx = _mm_add_ps(_mm_mul_ps(m00, dx), _mm_mul_ps(m01, dy));
+    const __m128 qy = _mm_add_ps(_mm_mul_ps(m10, dx), _mm_mul_ps(m11, dy));
+    const __m128 gx = _mm_min_ps(_mm_max_ps(_mm_mul_ps(_mm_sub_ps(qx, vx0), vinv), zero), vmaxx);
+    const __m128 gy = _mm_min_ps(_mm_max_ps(_mm_mul_ps(_mm_sub_ps(qy, vy0), vinv), zero), vmaxy);
+    const __m128i jx = _mm_cvttps_epi32(gx), jy = _mm_cvttps_epi32(gy);
+    const __m128 fx = _mm_sub_ps(gx, _mm_cvtepi32_ps(jx));
+    const __m128 fy = _mm_sub_ps(gy, _mm_cvtepi32_ps(jy));
+    _mm_store_si128(reinterpret_cast<__m128i*>(ix), jx);
+    _mm_store_si128(reinterpret_cast<__m128i*>(iy), jy);
+    _mm_store_ps(fx_lane, fx);
+    alignas(16) float v00[4], v01[4], v10[4], v11[4];
+    for (int k = 0; k < 4; ++k) {
+      const float* r0 = grid + static_cast<std::size_t>(iy[k]) * nx_ + ix[k];
+      v00[k] = r0[0];
+      v01[k] = r0[1];
+      v10[k] = r0[nx_];
+      v11[k] = r0[nx_ + 1];
+    }
+    const __m128 c00 = _mm_load_ps(v00), c01 = _mm_load_ps(v01), c10 = _mm_load_ps(v10), c11 = _mm_load_ps(v11);
+    const __m128 a = _mm_add_ps(c00, _mm_mul_ps(fx, _mm_sub_ps(c01, c00)));
+    const __m128 b = _mm_add_ps(c10, _mm_mul_ps(fx, _mm_sub_ps(c11, c10)));
+    const __m128 v = _mm_add_ps(a, _mm_mul_ps(fy, _mm_sub_ps(b, a)));
+    acc = _mm_add_ps(acc, _mm_mul_ps(_mm_loadu_ps(ws + i), v));
+  }
+  _mm_storeu_ps(partial, acc);
+#endif
+  for (; i < n; ++i) {
+    const float dx = xs[i] - tx, dy = ys[i] - ty;
+    partial[i & 3] += ws[i] * Lookup(a00 * dx + a01 * dy, a10 * dx + a11 * dy, vis);
+  }
+  return (static_cast<double>(partial[0]) + partial[1]) + (static_cast<double>(partial[2]) + partial[3]);
 }
 
 }  // namespace velopose::estimator

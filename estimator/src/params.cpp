@@ -97,8 +97,8 @@ bool EstimatorParams::Validate(std::string* error) const {
              p + "field_resolution", "in [0.002, sigma / 4]", field_resolution, error))
     return false;
   if (!Check(min_points >= 1, p + "min_points", ">= 1", min_points, error)) return false;
-  if (!Check(Finite(max_abs_coordinate) && max_abs_coordinate > 0,
-             p + "max_abs_coordinate", "> 0", max_abs_coordinate, error)) return false;
+  if (!Check(Finite(max_abs_coordinate) && max_abs_coordinate > 0 && max_abs_coordinate <= 1e5,
+             p + "max_abs_coordinate", "in (0, 1e5]", max_abs_coordinate, error)) return false;
   return true;
 }
 

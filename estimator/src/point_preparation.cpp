@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <numeric>
+#include <utility>
 
 namespace velopose::estimator {
 
@@ -31,24 +31,22 @@ PreparedPoints PreparePoints(const Cluster& cluster, double voxel_size, double m
     out.points.weight.assign(xs.size(), 1.f);
     return out;
   }
-  // Cell indices fit in 64 bits: |coordinate| <= max_abs_coordinate and voxel_size >= 1 mm.
-  std::vector<std::int64_t> cx(xs.size()), cy(xs.size());
+  // Cells sorted by (cx, cy), points within a cell in input order. |coordinate| <= 1e4 m and
+  // voxel_size >= 1 mm keep each index within 2^24, so one 64-bit key holds both.
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed(xs.size());
   for (std::size_t i = 0; i < xs.size(); ++i) {
-    cx[i] = static_cast<std::int64_t>(std::floor((xs[i] - ox) / voxel_size));
-    cy[i] = static_cast<std::int64_t>(std::floor((ys[i] - oy) / voxel_size));
+    const auto cx = static_cast<std::int64_t>(std::floor((xs[i] - ox) / voxel_size)) + (1 << 30);
+    const auto cy = static_cast<std::int64_t>(std::floor((ys[i] - oy) / voxel_size)) + (1 << 30);
+    keyed[i] = {(static_cast<std::uint64_t>(cx) << 32) | static_cast<std::uint64_t>(cy), static_cast<std::uint32_t>(i)};
   }
-  std::vector<std::size_t> order(xs.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    return cx[a] != cx[b] ? cx[a] < cx[b] : cy[a] < cy[b];
-  });
-  for (std::size_t k = 0; k < order.size();) {
-    const std::size_t first = order[k];
+  std::sort(keyed.begin(), keyed.end());
+  for (std::size_t k = 0; k < keyed.size();) {
+    const std::uint64_t key = keyed[k].first;
     double sx = 0, sy = 0;
     std::size_t n = 0;
-    for (; k < order.size() && cx[order[k]] == cx[first] && cy[order[k]] == cy[first]; ++k, ++n) {
-      sx += xs[order[k]];
-      sy += ys[order[k]];
+    for (; k < keyed.size() && keyed[k].first == key; ++k, ++n) {
+      sx += xs[keyed[k].second];
+      sy += ys[keyed[k].second];
     }
     out.points.x.push_back(static_cast<float>(sx / n));
     out.points.y.push_back(static_cast<float>(sy / n));

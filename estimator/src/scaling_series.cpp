@@ -6,15 +6,6 @@
 
 namespace velopose::estimator {
 
-bool Neighbourhood::Contains(const Pose2& p) const {
-  const double dx = p.x - centre.x;
-  const double dy = p.y - centre.y;
-  const double dyaw = WrapHalfPi(p.yaw - centre.yaw);
-  return (dx * dx + dy * dy) / (radius_xy * radius_xy) + (dyaw * dyaw) / (radius_yaw * radius_yaw) <= 1.0;
-}
-
-double UniformUnit(Rng& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
-
 namespace {
 
 // Uniform in the ellipsoid: uniform in the unit ball by rejection from the cube (52 % accepted).

@@ -1,1 +1,7 @@
+find_package(benchmark REQUIRED)
 
+# velopose-bench-estimator: one estimate at the paper's parameters for 100, 1000 and 10000
+# points, the exact erf model beside the precomputed field. docs/results.md quotes it.
+add_executable(velopose-bench-estimator bench_estimator.cpp)
+target_link_libraries(velopose-bench-estimator PRIVATE velopose::estimator velopose_test_support benchmark::benchmark
+                      velopose_warnings)

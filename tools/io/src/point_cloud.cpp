@@ -240,7 +240,8 @@ PointCloud ReadPcd(const std::string& path) {
       char* end = nullptr;
       const double v = std::strtod(s, &end);
       if (end == s || *end != '\0') throw InputError(where + ": field '" + fields[f].name + "': not a number: '" + t[k] + "'");
-      store(p, f, v);
+      // An F4 field holds floats: read its text as the float a binary file would have held.
+      store(p, f, fields[f].type == 'F' && fields[f].size == 4 ? static_cast<float>(v) : v);
       k += fields[f].count;
     }
     ++p;

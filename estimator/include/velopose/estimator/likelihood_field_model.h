@@ -117,6 +117,11 @@ class PrecomputedField {
     const float b = row1[0] + fx * (row1[1] - row1[0]);
     return a + fy * (b - a);
   }
+  // sum_i w_i Lookup(A (p_i - t)) for points p_i = (xs[i], ys[i]), A = [a00 a01; a10 a11] the
+  // rotation and mirror into the vehicle frame and t = (tx, ty) the pose's position: the hot
+  // loop of the estimator, four points at a time with SSE2 where the target has it.
+  double WeightedSum(const float* xs, const float* ys, const float* ws, std::size_t n, float a00, float a01,
+                     float a10, float a11, float tx, float ty, Visibility visibility) const;
   double resolution() const { return 1.0 / inv_resolution_; }
 
  private:

@@ -89,7 +89,8 @@ struct EstimatorParams {
   // 11 MB for the 8 relaxed levels; 0.02 m misses the exact model's optimum by up to 1.3 cm.
   double field_resolution = 0.01;
   int min_points = 3;              // fewer valid points give Status::kTooFewPoints
-  // Points farther than this from the sensor origin in x or y [m] are dropped as invalid.
+  // Points farther than this from the sensor origin in x or y [m] are dropped as invalid
+  // (at most 1e5: keeps voxel indices within 32 bits).
   double max_abs_coordinate = 1.0e4;
 
   bool Validate(std::string* error) const;

@@ -20,12 +20,20 @@ struct Neighbourhood {
   Pose2 centre;
   double radius_xy;   // [m]
   double radius_yaw;  // [rad]
-  bool Contains(const Pose2& p) const;
+  bool Contains(const Pose2& p) const {
+    const double dx = p.x - centre.x;
+    const double dy = p.y - centre.y;
+    const double r2 = radius_xy * radius_xy;
+    const double d2 = dx * dx + dy * dy;
+    if (d2 > r2) return false;  // most tests end here, before the angle
+    const double dyaw = WrapHalfPi(p.yaw - centre.yaw);
+    return d2 / r2 + (dyaw * dyaw) / (radius_yaw * radius_yaw) <= 1.0;
+  }
 };
 
 // Uniform draw in the unit interval [0, 1) from 53 bits of the generator: the same bytes on any
 // standard library, unlike std::uniform_real_distribution.
-double UniformUnit(Rng& rng);
+inline double UniformUnit(Rng& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
 
 // Rejection Sampling of Algorithm 1 (lines 4, 10) with Petrovskaya's even-density cover of a
 // union of neighbourhoods: for each neighbourhood in turn, count the particles already inside it,
