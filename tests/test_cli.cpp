@@ -1,1 +1,159 @@
+// `velopose estimate` end to end: the bundled examples, many files with bad ones among them,
+// parameters, help and exit codes. Runs the real binary.
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int exit_code;
+  std::string out;  // stdout
+  std::string err;  // stderr
+};
+
+Result Velopose(const std::string& args) {
+  const fs::path err = fs::temp_directory_path() / ("velopose_cli_err_" + std::to_string(::getpid()));
+  const std::string cmd = std::string(VELOPOSE_BINARY) + " " + args + " 2>" + err.string();
+  FILE* pipe = ::popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, pipe)) > 0;) out.append(buf, n);
+  const int status = ::pclose(pipe);
+  std::ifstream in(err);
+  std::stringstream e;
+  e << in.rdbuf();
+  fs::remove(err);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out, e.str()};
+}
+
+std::vector<nlohmann::json> Lines(const std::string& out) {
+  std::vector<nlohmann::json> lines;
+  std::istringstream in(out);
+  for (std::string line; std::getline(in, line);) lines.push_back(nlohmann::json::parse(line));
+  return lines;
+}
+
+const std::string kExamples = std::string(VELOPOSE_SOURCE_DIR) + "/tools/examples/clusters";
+
+TEST(Cli, EstimatesTheBundledExamplesNearTheirTruth) {
+  std::ifstream in(kExamples + "/truth.json");
+  const nlohmann::json truth = nlohmann::json::parse(in);
+  std::string args = "estimate";
+  for (const auto& t : truth) args += " " + kExamples + "/" + t["file"].get<std::string>();
+  const Result r = Velopose(args);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::vector<nlohmann::json> lines = Lines(r.out);
+  ASSERT_EQ(lines.size(), truth.size());
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    const nlohmann::json& l = lines[i];
+    const nlohmann::json& t = truth[i];
+    EXPECT_EQ(l["status"], "ok") << l.dump();
+    EXPECT_EQ(l["reason"], "");
+    EXPECT_EQ(l["method"], "lfm");
+    EXPECT_EQ(l["num_points"], t["num_points"]);
+    EXPECT_LT(std::hypot(l["x"].get<double>() - t["x"].get<double>(), l["y"].get<double>() - t["y"].get<double>()), 0.05)
+        << l.dump();
+    double dyaw = std::remainder(l["yaw"].get<double>() - t["yaw"].get<double>(), M_PI);
+    EXPECT_LT(std::abs(dyaw), 1.0 * M_PI / 180) << l.dump();
+    EXPECT_GT(l["yaw"].get<double>(), -M_PI_2 - 1e-12);
+    EXPECT_LE(l["yaw"].get<double>(), M_PI_2 + 1e-12);
+    EXPECT_GT(l["elapsed_ms"].get<double>(), 0.0);
+  }
+}
+
+TEST(Cli, ExamplesAreReproducibleFromTheirGenerator) {
+  const fs::path dir = fs::temp_directory_path() / ("velopose_examples_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  ASSERT_EQ(std::system((std::string(VELOPOSE_MAKE_EXAMPLES) + " " + dir.string()).c_str()), 0);
+  for (const auto& entry : fs::directory_iterator(kExamples)) {
+    std::ifstream a(entry.path(), std::ios::binary), b(dir / entry.path().filename(), std::ios::binary);
+    const std::string sa((std::istreambuf_iterator<char>(a)), {}), sb((std::istreambuf_iterator<char>(b)), {});
+    EXPECT_EQ(sa, sb) << entry.path() << " differs from what velopose-make-example-clusters writes";
+  }
+  fs::remove_all(dir);
+}
+
+TEST(Cli, BadFilesGetAnErrorLineTheOthersStillRun) {
+  const fs::path dir = fs::temp_directory_path() / ("velopose_cli_bad_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "broken.pcd") << "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nPOINTS 5\nDATA ascii\n1 2 3\n";
+  std::ofstream(dir / "odd.bin") << "123";
+  const Result r = Velopose("estimate " + (dir / "missing.pcd").string() + " " + kExamples + "/car_corner_15m.pcd " +
+                         (dir / "broken.pcd").string() + " " + (dir / "odd.bin").string());
+  EXPECT_EQ(r.exit_code, 2);
+  const std::vector<nlohmann::json> lines = Lines(r.out);
+  ASSERT_EQ(lines.size(), 4u);
+  EXPECT_EQ(lines[0]["status"], "error");
+  EXPECT_EQ(lines[0]["reason"], (dir / "missing.pcd").string() + ": cannot open: No such file or directory");
+  EXPECT_EQ(lines[1]["status"], "ok");
+  EXPECT_EQ(lines[2]["status"], "error");
+  EXPECT_NE(lines[2]["reason"].get<std::string>().find("header says POINTS 5"), std::string::npos) << lines[2].dump();
+  EXPECT_NE(lines[3]["reason"].get<std::string>().find("not a multiple of 16"), std::string::npos) << lines[3].dump();
+  fs::remove_all(dir);
+}
+
+TEST(Cli, TooFewPointsIsAnErrorLineWithAReason) {
+  const fs::path path = fs::temp_directory_path() / ("velopose_cli_two_" + std::to_string(::getpid()) + ".pcd");
+  std::ofstream(path) << "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nPOINTS 2\nDATA ascii\n10 0 0\n10 1 nan\n";
+  const Result r = Velopose("estimate " + path.string());
+  const std::vector<nlohmann::json> lines = Lines(r.out);
+  ASSERT_EQ(lines.size(), 1u);
+  EXPECT_EQ(lines[0]["status"], "error");
+  EXPECT_EQ(lines[0]["reason"], "too_few_points: needs at least 3 valid points, got 1 (1 dropped as non-finite or too far)");
+  EXPECT_EQ(lines[0]["num_dropped"], 1);
+  EXPECT_EQ(r.exit_code, 0);  // the file was fine; the cluster simply has no pose
+  fs::remove(path);
+}
+
+TEST(Cli, SameSeedSameOutput) {
+  const std::string args = "estimate --seed 5 " + kExamples + "/car_rear_quarter_25m.pcd";
+  nlohmann::json a = Lines(Velopose(args).out).at(0), b = Lines(Velopose(args).out).at(0);
+  a.erase("elapsed_ms");
+  b.erase("elapsed_ms");
+  EXPECT_EQ(a.dump(), b.dump());
+}
+
+TEST(Cli, ParamsFileAndItsErrors) {
+  const fs::path path = fs::temp_directory_path() / ("velopose_cli_params_" + std::to_string(::getpid()) + ".yaml");
+  std::ofstream(path) << "search: {particles_per_neighbourhood: 40}\nmodel: {sigma: 0.08}\n";
+  Result r = Velopose("estimate --print-params --params " + path.string());
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("particles_per_neighbourhood: 40"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("sigma: 0.08"), std::string::npos) << r.out;
+  r = Velopose("estimate --params " + path.string() + " " + kExamples + "/car_corner_15m.pcd");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(Lines(r.out).at(0)["status"], "ok");
+  std::ofstream(path) << "search: {iterations: 0}\n";
+  r = Velopose("estimate --params " + path.string() + " " + kExamples + "/car_corner_15m.pcd");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.out, "");
+  EXPECT_EQ(r.err, "velopose estimate: " + path.string() + ": ScalingSeriesParams::iterations must be in [1, 64] (got 0)\n");
+  fs::remove(path);
+}
+
+TEST(Cli, HelpAndUsageErrors) {
+  Result r = Velopose("estimate --help");
+  EXPECT_EQ(r.exit_code, 0);
+  for (const char* option : {"--method", "--seed", "--params", "--print-params", "PCD", "KITTI"}) {
+    EXPECT_NE(r.out.find(option), std::string::npos) << option << " missing from --help:\n" << r.out;
+  }
+  r = Velopose("estimate --method nope x.pcd");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--method"), std::string::npos) << r.err;
+  r = Velopose("");
+  EXPECT_EQ(r.exit_code, 2);
+  r = Velopose("estimate");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("no CLOUD given"), std::string::npos) << r.err;
+}
+
+}  // namespace
