@@ -10,6 +10,10 @@ add_executable(velopose-make-example-clusters support/make_example_clusters.cpp)
 target_link_libraries(velopose-make-example-clusters PRIVATE velopose_test_support velopose::io
                       nlohmann_json::nlohmann_json velopose_warnings)
 
+# The estimator over the tests' synthetic grid, per parameter file (docs/estimator.md).
+add_executable(velopose-synthetic-accuracy support/synthetic_accuracy.cpp)
+target_link_libraries(velopose-synthetic-accuracy PRIVATE velopose_test_support velopose::io velopose_warnings)
+
 # velopose_test(name [libs...]): tests/test_<name>.cpp as one gtest binary, registered with ctest.
 function(velopose_test name)
   add_executable(test_${name} test_${name}.cpp)
@@ -32,4 +36,10 @@ add_dependencies(test_cli velopose velopose-make-example-clusters)
 
 if(VELOPOSE_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
+endif()
+
+# The benchmark binary runs (timings are read from it by hand: docs/results.md).
+if(VELOPOSE_BUILD_BENCHMARKS)
+  add_test(NAME bench_estimator_runs
+           COMMAND velopose-bench-estimator --benchmark_min_time=0.01 --benchmark_filter=Field/1000)
 endif()

@@ -16,6 +16,7 @@ namespace {
 using synthetic::BoxTarget;
 using synthetic::SyntheticCluster;
 using synthetic::SyntheticScanParams;
+using synthetic::TargetGrid;
 
 constexpr double kDeg = M_PI / 180.0;
 
@@ -28,23 +29,6 @@ double Mean(const std::vector<double>& v) {
   double s = 0;
   for (double x : v) s += x;
   return s / v.size();
-}
-
-// Targets at 5..40 m, eight bearings, twelve headings (offset per bearing so that end-on and
-// broadside views, and everything between, all occur).
-std::vector<BoxTarget> TargetGrid(int headings = 12) {
-  std::vector<BoxTarget> targets;
-  for (double range : {5.0, 7.5, 10.0, 15.0, 20.0, 25.0, 30.0, 35.0, 40.0}) {
-    for (int b = 0; b < 8; ++b) {
-      const double bearing = b * M_PI / 4 + 0.1 * range;
-      for (int h = 0; h < headings; ++h) {
-        BoxTarget t;
-        t.pose = {range * std::cos(bearing), range * std::sin(bearing), WrapHalfPi(h * M_PI / headings + 0.05 * b)};
-        targets.push_back(t);
-      }
-    }
-  }
-  return targets;
 }
 
 std::vector<Cluster> Clusters(const std::vector<BoxTarget>& targets, std::uint64_t seed) {

@@ -19,6 +19,22 @@ double Gaussian(estimator::Rng& rng) {
   return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
 }
 
+std::vector<BoxTarget> TargetGrid(int headings) {
+  std::vector<BoxTarget> targets;
+  for (double range : {5.0, 7.5, 10.0, 15.0, 20.0, 25.0, 30.0, 35.0, 40.0}) {
+    for (int b = 0; b < 8; ++b) {
+      const double bearing = b * M_PI / 4 + 0.1 * range;
+      for (int h = 0; h < headings; ++h) {
+        BoxTarget t;
+        t.pose = {range * std::cos(bearing), range * std::sin(bearing),
+                  estimator::WrapHalfPi(h * M_PI / headings + 0.05 * b)};
+        targets.push_back(t);
+      }
+    }
+  }
+  return targets;
+}
+
 estimator::Cluster SyntheticCluster(const BoxTarget& box, const SyntheticScanParams& params, estimator::Rng& rng) {
   const double c = std::cos(box.pose.yaw), s = std::sin(box.pose.yaw);
   const double hx = 0.5 * box.length, hy = 0.5 * box.width;

@@ -31,6 +31,11 @@ std::vector<double> Hdl64eElevations();
 // Points on `box` as seen from a sensor at (0, 0, sensor_height); z is relative to the sensor.
 estimator::Cluster SyntheticCluster(const BoxTarget& box, const SyntheticScanParams& params, estimator::Rng& rng);
 
+// The evaluation grid of the estimator's tests and of velopose-synthetic-accuracy: boxes at
+// 5, 7.5, 10, 15, ..., 40 m, eight bearings, `headings` headings offset per bearing, so that
+// end-on and broadside views and everything between occur.
+std::vector<BoxTarget> TargetGrid(int headings = 12);
+
 // Standard normal draw from the generator (Box-Muller), portable across standard libraries.
 double Gaussian(estimator::Rng& rng);
 

@@ -1,0 +1,5 @@
+# 2 with the bands split across the edge so that the optimum sits on it (estimator-notes.md).
+model: {band_placement: balanced, hidden_edge_gap: 0}
+search: {refine_evaluations: 0}
+voxel_size: 0.1
+voxel_weight_exponent: 0

@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# Installs what velopose needs to build and test from Debian 12's packages. Run as root; does
+# nothing when everything is there already. Used by tools/run.sh and tools/test.sh.
+set -euo pipefail
+
+packages=(
+  cmake ninja-build g++ pkg-config
+  libeigen3-dev libopencv-core-dev libopencv-imgproc-dev   # estimator
+  libcli11-dev nlohmann-json3-dev libyaml-cpp-dev          # command line, formats
+  libgtest-dev libgmock-dev libbenchmark-dev               # tests, benchmarks
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  exit 0
+fi
+if [ "$(id -u)" -ne 0 ]; then
+  echo "velopose setup: missing packages: ${missing[*]}; run as root or install them with apt-get" >&2
+  exit 1
+fi
+echo "velopose setup: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+apt-get update -qq
+apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
