@@ -170,7 +170,9 @@ TEST(BandPlacement, TruePoseBeatsFiveCentimetreShifts) {
   const double truth = score(0, 0);
   for (double dx : {-0.05, 0.0, 0.05}) {
     for (double dy : {-0.05, 0.0, 0.05}) {
-      if (dx != 0 || dy != 0) EXPECT_GT(truth, score(dx, dy)) << dx << " " << dy;
+      if (dx != 0 || dy != 0) {
+        EXPECT_GT(truth, score(dx, dy)) << dx << " " << dy;
+      }
     }
   }
 }
