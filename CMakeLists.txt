@@ -30,6 +30,7 @@ target_compile_options(velopose_warnings INTERFACE -Wall -Wextra -Wpedantic -Wsh
                        $<$<BOOL:${VELOPOSE_WERROR}>:-Werror>)
 
 add_subdirectory(estimator)
+add_subdirectory(sim)
 add_subdirectory(tools)
 
 include(CTest)

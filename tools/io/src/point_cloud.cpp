@@ -1,5 +1,7 @@
 #include "velopose/io/point_cloud.h"
 
+#include "velopose/io/atomic_file.h"
+
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -329,10 +331,7 @@ void WritePcd(const std::string& path, const PointCloud& cloud, PcdEncoding enco
     }
     if (encoding == PcdEncoding::kAscii) body += '\n';
   }
-  std::ofstream file(path, std::ios::binary | std::ios::trunc);
-  if (!file) throw std::runtime_error(path + ": cannot write: " + std::strerror(errno));
-  file.write(body.data(), static_cast<std::streamsize>(body.size()));
-  if (!file) throw std::runtime_error(path + ": write failed");
+  WriteFileAtomically(path, body);
 }
 
 void WriteKittiBin(const std::string& path, const PointCloud& cloud) {
@@ -344,10 +343,7 @@ void WriteKittiBin(const std::string& path, const PointCloud& cloud) {
                         intensity ? static_cast<float>((*intensity)[i]) : 0.f};
     body.append(reinterpret_cast<const char*>(v), 16);
   }
-  std::ofstream file(path, std::ios::binary | std::ios::trunc);
-  if (!file) throw std::runtime_error(path + ": cannot write: " + std::strerror(errno));
-  file.write(body.data(), static_cast<std::streamsize>(body.size()));
-  if (!file) throw std::runtime_error(path + ": write failed");
+  WriteFileAtomically(path, body);
 }
 
 }  // namespace velopose::io

@@ -35,7 +35,8 @@ PointCloud ReadCloud(const std::string& path);
 enum class PcdEncoding { kAscii, kBinary };
 
 // Writes xyz and the extra fields (as F4, or U2/U4 for fields named ring and label) to a PCD
-// v0.7 file that PCL, Open3D and CloudCompare open. Throws std::runtime_error on I/O failure.
+// v0.7 file that PCL, Open3D and CloudCompare open, atomically (atomic_file.h). Throws
+// std::runtime_error on I/O failure.
 void WritePcd(const std::string& path, const PointCloud& cloud, PcdEncoding encoding);
 
 // Writes xyz and the field "intensity" (0 if absent) as KITTI float32 quadruples.

@@ -1,0 +1,45 @@
+#pragma once
+// Ray-casts one spin of the HDL-64E S2 in a world of ground, static scenery and moving vehicle
+// boxes with Embree, motion during the spin included.
+
+#include <cstdint>
+#include <memory>
+
+#include "velopose/sim/hdl64e_model.h"
+#include "velopose/sim/scan.h"
+#include "velopose/sim/world.h"
+
+namespace velopose::sim {
+
+class EmbreeScene;
+
+class Hdl64eScanner {
+ public:
+  // Builds the static part of the Embree scene once. Throws std::runtime_error if Embree fails.
+  Hdl64eScanner(Hdl64eModel model, const StaticWorld& world);
+  ~Hdl64eScanner();
+  Hdl64eScanner(const Hdl64eScanner&) = delete;
+  Hdl64eScanner& operator=(const Hdl64eScanner&) = delete;
+
+  // One spin from `start` to `end` (end.time - start.time should be the spin's duration; the
+  // poses in between are interpolated, the rotation by slerp). A vehicle present in only one of
+  // the two states keeps that pose for the whole spin. Noise comes from a counter-based
+  // generator keyed by `seed` and the ray: the same seed gives the same bytes with any number
+  // of `threads` (0 = all cores).
+  Scan Spin(const WorldState& start, const WorldState& end, std::uint64_t seed, std::int64_t frame = 0,
+            int threads = 0);
+
+  const Hdl64eModel& model() const { return model_; }
+
+ private:
+  Hdl64eModel model_;
+  StaticWorld world_;
+  std::unique_ptr<EmbreeScene> scene_;
+};
+
+// design.md's xy-occlusion: `target`'s footprint is behind other footprints (`others`, world
+// frame) at every bearing it spans from `sensor_xy`, sampled every `bearing_step` radians.
+bool XyOccluded(const Eigen::Vector2d& sensor_xy, const std::vector<Eigen::Vector2d>& target,
+                const std::vector<std::vector<Eigen::Vector2d>>& others, double bearing_step);
+
+}  // namespace velopose::sim

@@ -1,0 +1,156 @@
+#include "velopose/io/scan_io.h"
+
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "velopose/io/atomic_file.h"
+
+namespace velopose::io {
+namespace {
+
+using nlohmann::json;
+
+json PoseJson(const sim::PlanarPose& p) { return {{"x", p.x}, {"y", p.y}, {"yaw", p.yaw}}; }
+json SensorJson(const sim::SensorPose& p) { return {{"x", p.x}, {"y", p.y}, {"z", p.z}, {"yaw", p.yaw}}; }
+
+// Reads j[key] as T, or throws naming the file and the key's path.
+template <typename T>
+T Field(const json& j, const char* key, const std::string& where) {
+  if (!j.is_object() || !j.contains(key)) throw InputError(where + "." + key + ": missing");
+  try {
+    return j.at(key).get<T>();
+  } catch (const json::exception&) {
+    throw InputError(where + "." + key + ": wrong type (" + std::string(j.at(key).type_name()) + ")");
+  }
+}
+
+sim::PlanarPose ParsePose(const json& j, const char* key, const std::string& where) {
+  if (!j.contains(key) || !j[key].is_object()) throw InputError(where + "." + key + ": missing pose object");
+  const std::string w = where + "." + key;
+  return {Field<double>(j[key], "x", w), Field<double>(j[key], "y", w), Field<double>(j[key], "yaw", w)};
+}
+
+sim::SensorPose ParseSensor(const json& j, const char* key, const std::string& where) {
+  if (!j.contains(key) || !j[key].is_object()) throw InputError(where + "." + key + ": missing pose object");
+  const std::string w = where + "." + key;
+  return {Field<double>(j[key], "x", w), Field<double>(j[key], "y", w), Field<double>(j[key], "z", w),
+          Field<double>(j[key], "yaw", w)};
+}
+
+}  // namespace
+
+PointCloud ScanToCloud(const sim::Scan& scan) {
+  PointCloud c;
+  const std::size_t n = scan.points.size();
+  c.xyz.resize(n);
+  c.field_names = {"intensity", "ring", "time", "label"};
+  c.field_values.assign(4, std::vector<double>(n));
+  for (std::size_t i = 0; i < n; ++i) {
+    const sim::ScanPoint& p = scan.points[i];
+    c.xyz[i] = {p.x, p.y, p.z};
+    c.field_values[0][i] = p.intensity;
+    c.field_values[1][i] = p.ring;
+    c.field_values[2][i] = p.time;
+    c.field_values[3][i] = p.label;
+  }
+  return c;
+}
+
+std::vector<sim::ScanPoint> CloudToScanPoints(const PointCloud& cloud, const std::string& path) {
+  const std::vector<double>* f[4];
+  const char* names[4] = {"intensity", "ring", "time", "label"};
+  for (int k = 0; k < 4; ++k) {
+    f[k] = cloud.Field(names[k]);
+    if (f[k] == nullptr) throw InputError(path + ": not a velopose scan: no field '" + names[k] + "'");
+  }
+  std::vector<sim::ScanPoint> points(cloud.xyz.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    points[i] = {cloud.xyz[i].x(), cloud.xyz[i].y(), cloud.xyz[i].z(), static_cast<float>((*f[0])[i]),
+                 static_cast<std::uint16_t>((*f[1])[i]), static_cast<float>((*f[2])[i]),
+                 static_cast<std::uint32_t>((*f[3])[i])};
+  }
+  return points;
+}
+
+void WriteScanPcd(const std::string& path, const sim::Scan& scan) {
+  WritePcd(path, ScanToCloud(scan), PcdEncoding::kBinary);
+}
+
+void WriteScanKittiBin(const std::string& path, const sim::Scan& scan) {
+  PointCloud c;
+  c.xyz.reserve(scan.points.size());
+  c.field_names = {"intensity"};
+  c.field_values.assign(1, {});
+  for (const sim::ScanPoint& p : scan.points) {
+    c.xyz.emplace_back(p.x, p.y, p.z);
+    c.field_values[0].push_back(p.intensity / 255.0);  // KITTI reflectance is in [0, 1]
+  }
+  WriteKittiBin(path, c);
+}
+
+std::string LabelsToJson(const sim::GroundTruth& t) {
+  json objects = json::array();
+  for (const sim::ObjectTruth& o : t.objects) {
+    objects.push_back({{"id", o.id}, {"sumo_id", o.sumo_id}, {"type", o.type}, {"length", o.length},
+                       {"width", o.width}, {"height", o.height}, {"pose", PoseJson(o.pose)},
+                       {"pose_world", PoseJson(o.pose_world)}, {"reference_time", o.reference_time},
+                       {"pose_end", PoseJson(o.pose_end)}, {"pose_end_world", PoseJson(o.pose_end_world)},
+                       {"num_points", o.num_points}, {"range", o.range}, {"xy_occluded", o.xy_occluded}});
+  }
+  const json j = {{"frame", t.frame},
+                  {"time_start", t.time_start},
+                  {"time_end", t.time_end},
+                  {"sensor_pose_world", SensorJson(t.sensor_pose_world)},
+                  {"sensor_pose_end_world", SensorJson(t.sensor_pose_end_world)},
+                  {"objects", objects}};
+  return j.dump(1) + "\n";
+}
+
+void WriteLabelsJson(const std::string& path, const sim::GroundTruth& truth) {
+  WriteFileAtomically(path, LabelsToJson(truth));
+}
+
+sim::GroundTruth ReadLabelsJson(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot open labels file");
+  json j;
+  try {
+    j = json::parse(in);
+  } catch (const json::parse_error& e) {
+    throw InputError(path + ": not valid JSON: " + e.what());
+  }
+  sim::GroundTruth t;
+  const std::string where = path + ": labels";
+  t.frame = Field<std::int64_t>(j, "frame", where);
+  t.time_start = Field<double>(j, "time_start", where);
+  t.time_end = Field<double>(j, "time_end", where);
+  t.sensor_pose_world = ParseSensor(j, "sensor_pose_world", where);
+  t.sensor_pose_end_world = j.contains("sensor_pose_end_world") ? ParseSensor(j, "sensor_pose_end_world", where)
+                                                                : t.sensor_pose_world;
+  if (!j.contains("objects") || !j["objects"].is_array()) throw InputError(where + ".objects: missing list");
+  for (std::size_t i = 0; i < j["objects"].size(); ++i) {
+    const json& o = j["objects"][i];
+    const std::string w = where + ".objects[" + std::to_string(i) + "]";
+    sim::ObjectTruth ot;
+    ot.id = Field<std::uint32_t>(o, "id", w);
+    ot.sumo_id = o.value("sumo_id", "");
+    ot.type = o.value("type", "");
+    ot.length = Field<double>(o, "length", w);
+    ot.width = Field<double>(o, "width", w);
+    ot.height = Field<double>(o, "height", w);
+    ot.pose = ParsePose(o, "pose", w);
+    ot.pose_world = ParsePose(o, "pose_world", w);
+    ot.reference_time = o.value("reference_time", 0.0);
+    ot.pose_end = ParsePose(o, "pose_end", w);
+    ot.pose_end_world = ParsePose(o, "pose_end_world", w);
+    ot.num_points = Field<std::size_t>(o, "num_points", w);
+    ot.range = Field<double>(o, "range", w);
+    ot.xy_occluded = Field<bool>(o, "xy_occluded", w);
+    t.objects.push_back(ot);
+  }
+  return t;
+}
+
+}  // namespace velopose::io
