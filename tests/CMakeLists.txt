@@ -32,6 +32,7 @@ velopose_test(lfm_estimator)
 velopose_test(point_cloud velopose::io)
 velopose_test(estimator_params_yaml velopose::io)
 velopose_test(hdl64e_scanner velopose::sim velopose::io)
+velopose_test(scan_io velopose::io)
 velopose_test(cli velopose::io nlohmann_json::nlohmann_json)
 add_dependencies(test_cli velopose velopose-make-example-clusters)
 

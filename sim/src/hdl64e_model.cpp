@@ -43,7 +43,8 @@ Hdl64eModel::Hdl64eModel(const Hdl64eCalibration& calibration, const Hdl64eParam
   const std::vector<int> ring = calibration_.RingOfLaser();
   for (const LaserCalibration& l : calibration_.lasers) {
     beams_.push_back({l.laser_id, ring[l.laser_id], l.vert_correction, std::cos(l.vert_correction),
-                      std::sin(l.vert_correction), l.rot_correction, l.vert_offset_correction,
+                      std::sin(l.vert_correction), l.rot_correction, std::cos(l.rot_correction),
+                      std::sin(l.rot_correction), l.vert_offset_correction,
                       l.horiz_offset_correction});
   }
   std::sort(beams_.begin(), beams_.end(), [](const Beam& a, const Beam& b) { return a.ring < b.ring; });

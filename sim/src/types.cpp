@@ -5,6 +5,9 @@
 namespace velopose::sim {
 
 double WrapAngle(double a) {
+  if (a > -M_PI && a <= M_PI) return a;
+  if (a > M_PI && a <= 3 * M_PI) return a - 2 * M_PI;
+  if (a > -3 * M_PI && a <= -M_PI) return a + 2 * M_PI;
   a = std::remainder(a, 2.0 * M_PI);
   if (a <= -M_PI) a += 2.0 * M_PI;
   return a;

@@ -5,3 +5,7 @@ find_package(benchmark REQUIRED)
 add_executable(velopose-bench-estimator bench_estimator.cpp)
 target_link_libraries(velopose-bench-estimator PRIVATE velopose::estimator velopose_test_support benchmark::benchmark
                       velopose_warnings)
+
+# velopose-bench-sim: a full HDL-64E spin of a crossroads beside the bare Embree loop.
+add_executable(velopose-bench-sim bench_sim.cpp)
+target_link_libraries(velopose-bench-sim PRIVATE velopose::sim velopose::io benchmark::benchmark velopose_warnings)

@@ -44,6 +44,7 @@ struct Beam {
   double elevation;  // [rad]
   double cos_elevation, sin_elevation;
   double rot_correction;
+  double cos_rot_correction, sin_rot_correction;
   double vert_offset, horiz_offset;
 };
 

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <vector>
 
 #include "velopose/sim/hdl64e_model.h"
 #include "velopose/sim/scan.h"
@@ -28,13 +29,30 @@ class Hdl64eScanner {
   // of `threads` (0 = all cores).
   Scan Spin(const WorldState& start, const WorldState& end, std::uint64_t seed, std::int64_t frame = 0,
             int threads = 0);
+  // The same into `scan`, reusing its memory: a loop over frames that passes the same Scan
+  // avoids allocating (and, on a VM, page-faulting) 3 MB per spin.
+  void Spin(const WorldState& start, const WorldState& end, std::uint64_t seed, Scan* scan, std::int64_t frame = 0,
+            int threads = 0);
 
   const Hdl64eModel& model() const { return model_; }
+
+  // For benchmarks: the limit of the hardware. Traces the rays of one spin, from the ego's pose
+  // at the last Spin's start, against the scene as that Spin placed it, in the same 16-wide
+  // coherent packets and nothing else (rays prepared once and cached). Returns the hits.
+  std::size_t TraceBare(int threads = 0);
 
  private:
   Hdl64eModel model_;
   StaticWorld world_;
   std::unique_ptr<EmbreeScene> scene_;
+  PlanarPose last_ego_;
+  std::vector<std::vector<ScanPoint>> chunk_points_;  // per work unit, reused across spins
+  struct SensorRay {
+    float o[3], d[3];  // origin and unit direction in the sensor frame
+  };
+  std::vector<SensorRay> rays_;  // [column * 64 + beam], built once
+  struct BarePackets;
+  std::unique_ptr<BarePackets> bare_;
 };
 
 // design.md's xy-occlusion: `target`'s footprint is behind other footprints (`others`, world
