@@ -143,7 +143,9 @@ TEST(Hdl64eScanner, LabelledPointsLieOnTheirBoxes) {
   }
   // The near face of the first box (4.4 m long, at 15 m, yaw 0) is at x = 12.8.
   for (const ScanPoint& p : scan.points) {
-    if (p.label == 1 && std::abs(p.y) < 0.8f && p.z < -0.4f) EXPECT_NEAR(p.x, 15.0 - 2.2, 1e-3);
+    if (p.label == 1 && std::abs(p.y) < 0.8f && p.z < -0.4f) {
+      EXPECT_NEAR(p.x, 15.0 - 2.2, 1e-3);
+    }
   }
 }
 

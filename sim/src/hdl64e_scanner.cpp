@@ -9,6 +9,7 @@
 #include <embree3/rtcore.h>
 #include <pmmintrin.h>
 #include <xmmintrin.h>
+#include <emmintrin.h>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -22,6 +23,7 @@
 #include <limits>
 #include <map>
 #include <unordered_map>
+#include <memory>
 #include <stdexcept>
 
 namespace velopose::sim {
@@ -61,12 +63,10 @@ inline double NormalQuantile(double p) {
 }
 
 // The unit box of every vehicle: [-1/2, 1/2] x [-1/2, 1/2] x [0, 1], two triangles per face.
-// Faces in order +x, -x, +y, -y, +z, -z: face = primID / 2.
 constexpr float kBoxVertices[8][3] = {{-0.5f, -0.5f, 0.f}, {0.5f, -0.5f, 0.f}, {0.5f, 0.5f, 0.f}, {-0.5f, 0.5f, 0.f},
                                       {-0.5f, -0.5f, 1.f}, {0.5f, -0.5f, 1.f}, {0.5f, 0.5f, 1.f}, {-0.5f, 0.5f, 1.f}};
 constexpr unsigned kBoxTriangles[12][3] = {{1, 2, 6}, {1, 6, 5}, {0, 4, 7}, {0, 7, 3}, {3, 7, 6}, {3, 6, 2},
                                            {0, 1, 5}, {0, 5, 4}, {4, 5, 6}, {4, 6, 7}, {0, 3, 2}, {0, 2, 1}};
-constexpr double kBoxNormals[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
 
 struct Mesh {
   std::vector<float> vertices;   // x y z
@@ -163,21 +163,18 @@ class EmbreeScene {
     rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_LOW);
 
     // The static world in a scene of its own, instanced once with the identity, so that a
-    // spin's commit rebuilds only the top level over the instances: the ground (one big quad at
-    // z = 0) and the scenery (boxes and extruded buildings in one mesh, reflectivity per
-    // triangle). Hits on it carry instID = static_instance_ and geomID = ground_id_ or static_id_.
+    // spin's commit rebuilds only the top level over the instances: one mesh of the ground (a
+    // big quad at z = 0) and the scenery (boxes, extruded buildings), reflectivity per triangle.
+    // Hits on it carry instID = static_instance_.
     static_scene_ = rtcNewScene(device_);
     const double g = world.ground_half_extent;
-    Mesh ground;
-    ground.AddTriangle({-g, -g, 0}, {g, -g, 0}, {g, g, 0}, world.ground_reflectivity);
-    ground.AddTriangle({-g, -g, 0}, {g, g, 0}, {-g, g, 0}, world.ground_reflectivity);
-    ground_reflectivity_ = world.ground_reflectivity;
-    ground_id_ = Attach(static_scene_, ground);
+    statics_.AddTriangle({-g, -g, 0}, {g, -g, 0}, {g, g, 0}, world.ground_reflectivity);
+    statics_.AddTriangle({-g, -g, 0}, {g, g, 0}, {-g, g, 0}, world.ground_reflectivity);
     for (const StaticBox& b : world.boxes) statics_.AddPrism(Footprint(b.pose, b.length, b.width), b.height, b.reflectivity);
     for (const Building& b : world.buildings) {
       if (b.footprint.size() >= 3) statics_.AddPrism(b.footprint, b.height, b.reflectivity);
     }
-    static_id_ = statics_.indices.empty() ? RTC_INVALID_GEOMETRY_ID : Attach(static_scene_, statics_);
+    Attach(static_scene_, statics_);
     rtcCommitScene(static_scene_);
     RTCGeometry inst = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_INSTANCE);
     rtcSetGeometryInstancedScene(inst, static_scene_);
@@ -245,15 +242,23 @@ class EmbreeScene {
   }
 
   RTCScene scene() const { return scene_; }
-  unsigned ground_id() const { return ground_id_; }
-  unsigned static_id() const { return static_id_; }
   unsigned static_instance() const { return static_instance_; }
   float static_reflectivity(unsigned prim) const { return statics_.reflectivity[prim]; }
-  double ground_reflectivity() const { return ground_reflectivity_; }
   const std::vector<unsigned>& instance_ids() const { return instance_ids_; }
 
   void Check() {
     if (!error_.empty()) throw std::runtime_error(error_);
+  }
+
+  // A task arena of `threads` workers (0 = all cores), kept from spin to spin: a new arena
+  // per spin costs its workers' start-up every time.
+  tbb::task_arena& Arena(int threads) {
+    if (!arena_ || arena_threads_ != threads) {
+      const int n = threads > 0 ? threads : static_cast<int>(tbb::task_arena::automatic);
+      arena_ = std::make_unique<tbb::task_arena>(n);
+      arena_threads_ = threads;
+    }
+    return *arena_;
   }
 
  private:
@@ -278,11 +283,10 @@ class EmbreeScene {
   RTCScene box_scene_ = nullptr;
   RTCScene static_scene_ = nullptr;
   unsigned static_instance_ = RTC_INVALID_GEOMETRY_ID;
-  unsigned ground_id_ = RTC_INVALID_GEOMETRY_ID;
-  unsigned static_id_ = RTC_INVALID_GEOMETRY_ID;
-  double ground_reflectivity_ = 0.15;
   Mesh statics_;
   std::vector<RTCGeometry> instances_;
+  std::unique_ptr<tbb::task_arena> arena_;
+  int arena_threads_ = -1;
   std::vector<unsigned> instance_ids_;
 };
 
@@ -293,17 +297,19 @@ struct Hdl64eScanner::BarePackets {
 
 Hdl64eScanner::Hdl64eScanner(Hdl64eModel model, const StaticWorld& world)
     : model_(std::move(model)), world_(world), scene_(std::make_unique<EmbreeScene>(world)) {
-  // Every beam of every column in the sensor frame: the same for every spin.
+  // Every beam of every column in the sensor frame, the same for every spin, as structure of
+  // arrays per column: [column][ox, oy, oz, dx, dy, dz][beam].
   const std::vector<Beam>& beams = model_.beams();
-  rays_.resize(static_cast<std::size_t>(model_.firings_per_spin()) * beams.size());
+  if (beams.size() != 64) throw std::invalid_argument("Hdl64eScanner: the HDL-64E has 64 beams");
+  ray_table_.resize(static_cast<std::size_t>(model_.firings_per_spin()) * 6 * 64);
   for (int c = 0; c < model_.firings_per_spin(); ++c) {
     for (std::size_t b = 0; b < beams.size(); ++b) {
       Eigen::Vector3d o, d;
       model_.Ray(beams[b], c, &o, &d);
-      SensorRay& r = rays_[static_cast<std::size_t>(c) * beams.size() + b];
+      float* t = &ray_table_[static_cast<std::size_t>(c) * 6 * 64 + b];
       for (int i = 0; i < 3; ++i) {
-        r.o[i] = static_cast<float>(o[i]);
-        r.d[i] = static_cast<float>(d[i]);
+        t[64 * i] = static_cast<float>(o[i]);
+        t[64 * (3 + i)] = static_cast<float>(d[i]);
       }
     }
   }
@@ -347,7 +353,7 @@ std::size_t Hdl64eScanner::TraceBare(int threads) {
   }
   RTCScene scene = scene_->scene();
   std::vector<std::size_t> hits(packets);
-  tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
+  tbb::task_arena& arena = scene_->Arena(threads);
   arena.execute([&] {
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, packets, 64), [&](const tbb::blocked_range<std::size_t>& r) {
       _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
@@ -385,13 +391,6 @@ struct SpinVehicle {
   PlanarPose end;    // at its end
   double cos0 = 1, sin0 = 0, turn = 0;  // cos, sin of the start yaw; yaw change over the spin
   PlanarPose At(double s) const { return Interpolate(box.pose, end, s); }
-  // Rotates a box-frame direction by the yaw at spin fraction s. The yaw changes by a few
-  // degrees at most in a spin: cos and sin of s * turn by their series, to 1e-7 at 5 degrees.
-  void RotateAt(double s, const double n[3], Eigen::Vector3d* out) const {
-    const double a = s * turn, ca = 1 - 0.5 * a * a, sa = a - a * a * a / 6;
-    const double c = cos0 * ca - sin0 * sa, sn = sin0 * ca + cos0 * sa;
-    *out = {c * n[0] - sn * n[1], sn * n[0] + c * n[1], n[2]};
-  }
 };
 
 // A target's extent as seen from the sensor: bearing of its centre, angular half-width and
@@ -466,12 +465,23 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
   for (const SpinVehicle& v : vehicles) placed.push_back({v.box, v.end});
   scene_->SetVehicles(placed);
   last_ego_ = start.ego;
-  std::vector<int> vehicle_of_geom;
-  for (unsigned id : scene_->instance_ids()) {
-    if (vehicle_of_geom.size() <= id) vehicle_of_geom.resize(id + 1, -1);
+  // What a hit's instance id says about the surface, one row per instance: the static world
+  // (row of static_instance: label 0, reflectivity per triangle, no rotation) or a vehicle.
+  // One table for both keeps the per-hit code free of branches that the mix of ground,
+  // buildings and vehicles along a spin would mispredict.
+  struct Surface {
+    std::uint32_t label = 0;
+    double reflectivity = -1;  // < 0: the static mesh's, per triangle
+    double cos0 = 1, sin0 = 0, turn = 0;
+  };
+  std::vector<Surface> surface_of;
+  for (unsigned id : scene_->instance_ids()) surface_of.resize(std::max<std::size_t>(surface_of.size(), id + 1));
+  surface_of.resize(std::max<std::size_t>(surface_of.size(), scene_->static_instance() + 1));
+  for (std::size_t k = 0; k < vehicles.size(); ++k) {
+    const SpinVehicle& v = vehicles[k];
+    surface_of[scene_->instance_ids()[k]] = {v.box.id, v.box.reflectivity, v.cos0, v.sin0, motion ? v.turn : 0.0};
   }
-  for (std::size_t k = 0; k < vehicles.size(); ++k) vehicle_of_geom[scene_->instance_ids()[k]] = static_cast<int>(k);
-
+  surface_of[scene_->static_instance()] = Surface{};
   const PlanarPose ego_end = motion ? end.ego : start.ego;
   const double duration = model_.spin_duration();
   const int columns = model_.firings_per_spin();
@@ -486,9 +496,7 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
   std::vector<std::vector<ScanPoint>>& out = chunk_points_;
   out.resize(static_cast<std::size_t>(chunks));
   RTCScene scene = scene_->scene();
-  const unsigned ground_id = scene_->ground_id(), static_id = scene_->static_id();
-  const unsigned static_instance = scene_->static_instance();
-  const std::vector<SensorRay>& rays = rays_;
+  const std::vector<float>& ray_table = ray_table_;
   const std::uint64_t seed_key = SplitMix64(seed);
 
   auto trace_chunk = [&](int chunk) {
@@ -517,32 +525,28 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
     for (std::size_t b0 = 0; b0 < beams.size(); b0 += 4) {
       alignas(64) RTCRayHit16 rh;
       alignas(64) int valid[16];
-      float dir_w[16][3];
-      for (int lane = 0; lane < 16; ++lane) {
-        const int k = lane / 4;
-        const std::size_t bi = b0 + lane % 4;
+      // Lanes 4k..4k+3 are beams b0..b0+3 of column c0+k: four contiguous floats of the ray
+      // table, turned and moved to where the sensor was when the column fired, 4 at a time.
+      for (int k = 0; k < 4; ++k) {
         const int column = c0 + k;
-        valid[lane] = column < columns && bi < beams.size() ? -1 : 0;
-        if (!valid[lane]) {
-          rh.ray.tfar[lane] = -1.0f;  // inactive
-          continue;
-        }
-        // The beam in the sensor frame (precomputed, Hdl64eModel::Ray), turned and moved to
-        // where the sensor was when it fired.
-        const SensorRay& r = rays[static_cast<std::size_t>(column) * beams.size() + bi];
-        const float c = yaw_c[k], sn = yaw_s[k];
-        dir_w[lane][0] = c * r.d[0] - sn * r.d[1];
-        dir_w[lane][1] = sn * r.d[0] + c * r.d[1];
-        dir_w[lane][2] = r.d[2];
-        rh.ray.org_x[lane] = c * r.o[0] - sn * r.o[1] + T[k][0];
-        rh.ray.org_y[lane] = sn * r.o[0] + c * r.o[1] + T[k][1];
-        rh.ray.org_z[lane] = r.o[2] + T[k][2];
-        rh.ray.dir_x[lane] = dir_w[lane][0];
-        rh.ray.dir_y[lane] = dir_w[lane][1];
-        rh.ray.dir_z[lane] = dir_w[lane][2];
-        rh.ray.tnear[lane] = 0.0f;
-        rh.ray.tfar[lane] = static_cast<float>(p.max_range);
-        rh.ray.time[lane] = motion ? static_cast<float>(s_col[k]) : 0.0f;
+        const bool active = column < columns;
+        for (int j = 0; j < 4; ++j) valid[4 * k + j] = active ? -1 : 0;
+        const int cc = active ? column : columns - 1;
+        const float* t = &ray_table[(static_cast<std::size_t>(cc) * 6) * 64 + b0];
+        const __m128 ox = _mm_loadu_ps(t), oy = _mm_loadu_ps(t + 64), oz = _mm_loadu_ps(t + 128);
+        const __m128 dx = _mm_loadu_ps(t + 192), dy = _mm_loadu_ps(t + 256), dz = _mm_loadu_ps(t + 320);
+        const __m128 c = _mm_set1_ps(yaw_c[k]), sn = _mm_set1_ps(yaw_s[k]);
+        _mm_storeu_ps(&rh.ray.org_x[4 * k], _mm_add_ps(_mm_sub_ps(_mm_mul_ps(c, ox), _mm_mul_ps(sn, oy)), _mm_set1_ps(T[k][0])));
+        _mm_storeu_ps(&rh.ray.org_y[4 * k], _mm_add_ps(_mm_add_ps(_mm_mul_ps(sn, ox), _mm_mul_ps(c, oy)), _mm_set1_ps(T[k][1])));
+        _mm_storeu_ps(&rh.ray.org_z[4 * k], _mm_add_ps(oz, _mm_set1_ps(T[k][2])));
+        _mm_storeu_ps(&rh.ray.dir_x[4 * k], _mm_sub_ps(_mm_mul_ps(c, dx), _mm_mul_ps(sn, dy)));
+        _mm_storeu_ps(&rh.ray.dir_y[4 * k], _mm_add_ps(_mm_mul_ps(sn, dx), _mm_mul_ps(c, dy)));
+        _mm_storeu_ps(&rh.ray.dir_z[4 * k], dz);
+        _mm_storeu_ps(&rh.ray.tnear[4 * k], _mm_setzero_ps());
+        _mm_storeu_ps(&rh.ray.tfar[4 * k], _mm_set1_ps(active ? static_cast<float>(p.max_range) : -1.0f));
+        _mm_storeu_ps(&rh.ray.time[4 * k], _mm_set1_ps(motion ? static_cast<float>(s_col[k]) : 0.0f));
+      }
+      for (int lane = 0; lane < 16; ++lane) {
         rh.ray.mask[lane] = 0xFFFFFFFFu;
         rh.ray.id[lane] = static_cast<unsigned>(lane);
         rh.ray.flags[lane] = 0;
@@ -560,25 +564,19 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
         const Beam& beam = beams[b0 + lane % 4];
         const double range = rh.ray.tfar[lane];
         if (range < p.min_range) continue;
-        // What was hit: its label, reflectivity and world normal.
-        std::uint32_t label = 0;
-        double reflectivity;
-        Eigen::Vector3d surface_normal;
-        const unsigned inst = rh.hit.instID[0][lane];
-        if (inst != static_instance) {
-          const SpinVehicle& v = vehicles[static_cast<std::size_t>(vehicle_of_geom[inst])];
-          label = v.box.id;
-          reflectivity = v.box.reflectivity;
-          v.RotateAt(motion ? s_col[k] : 0.0, kBoxNormals[rh.hit.primID[lane] / 2], &surface_normal);
-        } else if (rh.hit.geomID[lane] == ground_id) {
-          reflectivity = scene_->ground_reflectivity();
-          surface_normal = Eigen::Vector3d::UnitZ();
-        } else {
-          reflectivity = rh.hit.geomID[lane] == static_id ? scene_->static_reflectivity(rh.hit.primID[lane]) : 0.4;
-          surface_normal = Eigen::Vector3d(rh.hit.Ng_x[lane], rh.hit.Ng_y[lane], rh.hit.Ng_z[lane]).normalized();
-        }
-        const double cos_incidence = std::abs(surface_normal.x() * dir_w[lane][0] + surface_normal.y() * dir_w[lane][1] +
-                                              surface_normal.z() * dir_w[lane][2]);
+        // What was hit: its label, reflectivity and world normal. Embree gives the normal in
+        // the instanced scene's frame: the world's for the static mesh, the unit box's for a
+        // vehicle, turned by its yaw at the firing time (the scale keeps a box face's normal).
+        const Surface& sf = surface_of[rh.hit.instID[0][lane]];
+        const std::uint32_t label = sf.label;
+        const double reflectivity = sf.reflectivity >= 0 ? sf.reflectivity : scene_->static_reflectivity(rh.hit.primID[lane]);
+        const double nx = rh.hit.Ng_x[lane], ny = rh.hit.Ng_y[lane], nz = rh.hit.Ng_z[lane];
+        const double inv = 1.0 / std::sqrt(nx * nx + ny * ny + nz * nz);
+        const double a = s_col[k] * sf.turn, ca = 1 - 0.5 * a * a, sa = a - a * a * a / 6;  // small-angle series
+        const double c = sf.cos0 * ca - sf.sin0 * sa, sn = sf.sin0 * ca + sf.cos0 * sa;
+        const Eigen::Vector3d surface_normal(inv * (c * nx - sn * ny), inv * (sn * nx + c * ny), inv * nz);
+        const double cos_incidence = std::abs(surface_normal.x() * rh.ray.dir_x[lane] +
+                                              surface_normal.y() * rh.ray.dir_y[lane] + surface_normal.z() * rh.ray.dir_z[lane]);
         // Detection: received signal ~ reflectivity cos(incidence) / range^2.
         const double signal = reflectivity * cos_incidence;
         if (p.detection_threshold && signal < floor * range * range) continue;
@@ -593,9 +591,9 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
         if (measured < p.min_range || measured > p.max_range) continue;
         // Intensity: the received power of a 100 % target at normal incidence at 10 m is 255.
         const double intensity = std::min(255.0, 255.0 * signal * std::min(1.0, 100.0 / (range * range)));
-        const SensorRay& r = rays[static_cast<std::size_t>(column) * beams.size() + b0 + lane % 4];
+        const float* r = &ray_table[(static_cast<std::size_t>(column) * 6) * 64 + b0 + lane % 4];
         const float m = static_cast<float>(measured);
-        found[k][beam.ring] = {r.o[0] + m * r.d[0], r.o[1] + m * r.d[1], r.o[2] + m * r.d[2],
+        found[k][beam.ring] = {r[0] + m * r[192], r[64] + m * r[256], r[128] + m * r[320],
                                static_cast<float>(std::floor(intensity + 0.5)), static_cast<std::uint16_t>(beam.ring),
                                static_cast<float>(model_.firing_time(column)), label};
         has[k][beam.ring] = true;
@@ -608,7 +606,7 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
     }
   };
 
-  tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
+  tbb::task_arena& arena = scene_->Arena(threads);
   arena.execute([&] {
     tbb::parallel_for(tbb::blocked_range<int>(0, chunks, 8), [&](const tbb::blocked_range<int>& r) {
       for (int c = r.begin(); c != r.end(); ++c) trace_chunk(c);

@@ -47,10 +47,8 @@ class Hdl64eScanner {
   std::unique_ptr<EmbreeScene> scene_;
   PlanarPose last_ego_;
   std::vector<std::vector<ScanPoint>> chunk_points_;  // per work unit, reused across spins
-  struct SensorRay {
-    float o[3], d[3];  // origin and unit direction in the sensor frame
-  };
-  std::vector<SensorRay> rays_;  // [column * 64 + beam], built once
+  // The beams' origins and directions in the sensor frame, [column][ox oy oz dx dy dz][beam].
+  std::vector<float> ray_table_;
   struct BarePackets;
   std::unique_ptr<BarePackets> bare_;
 };
