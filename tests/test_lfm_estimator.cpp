@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include "support/stats.h"
 #include "support/synthetic_cluster.h"
 #include "velopose/estimator/lfm_estimator.h"
 
@@ -17,19 +18,10 @@ using synthetic::BoxTarget;
 using synthetic::SyntheticCluster;
 using synthetic::SyntheticScanParams;
 using synthetic::TargetGrid;
+using synthetic::Mean;
+using synthetic::Quantile;
 
 constexpr double kDeg = M_PI / 180.0;
-
-double Percentile(std::vector<double> v, double q) {
-  std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(std::lround(q * (v.size() - 1)))];
-}
-
-double Mean(const std::vector<double>& v) {
-  double s = 0;
-  for (double x : v) s += x;
-  return s / v.size();
-}
 
 std::vector<Cluster> Clusters(const std::vector<BoxTarget>& targets, std::uint64_t seed) {
   Rng rng(seed);
@@ -61,14 +53,14 @@ TEST(LfmEstimator, RecoversKnownPosesOnSyntheticClusters) {
   const LikelihoodFieldEstimator est(EstimatorParams{});
   const std::vector<BoxTarget> targets = TargetGrid();
   const Errors e = Evaluate(est, targets, Clusters(targets, 7));
-  const double p95_pos = Percentile(e.position, 0.95), p95_deg = Percentile(e.orientation_deg, 0.95);
+  const double p95_pos = Quantile(e.position, 0.95), p95_deg = Quantile(e.orientation_deg, 0.95);
   std::printf("%zu estimates: position mean %.3f m, p95 %.3f m; orientation mean %.2f deg, p95 %.2f deg\n",
               e.position.size(), Mean(e.position), p95_pos, Mean(e.orientation_deg), p95_deg);
   EXPECT_LT(p95_pos, 0.10);
   EXPECT_LT(p95_deg, 2.0);
   // The median says whether the model is unbiased: the flips below cannot move it.
-  EXPECT_LT(Percentile(e.position, 0.5), 0.02);
-  EXPECT_LT(Percentile(e.orientation_deg, 0.5), 0.5);
+  EXPECT_LT(Quantile(e.position, 0.5), 0.02);
+  EXPECT_LT(Quantile(e.orientation_deg, 0.5), 0.5);
 }
 
 TEST(LfmEstimator, PrecomputedFieldMatchesExactModel) {
@@ -83,8 +75,8 @@ TEST(LfmEstimator, PrecomputedFieldMatchesExactModel) {
   const std::vector<Cluster> clusters = Clusters(targets, 11);
   const Errors a = Evaluate(fast, targets, clusters), b = Evaluate(exact, targets, clusters);
   for (double q : {0.5, 0.95}) {
-    EXPECT_NEAR(Percentile(a.position, q), Percentile(b.position, q), 0.01) << "quantile " << q;
-    EXPECT_NEAR(Percentile(a.orientation_deg, q), Percentile(b.orientation_deg, q), 0.2) << "quantile " << q;
+    EXPECT_NEAR(Quantile(a.position, q), Quantile(b.position, q), 0.01) << "quantile " << q;
+    EXPECT_NEAR(Quantile(a.orientation_deg, q), Quantile(b.orientation_deg, q), 0.2) << "quantile " << q;
   }
   EXPECT_NEAR(Mean(a.position), Mean(b.position), 0.01);
   EXPECT_NEAR(Mean(a.orientation_deg), Mean(b.orientation_deg), 0.2);

@@ -143,6 +143,19 @@ void Mesh::AddPrism(const std::vector<Eigen::Vector2d>& polygon_in, double heigh
   }
 }
 
+// Clears the hits of a packet and traces it as coherent rays: the 16 rays of a packet share
+// the sensor's origin up to the lasers' offsets and point within a degree of each other.
+void IntersectCoherent16(RTCScene scene, const int* valid, RTCRayHit16* rh) {
+  for (int lane = 0; lane < 16; ++lane) {
+    rh->hit.geomID[lane] = RTC_INVALID_GEOMETRY_ID;
+    rh->hit.instID[0][lane] = RTC_INVALID_GEOMETRY_ID;
+  }
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  rtcIntersect16(valid, scene, &context, rh);
+}
+
 void ErrorCallback(void* user, RTCError code, const char* message) {
   auto* first = static_cast<std::string*>(user);
   if (first->empty()) first->assign("Embree error " + std::to_string(static_cast<int>(code)) + ": " + (message ? message : ""));
@@ -363,14 +376,7 @@ std::size_t Hdl64eScanner::TraceBare(int threads) {
       for (std::size_t k = r.begin(); k != r.end(); ++k) {
         alignas(64) RTCRayHit16 rh;
         rh.ray = bare_->rays[k];
-        for (int lane = 0; lane < 16; ++lane) {
-          rh.hit.geomID[lane] = RTC_INVALID_GEOMETRY_ID;
-          rh.hit.instID[0][lane] = RTC_INVALID_GEOMETRY_ID;
-        }
-        RTCIntersectContext context;
-        rtcInitIntersectContext(&context);
-        context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-        rtcIntersect16(valid, scene, &context, &rh);
+        IntersectCoherent16(scene, valid, &rh);
         std::size_t n = 0;
         for (int lane = 0; lane < 16; ++lane) n += rh.hit.geomID[lane] != RTC_INVALID_GEOMETRY_ID;
         hits[k] = n;
@@ -550,13 +556,8 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
         rh.ray.mask[lane] = 0xFFFFFFFFu;
         rh.ray.id[lane] = static_cast<unsigned>(lane);
         rh.ray.flags[lane] = 0;
-        rh.hit.geomID[lane] = RTC_INVALID_GEOMETRY_ID;
-        rh.hit.instID[0][lane] = RTC_INVALID_GEOMETRY_ID;
       }
-      RTCIntersectContext context;
-      rtcInitIntersectContext(&context);
-      context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-      rtcIntersect16(valid, scene, &context, &rh);
+      IntersectCoherent16(scene, valid, &rh);
       for (int lane = 0; lane < 16; ++lane) {
         if (!valid[lane] || rh.hit.geomID[lane] == RTC_INVALID_GEOMETRY_ID) continue;
         const int k = lane / 4;

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "support/stats.h"
 #include "support/synthetic_cluster.h"
 #include "velopose/estimator/lfm_estimator.h"
 #include "velopose/io/estimator_params_yaml.h"
@@ -16,20 +17,8 @@
 using namespace velopose;
 using namespace velopose::estimator;
 
-namespace {
-
-double Quantile(std::vector<double> v, double q) {
-  std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(std::lround(q * (v.size() - 1)))];
-}
-
-double Mean(const std::vector<double>& v) {
-  double s = 0;
-  for (double x : v) s += x;
-  return s / v.size();
-}
-
-}  // namespace
+using synthetic::Mean;
+using synthetic::Quantile;
 
 int main(int argc, char** argv) {
   std::vector<std::string> files(argv + 1, argv + argc);
