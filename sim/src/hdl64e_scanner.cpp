@@ -12,6 +12,7 @@
 #include <emmintrin.h>
 
 #include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
@@ -479,13 +480,15 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
     std::uint32_t label = 0;
     double reflectivity = -1;  // < 0: the static mesh's, per triangle
     double cos0 = 1, sin0 = 0, turn = 0;
+    int vehicle = -1;          // index into `vehicles`, -1 for the static world
   };
   std::vector<Surface> surface_of;
   for (unsigned id : scene_->instance_ids()) surface_of.resize(std::max<std::size_t>(surface_of.size(), id + 1));
   surface_of.resize(std::max<std::size_t>(surface_of.size(), scene_->static_instance() + 1));
   for (std::size_t k = 0; k < vehicles.size(); ++k) {
     const SpinVehicle& v = vehicles[k];
-    surface_of[scene_->instance_ids()[k]] = {v.box.id, v.box.reflectivity, v.cos0, v.sin0, motion ? v.turn : 0.0};
+    surface_of[scene_->instance_ids()[k]] = {v.box.id, v.box.reflectivity, v.cos0, v.sin0, motion ? v.turn : 0.0,
+                                             static_cast<int>(k)};
   }
   surface_of[scene_->static_instance()] = Surface{};
   const PlanarPose ego_end = motion ? end.ego : start.ego;
@@ -504,12 +507,20 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
   RTCScene scene = scene_->scene();
   const std::vector<float>& ray_table = ray_table_;
   const std::uint64_t seed_key = SplitMix64(seed);
+  // Per thread: points and summed firing columns per vehicle. Integers, so the totals do not
+  // depend on which thread traced what.
+  tbb::enumerable_thread_specific<std::vector<std::uint64_t>> tallies(std::vector<std::uint64_t>(2 * vehicles.size(), 0));
+
+  const __m128 vmin = _mm_set1_ps(static_cast<float>(p.min_range)), vmax = _mm_set1_ps(static_cast<float>(p.max_range));
+  const __m128 vfloor = _mm_set1_ps(static_cast<float>(floor)), vsigma = _mm_set1_ps(static_cast<float>(p.range_noise_sigma));
+  const __m128 vdrop = _mm_set1_ps(static_cast<float>(p.dropout_probability));
 
   auto trace_chunk = [&](int chunk) {
     _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
     _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
     std::vector<ScanPoint>& points = out[static_cast<std::size_t>(chunk)];
     points.clear();
+    std::vector<std::uint64_t>& tally = tallies.local();
     const int c0 = chunk * kColumnsPerChunk;
     // Sensor pose in the world for each column of the chunk (the ego moves during the spin).
     float yaw_c[kColumnsPerChunk], yaw_s[kColumnsPerChunk];  // the sensor's heading per column
@@ -558,46 +569,86 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
         rh.ray.flags[lane] = 0;
       }
       IntersectCoherent16(scene, valid, &rh);
-      for (int lane = 0; lane < 16; ++lane) {
-        if (!valid[lane] || rh.hit.geomID[lane] == RTC_INVALID_GEOMETRY_ID) continue;
-        const int k = lane / 4;
+      // The returns, four lanes (one column, beams b0..b0+3) at a time: per-lane lookups and
+      // draws first, then the arithmetic in SSE, then the lanes that passed are written.
+      for (int k = 0; k < kColumnsPerChunk; ++k) {
         const int column = c0 + k;
-        const Beam& beam = beams[b0 + lane % 4];
-        const double range = rh.ray.tfar[lane];
-        if (range < p.min_range) continue;
-        // What was hit: its label, reflectivity and world normal. Embree gives the normal in
-        // the instanced scene's frame: the world's for the static mesh, the unit box's for a
-        // vehicle, turned by its yaw at the firing time (the scale keeps a box face's normal).
-        const Surface& sf = surface_of[rh.hit.instID[0][lane]];
-        const std::uint32_t label = sf.label;
-        const double reflectivity = sf.reflectivity >= 0 ? sf.reflectivity : scene_->static_reflectivity(rh.hit.primID[lane]);
-        const double nx = rh.hit.Ng_x[lane], ny = rh.hit.Ng_y[lane], nz = rh.hit.Ng_z[lane];
-        const double inv = 1.0 / std::sqrt(nx * nx + ny * ny + nz * nz);
-        const double a = s_col[k] * sf.turn, ca = 1 - 0.5 * a * a, sa = a - a * a * a / 6;  // small-angle series
-        const double c = sf.cos0 * ca - sf.sin0 * sa, sn = sf.sin0 * ca + sf.cos0 * sa;
-        const Eigen::Vector3d surface_normal(inv * (c * nx - sn * ny), inv * (sn * nx + c * ny), inv * nz);
-        const double cos_incidence = std::abs(surface_normal.x() * rh.ray.dir_x[lane] +
-                                              surface_normal.y() * rh.ray.dir_y[lane] + surface_normal.z() * rh.ray.dir_z[lane]);
-        // Detection: received signal ~ reflectivity cos(incidence) / range^2.
-        const double signal = reflectivity * cos_incidence;
-        if (p.detection_threshold && signal < floor * range * range) continue;
-        // One counter-based draw per return: 24 bits decide the drop-out, 40 the noise.
-        const std::uint64_t bits = SplitMix64(seed_key + static_cast<std::uint64_t>(column) * 64 + beam.ring);
-        if (p.dropout && static_cast<double>(bits >> 40) * 0x1.0p-24 < p.dropout_probability) continue;
-        double measured = range;
-        if (p.range_noise) {
-          const double u = (static_cast<double>(bits & 0xFFFFFFFFFFull) + 0.5) * 0x1.0p-40;  // (0, 1)
-          measured += p.range_noise_sigma * NormalQuantile(u);
+        if (column >= columns) break;
+        const int L = 4 * k;
+        alignas(16) float refl[4], cos0[4], sin0[4], turn[4], drop[4], z[4];
+        const Surface* sf[4];
+        for (int j = 0; j < 4; ++j) {
+          const int lane = L + j;
+          const bool hit = rh.hit.geomID[lane] != RTC_INVALID_GEOMETRY_ID;
+          // What was hit. Embree gives the normal in the instanced scene's frame: the world's
+          // for the static mesh, the unit box's for a vehicle, to be turned by its yaw at the
+          // firing time (the scale keeps a box face's normal).
+          sf[j] = &surface_of[hit ? rh.hit.instID[0][lane] : scene_->static_instance()];
+          refl[j] = !hit ? 0.f
+                         : static_cast<float>(sf[j]->reflectivity >= 0 ? sf[j]->reflectivity
+                                                                       : scene_->static_reflectivity(rh.hit.primID[lane]));
+          cos0[j] = static_cast<float>(sf[j]->cos0);
+          sin0[j] = static_cast<float>(sf[j]->sin0);
+          turn[j] = static_cast<float>(sf[j]->turn);
+          // One counter-based draw per ray: 24 bits decide the drop-out, 40 the noise.
+          const std::uint64_t bits = SplitMix64(seed_key + static_cast<std::uint64_t>(column) * 64 + beams[b0 + j].ring);
+          drop[j] = p.dropout ? static_cast<float>(static_cast<double>(bits >> 40) * 0x1.0p-24) : 1.f;
+          z[j] = p.range_noise ? static_cast<float>(NormalQuantile((static_cast<double>(bits & 0xFFFFFFFFFFull) + 0.5) *
+                                                                   0x1.0p-40))
+                               : 0.f;
         }
-        if (measured < p.min_range || measured > p.max_range) continue;
+        const __m128 tfar = _mm_loadu_ps(&rh.ray.tfar[L]);
+        const __m128 nx = _mm_loadu_ps(&rh.hit.Ng_x[L]), ny = _mm_loadu_ps(&rh.hit.Ng_y[L]), nz = _mm_loadu_ps(&rh.hit.Ng_z[L]);
+        const __m128 norm2 = _mm_max_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(nx, nx), _mm_mul_ps(ny, ny)), _mm_mul_ps(nz, nz)),
+                                        _mm_set1_ps(1e-30f));
+        const __m128 inv = _mm_div_ps(_mm_set1_ps(1.f), _mm_sqrt_ps(norm2));
+        // The yaw change since the spin's start, by its series (a few degrees at most).
+        const __m128 a = _mm_mul_ps(_mm_set1_ps(static_cast<float>(s_col[k])), _mm_load_ps(turn));
+        const __m128 a2 = _mm_mul_ps(a, a);
+        const __m128 ca = _mm_sub_ps(_mm_set1_ps(1.f), _mm_mul_ps(_mm_set1_ps(0.5f), a2));
+        const __m128 sa = _mm_sub_ps(a, _mm_mul_ps(_mm_mul_ps(a2, a), _mm_set1_ps(1.f / 6)));
+        const __m128 vc0 = _mm_load_ps(cos0), vs0 = _mm_load_ps(sin0);
+        const __m128 c = _mm_sub_ps(_mm_mul_ps(vc0, ca), _mm_mul_ps(vs0, sa));
+        const __m128 sn = _mm_add_ps(_mm_mul_ps(vs0, ca), _mm_mul_ps(vc0, sa));
+        const __m128 wx = _mm_mul_ps(inv, _mm_sub_ps(_mm_mul_ps(c, nx), _mm_mul_ps(sn, ny)));
+        const __m128 wy = _mm_mul_ps(inv, _mm_add_ps(_mm_mul_ps(sn, nx), _mm_mul_ps(c, ny)));
+        const __m128 wz = _mm_mul_ps(inv, nz);
+        const __m128 dot = _mm_add_ps(_mm_add_ps(_mm_mul_ps(wx, _mm_loadu_ps(&rh.ray.dir_x[L])),
+                                                 _mm_mul_ps(wy, _mm_loadu_ps(&rh.ray.dir_y[L]))),
+                                      _mm_mul_ps(wz, _mm_loadu_ps(&rh.ray.dir_z[L])));
+        const __m128 cos_incidence = _mm_andnot_ps(_mm_set1_ps(-0.f), dot);  // |dot|
+        // Detection: received signal ~ reflectivity cos(incidence) / range^2.
+        const __m128 signal = _mm_mul_ps(_mm_load_ps(refl), cos_incidence);
+        const __m128 r2 = _mm_mul_ps(tfar, tfar);
+        __m128 ok = _mm_and_ps(_mm_cmpgt_ps(_mm_load_ps(refl), _mm_setzero_ps()), _mm_cmpge_ps(tfar, vmin));
+        if (p.detection_threshold) ok = _mm_and_ps(ok, _mm_cmpge_ps(signal, _mm_mul_ps(vfloor, r2)));
+        if (p.dropout) ok = _mm_and_ps(ok, _mm_cmpge_ps(_mm_load_ps(drop), vdrop));
+        const __m128 measured = _mm_add_ps(tfar, _mm_mul_ps(vsigma, _mm_load_ps(z)));
+        ok = _mm_and_ps(ok, _mm_and_ps(_mm_cmpge_ps(measured, vmin), _mm_cmple_ps(measured, vmax)));
+        const int mask = _mm_movemask_ps(ok);
+        if (mask == 0) continue;
         // Intensity: the received power of a 100 % target at normal incidence at 10 m is 255.
-        const double intensity = std::min(255.0, 255.0 * signal * std::min(1.0, 100.0 / (range * range)));
-        const float* r = &ray_table[(static_cast<std::size_t>(column) * 6) * 64 + b0 + lane % 4];
-        const float m = static_cast<float>(measured);
-        found[k][beam.ring] = {r[0] + m * r[192], r[64] + m * r[256], r[128] + m * r[320],
-                               static_cast<float>(std::floor(intensity + 0.5)), static_cast<std::uint16_t>(beam.ring),
-                               static_cast<float>(model_.firing_time(column)), label};
-        has[k][beam.ring] = true;
+        const __m128 intensity = _mm_min_ps(
+            _mm_set1_ps(255.f), _mm_mul_ps(_mm_mul_ps(_mm_set1_ps(255.f), signal),
+                                           _mm_min_ps(_mm_set1_ps(1.f), _mm_div_ps(_mm_set1_ps(100.f), r2))));
+        const float* t = &ray_table[(static_cast<std::size_t>(column) * 6) * 64 + b0];
+        alignas(16) float px[4], py[4], pz[4], pi[4];
+        _mm_store_ps(px, _mm_add_ps(_mm_loadu_ps(t), _mm_mul_ps(measured, _mm_loadu_ps(t + 192))));
+        _mm_store_ps(py, _mm_add_ps(_mm_loadu_ps(t + 64), _mm_mul_ps(measured, _mm_loadu_ps(t + 256))));
+        _mm_store_ps(pz, _mm_add_ps(_mm_loadu_ps(t + 128), _mm_mul_ps(measured, _mm_loadu_ps(t + 320))));
+        _mm_store_ps(pi, intensity);
+        const float time = static_cast<float>(model_.firing_time(column));
+        for (int j = 0; j < 4; ++j) {
+          if (!(mask & (1 << j))) continue;
+          const int ring = beams[b0 + j].ring;
+          found[k][ring] = {px[j], py[j], pz[j], std::floor(pi[j] + 0.5f), static_cast<std::uint16_t>(ring), time,
+                            sf[j]->label};
+          has[k][ring] = true;
+          if (sf[j]->vehicle >= 0) {  // points and the sum of their firing columns, per vehicle
+            ++tally[2 * static_cast<std::size_t>(sf[j]->vehicle)];
+            tally[2 * static_cast<std::size_t>(sf[j]->vehicle) + 1] += static_cast<std::uint64_t>(column);
+          }
+        }
       }
     }
     for (int k = 0; k < kColumnsPerChunk; ++k) {
@@ -615,14 +666,16 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
   });
 
   Scan& scan = *out_scan;
-  std::size_t total = 0;
-  for (const auto& v : out) total += v.size();
-  scan.points.resize(total);  // reuses the capacity of a Scan passed in again
-  std::size_t at = 0;
-  for (const auto& v : out) {
-    std::copy(v.begin(), v.end(), scan.points.begin() + static_cast<std::ptrdiff_t>(at));
-    at += v.size();
-  }
+  std::vector<std::size_t> offset(out.size() + 1, 0);
+  for (std::size_t c = 0; c < out.size(); ++c) offset[c + 1] = offset[c] + out[c].size();
+  scan.points.resize(offset.back());  // reuses the capacity of a Scan passed in again
+  arena.execute([&] {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, out.size(), 32), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t c = r.begin(); c != r.end(); ++c) {
+        std::copy(out[c].begin(), out[c].end(), scan.points.begin() + static_cast<std::ptrdiff_t>(offset[c]));
+      }
+    });
+  });
 
   // Ground truth.
   GroundTruth& gt = scan.truth;
@@ -636,21 +689,12 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
   };
   gt.sensor_pose_world = sensor_at(0.0);
   gt.sensor_pose_end_world = sensor_at(1.0);
-  // Points and mean firing time per vehicle (labels are ids; index them once).
-  std::unordered_map<std::uint32_t, std::size_t> index_of;
-  for (std::size_t k = 0; k < vehicles.size(); ++k) index_of[vehicles[k].box.id] = k;
-  std::vector<std::size_t> count(vehicles.size(), 0);
-  std::vector<double> time_sum(vehicles.size(), 0.0);
-  std::uint32_t last_label = 0;
-  std::size_t last_index = 0;
-  for (const ScanPoint& q : scan.points) {
-    if (q.label == 0) continue;
-    if (q.label != last_label) {
-      last_label = q.label;
-      last_index = index_of.at(q.label);
+  std::vector<std::uint64_t> count(vehicles.size(), 0), column_sum(vehicles.size(), 0);
+  for (const std::vector<std::uint64_t>& t : tallies) {
+    for (std::size_t k = 0; k < vehicles.size(); ++k) {
+      count[k] += t[2 * k];
+      column_sum[k] += t[2 * k + 1];
     }
-    ++count[last_index];
-    time_sum[last_index] += q.time;
   }
   gt.objects.resize(vehicles.size());
   // Bounding discs of every footprint over the spin, for a cheap first cut of the occluders.
@@ -675,7 +719,9 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
     o.width = v.box.width;
     o.height = v.box.height;
     o.num_points = count[k];
-    o.reference_time = o.num_points > 0 ? time_sum[k] / static_cast<double>(o.num_points) : 0.0;
+    o.reference_time = o.num_points > 0 ? static_cast<double>(column_sum[k]) / static_cast<double>(o.num_points) /
+                                              p.firing_rate_hz
+                                        : 0.0;
     const double s_ref = o.reference_time / duration;
     const SensorPose s0 = sensor_at(s_ref), s1 = sensor_at(1.0);
     o.pose_world = v.At(s_ref);
