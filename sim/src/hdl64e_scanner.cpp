@@ -63,6 +63,34 @@ inline double NormalQuantile(double p) {
          (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1);
 }
 
+// Four normal quantiles: the central rational function of NormalQuantile in SSE floats (the
+// usual case), the tails lane by lane in double.
+inline void NormalQuantile4(const double u[4], float z[4]) {
+  constexpr double low = 0.02425;
+  alignas(16) float q[4];
+  bool tail = false;
+  for (int j = 0; j < 4; ++j) {
+    q[j] = static_cast<float>(u[j] - 0.5);
+    tail |= u[j] < low || u[j] > 1 - low;
+  }
+  const __m128 vq = _mm_load_ps(q), r = _mm_mul_ps(vq, vq);
+  auto horner = [&](const float* c, int n, __m128 x) {
+    __m128 acc = _mm_set1_ps(c[0]);
+    for (int i = 1; i < n; ++i) acc = _mm_add_ps(_mm_mul_ps(acc, x), _mm_set1_ps(c[i]));
+    return acc;
+  };
+  static constexpr float a[] = {-3.969683028665376e+01f, 2.209460984245205e+02f, -2.759285104469687e+02f,
+                                1.383577518672690e+02f,  -3.066479806614716e+01f, 2.506628277459239e+00f};
+  static constexpr float b[] = {-5.447609879822406e+01f, 1.615858368580409e+02f, -1.556989798598866e+02f,
+                                6.680131188771972e+01f,  -1.328068155288572e+01f, 1.0f};
+  _mm_storeu_ps(z, _mm_div_ps(_mm_mul_ps(horner(a, 6, r), vq), horner(b, 6, r)));
+  if (tail) {
+    for (int j = 0; j < 4; ++j) {
+      if (u[j] < low || u[j] > 1 - low) z[j] = static_cast<float>(NormalQuantile(u[j]));
+    }
+  }
+}
+
 // The unit box of every vehicle: [-1/2, 1/2] x [-1/2, 1/2] x [0, 1], two triangles per face.
 constexpr float kBoxVertices[8][3] = {{-0.5f, -0.5f, 0.f}, {0.5f, -0.5f, 0.f}, {0.5f, 0.5f, 0.f}, {-0.5f, 0.5f, 0.f},
                                       {-0.5f, -0.5f, 1.f}, {0.5f, -0.5f, 1.f}, {0.5f, 0.5f, 1.f}, {-0.5f, 0.5f, 1.f}};
@@ -575,7 +603,8 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
         const int column = c0 + k;
         if (column >= columns) break;
         const int L = 4 * k;
-        alignas(16) float refl[4], cos0[4], sin0[4], turn[4], drop[4], z[4];
+        alignas(16) float refl[4], cos0[4], sin0[4], turn[4], drop[4], z[4] = {0.f, 0.f, 0.f, 0.f};
+        double unoise[4];
         const Surface* sf[4];
         for (int j = 0; j < 4; ++j) {
           const int lane = L + j;
@@ -593,10 +622,9 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
           // One counter-based draw per ray: 24 bits decide the drop-out, 40 the noise.
           const std::uint64_t bits = SplitMix64(seed_key + static_cast<std::uint64_t>(column) * 64 + beams[b0 + j].ring);
           drop[j] = p.dropout ? static_cast<float>(static_cast<double>(bits >> 40) * 0x1.0p-24) : 1.f;
-          z[j] = p.range_noise ? static_cast<float>(NormalQuantile((static_cast<double>(bits & 0xFFFFFFFFFFull) + 0.5) *
-                                                                   0x1.0p-40))
-                               : 0.f;
+          unoise[j] = (static_cast<double>(bits & 0xFFFFFFFFFFull) + 0.5) * 0x1.0p-40;  // (0, 1)
         }
+        if (p.range_noise) NormalQuantile4(unoise, z);
         const __m128 tfar = _mm_loadu_ps(&rh.ray.tfar[L]);
         const __m128 nx = _mm_loadu_ps(&rh.hit.Ng_x[L]), ny = _mm_loadu_ps(&rh.hit.Ng_y[L]), nz = _mm_loadu_ps(&rh.hit.Ng_z[L]);
         const __m128 norm2 = _mm_max_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(nx, nx), _mm_mul_ps(ny, ny)), _mm_mul_ps(nz, nz)),
