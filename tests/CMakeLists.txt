@@ -44,4 +44,5 @@ endif()
 if(VELOPOSE_BUILD_BENCHMARKS)
   add_test(NAME bench_estimator_runs
            COMMAND velopose-bench-estimator --benchmark_min_time=0.01 --benchmark_filter=Field/1000)
+  add_test(NAME bench_sim_runs COMMAND velopose-bench-sim --benchmark_min_time=0.01 --benchmark_filter=/2/)
 endif()

@@ -46,9 +46,12 @@ struct Crossroads {
   }
 };
 
+// range(0): threads; range(1): 1 = noise, drop-out and the detection limit on (the default), 0 = off.
 void BM_FullSpin(benchmark::State& state) {
   const Crossroads c;
-  Hdl64eScanner scanner(Hdl64eModel(io::LoadCalibration("64e_s2-nominal"), Hdl64eParams{}), c.world);
+  Hdl64eParams params;
+  params.range_noise = params.dropout = params.detection_threshold = state.range(1) != 0;
+  Hdl64eScanner scanner(Hdl64eModel(io::LoadCalibration("64e_s2-nominal"), params), c.world);
   std::uint64_t seed = 0;
   std::size_t points = 0;
   Scan scan;  // reused from spin to spin, as a simulation loop would
@@ -71,7 +74,7 @@ void BM_BareEmbreeLoop(benchmark::State& state) {
   state.counters["spins_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
-BENCHMARK(BM_FullSpin)->Arg(2)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_FullSpin)->Args({2, 1})->Args({1, 1})->Args({2, 0})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_BareEmbreeLoop)->Arg(2)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
