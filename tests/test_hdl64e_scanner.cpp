@@ -328,5 +328,25 @@ TEST(Hdl64eScanner, TheRealUnitsCalibrationLoadsAndScans) {
   EXPECT_GT(on_wall, 1000);
 }
 
+TEST(Hdl64eScanner, BadVehiclesAreRefusedByName) {
+  Hdl64eScanner scanner(Nominal(), StaticWorld{});
+  WorldState s;
+  VehicleBox v;
+  v.id = 0;
+  s.vehicles = {v};
+  EXPECT_THROW(scanner.Spin(s, s, 1), std::invalid_argument);
+  v.id = 4;
+  s.vehicles = {v, v};
+  try {
+    scanner.Spin(s, s, 1);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "VehicleBox::id 4 appears twice");
+  }
+  v.width = 0;
+  s.vehicles = {v};
+  EXPECT_THROW(scanner.Spin(s, s, 1), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace velopose::sim

@@ -26,7 +26,8 @@ class Hdl64eScanner {
   // poses in between are interpolated, the rotation by slerp). A vehicle present in only one of
   // the two states keeps that pose for the whole spin. Noise comes from a counter-based
   // generator keyed by `seed` and the ray: the same seed gives the same bytes with any number
-  // of `threads` (0 = all cores).
+  // of `threads` (0 = all cores). Throws std::invalid_argument for a vehicle with id 0, an id
+  // used twice, a box that is not positive or a pose that is not finite.
   Scan Spin(const WorldState& start, const WorldState& end, std::uint64_t seed, std::int64_t frame = 0,
             int threads = 0);
   // The same into `scan`, reusing its memory: a loop over frames that passes the same Scan
