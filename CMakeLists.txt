@@ -31,6 +31,7 @@ target_compile_options(velopose_warnings INTERFACE -Wall -Wextra -Wpedantic -Wsh
 
 add_subdirectory(estimator)
 add_subdirectory(sim)
+add_subdirectory(scenarios)
 add_subdirectory(tools)
 
 include(CTest)

@@ -2,11 +2,13 @@
 # estimator; does no file I/O (calibration and scan files are velopose::io's).
 find_package(embree 3 REQUIRED)
 find_package(TBB REQUIRED)
+find_package(Sumo REQUIRED)  # cmake/FindSumo.cmake
 
 add_library(velopose_sim
   src/calibration.cpp
   src/hdl64e_model.cpp
   src/hdl64e_scanner.cpp
+  src/sumo_traffic.cpp
   src/types.cpp)
 add_library(velopose::sim ALIAS velopose_sim)
 target_include_directories(velopose_sim PUBLIC
@@ -14,7 +16,7 @@ target_include_directories(velopose_sim PUBLIC
   $<INSTALL_INTERFACE:include>)
 target_link_libraries(velopose_sim
   PUBLIC Eigen3::Eigen
-  PRIVATE embree TBB::tbb velopose_warnings)
+  PRIVATE embree TBB::tbb Sumo::libsumo velopose_warnings)
 set_target_properties(velopose_sim PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # Where the bundled calibrations live (sim/calibration/): io resolves names like 64e_s2-nominal.
 set(VELOPOSE_CALIBRATION_DIR "${CMAKE_CURRENT_SOURCE_DIR}/calibration" CACHE PATH

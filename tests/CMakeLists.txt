@@ -20,6 +20,7 @@ function(velopose_test name)
   target_link_libraries(test_${name} PRIVATE GTest::gtest_main velopose_test_support velopose_warnings ${ARGN})
   target_compile_definitions(test_${name} PRIVATE
     VELOPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    VELOPOSE_BUILD_DIR="${PROJECT_BINARY_DIR}"
     VELOPOSE_BINARY="$<TARGET_FILE:velopose>"
     VELOPOSE_MAKE_EXAMPLES="$<TARGET_FILE:velopose-make-example-clusters>")
   gtest_discover_tests(test_${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
@@ -33,6 +34,8 @@ velopose_test(point_cloud velopose::io)
 velopose_test(estimator_params_yaml velopose::io)
 velopose_test(hdl64e_scanner velopose::sim velopose::io)
 velopose_test(scan_io velopose::io)
+velopose_test(sumo_traffic velopose::sim)
+add_dependencies(test_sumo_traffic scenario_nets)
 velopose_test(cli velopose::io nlohmann_json::nlohmann_json)
 add_dependencies(test_cli velopose velopose-make-example-clusters)
 

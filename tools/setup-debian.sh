@@ -7,6 +7,7 @@ packages=(
   cmake ninja-build g++ pkg-config
   libeigen3-dev libopencv-core-dev libopencv-imgproc-dev   # estimator
   libembree-dev libtbb-dev                                 # sensor model (Embree 3)
+  sumo                                                     # traffic (libsumo, netconvert)
   libcli11-dev nlohmann-json3-dev libyaml-cpp-dev          # command line, formats
   libgtest-dev libgmock-dev libbenchmark-dev               # tests, benchmarks
 )
