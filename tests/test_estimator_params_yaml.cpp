@@ -73,6 +73,10 @@ TEST(EstimatorParamsYaml, ErrorsNameTheFileTheLineAndTheKey) {
   path = WriteTemp("syntax.yaml", "model: {sigma: 0.1\n");
   EXPECT_EQ(ErrorOf(path).rfind(path + ":", 0), 0u);
   EXPECT_NE(ErrorOf(path).find("YAML syntax error"), std::string::npos);
+  path = WriteTemp("key.yaml", "[1, 2]: 3\n");
+  EXPECT_EQ(ErrorOf(path), path + ":1: key '?': parameter names must be plain words");
+  path = WriteTemp("big.yaml", "model: {length: 10000}\n");
+  EXPECT_EQ(ErrorOf(path), path + ": LikelihoodFieldParams::length must be in (0, 30] (got 10000)");
   path = WriteTemp("list.yaml", "- 1\n- 2\n");
   EXPECT_EQ(ErrorOf(path), path + ": expected a mapping of parameter names to values");
   EXPECT_EQ(ErrorOf("/nonexistent/p.yaml"), "/nonexistent/p.yaml: cannot open parameter file");

@@ -7,6 +7,7 @@
 #include <set>
 
 #include <gtest/gtest.h>
+#include <xmmintrin.h>
 
 #include "velopose/io/calibration_yaml.h"
 #include "velopose/sim/hdl64e_scanner.h"
@@ -326,6 +327,15 @@ TEST(Hdl64eScanner, TheRealUnitsCalibrationLoadsAndScans) {
   }
   EXPECT_EQ(rings.size(), 64u);
   EXPECT_GT(on_wall, 1000);
+}
+
+TEST(Hdl64eScanner, LeavesTheCallersFloatingPointModeAlone) {
+  Hdl64eScanner scanner(Nominal(Hdl64eParams{}), Wall(10.0));
+  WorldState s;
+  const unsigned before = _mm_getcsr();
+  scanner.Spin(s, s, 1, 0, 1);  // one thread: the caller's own traces the rays
+  scanner.TraceBare(1);
+  EXPECT_EQ(_mm_getcsr(), before);
 }
 
 TEST(Hdl64eScanner, BadVehiclesAreRefusedByName) {

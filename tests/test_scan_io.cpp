@@ -161,6 +161,23 @@ TEST_F(Files, BadLabelsNameTheFileAndTheKey) {
   const std::string wrong = Write("wrong.json", std::regex_replace(text, std::regex("\"frame\": 12"), "\"frame\": \"x\""));
   EXPECT_EQ(error(wrong), wrong + ": labels.frame: wrong type (string)");
   EXPECT_EQ(error((dir_ / "none.json").string()), (dir_ / "none.json").string() + ": cannot open labels file");
+  const std::string negative = Write("neg.json", std::regex_replace(text, std::regex("\"num_points\": 1"), "\"num_points\": -5"));
+  EXPECT_EQ(error(negative), negative + ": labels.objects[0].num_points: out of range");
+  const std::string huge = Write("huge.json", std::regex_replace(text, std::regex("\"id\": 42"), "\"id\": 1e20"));
+  EXPECT_EQ(error(huge), huge + ": labels.objects[0].id: wrong type (number)");
+  const std::string named = Write("named.json", std::regex_replace(text, std::regex("\"sumo_id\": \"ns.4\""), "\"sumo_id\": 5"));
+  EXPECT_EQ(error(named), named + ": labels.objects[0].sumo_id: wrong type (number)");
+}
+
+TEST_F(Files, ScanFieldsOutOfRangeAreRefused) {
+  const std::string path = Write("ring.pcd", "FIELDS x y z intensity ring time label\nSIZE 4 4 4 4 4 4 4\n"
+                                             "TYPE F F F F F F F\nPOINTS 1\nDATA ascii\n1 2 3 10 -1 0.01 3\n");
+  try {
+    CloudToScanPoints(ReadPcd(path), path);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), path + ": point 0: ring and label must be whole numbers in range");
+  }
 }
 
 TEST_F(Files, AtomicWritesReplaceWholeFiles) {

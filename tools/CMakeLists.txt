@@ -6,7 +6,8 @@ add_library(velopose_io
   io/src/calibration_yaml.cpp
   io/src/estimator_params_yaml.cpp
   io/src/point_cloud.cpp
-  io/src/scan_io.cpp)
+  io/src/scan_io.cpp
+  io/src/scenario_yaml.cpp)
 add_library(velopose::io ALIAS velopose_io)
 target_include_directories(velopose_io PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/io/include>)
 target_link_libraries(velopose_io
@@ -16,6 +17,7 @@ target_compile_definitions(velopose_io PRIVATE VELOPOSE_CALIBRATION_DIR="${VELOP
 
 add_executable(velopose
   cli/main.cpp
-  cli/estimate_command.cpp)
-target_link_libraries(velopose PRIVATE velopose::estimator velopose::io CLI11::CLI11
+  cli/estimate_command.cpp
+  cli/simulate_command.cpp)
+target_link_libraries(velopose PRIVATE velopose::estimator velopose::sim velopose::io CLI11::CLI11
                       nlohmann_json::nlohmann_json velopose_warnings)

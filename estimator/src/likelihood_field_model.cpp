@@ -207,8 +207,10 @@ PrecomputedField::PrecomputedField(const LikelihoodFieldModel& model, double res
   x0_ = static_cast<float>(-half.x() - resolution);
   y0_ = static_cast<float>(-half.y() - resolution);
   inv_resolution_ = static_cast<float>(1.0 / resolution);
-  max_gx_ = static_cast<float>(nx_ - 1) - 1e-3f;
-  max_gy_ = static_cast<float>(ny_ - 1) - 1e-3f;
+  // The largest floats below nx - 1 and ny - 1: a clamped coordinate truncates to at most
+  // nx - 2, so the bilinear read of cell (ix, ix + 1) stays in the grid for any grid size.
+  max_gx_ = std::nextafter(static_cast<float>(nx_ - 1), 0.f);
+  max_gy_ = std::nextafter(static_cast<float>(ny_ - 1), 0.f);
   const double s = 1.0 / (std::sqrt(2.0) * model.params().sigma);
   for (int v = 0; v < 4; ++v) {
     const RegionLayout& l = model.layout(static_cast<Visibility>(v));

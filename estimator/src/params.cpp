@@ -24,13 +24,13 @@ bool Finite(double v) { return std::isfinite(v); }
 
 bool LikelihoodFieldParams::Validate(std::string* error) const {
   const std::string p = "LikelihoodFieldParams::";
-  if (!Check(Finite(length) && length > 0, p + "length", "> 0", length, error)) return false;
-  if (!Check(Finite(width) && width > 0, p + "width", "> 0", width, error)) return false;
+  if (!Check(Finite(length) && length > 0 && length <= 30, p + "length", "in (0, 30]", length, error)) return false;
+  if (!Check(Finite(width) && width > 0 && width <= 10, p + "width", "in (0, 10]", width, error)) return false;
   if (!Check(Finite(visible_band) && visible_band > 0 && visible_band <= width,
              p + "visible_band", "in (0, width]", visible_band, error)) return false;
-  if (!Check(Finite(outside_band) && outside_band > 0, p + "outside_band", "> 0",
+  if (!Check(Finite(outside_band) && outside_band > 0 && outside_band <= 5, p + "outside_band", "in (0, 5]",
              outside_band, error)) return false;
-  if (!Check(Finite(sigma) && sigma > 0, p + "sigma", "> 0", sigma, error)) return false;
+  if (!Check(Finite(sigma) && sigma > 0 && sigma <= 1, p + "sigma", "in (0, 1]", sigma, error)) return false;
   if (!Check(Finite(c_outside) && c_outside < 0, p + "c_outside", "< 0", c_outside, error))
     return false;
   if (!Check(Finite(hidden_edge_gap) && hidden_edge_gap >= 0 && hidden_edge_gap <= outside_band,
@@ -96,6 +96,16 @@ bool EstimatorParams::Validate(std::string* error) const {
   if (!Check(Finite(field_resolution) && field_resolution >= 0.002 && field_resolution <= 0.25 * model.sigma,
              p + "field_resolution", "in [0.002, sigma / 4]", field_resolution, error))
     return false;
+  if (use_precomputed_field) {
+    // The fields' memory: (iterations + 1) levels x 4 visibility cases of floats over the box
+    // plus the outside band plus 5 sigma, the relaxed levels at twice the resolution.
+    const double ex = model.length + 2 * (model.outside_band + 5 * model.sigma);
+    const double ey = model.width + 2 * (model.outside_band + 5 * model.sigma);
+    const double real = (ex / field_resolution + 3) * (ey / field_resolution + 3);
+    const double mb = 16.0 * (real + search.iterations * real / 4) / 1e6;
+    if (!Check(mb <= 512, p + "field_resolution", "coarse enough for the fields to fit in 512 MB (they would take, in MB,)",
+               mb, error)) return false;
+  }
   if (!Check(min_points >= 1, p + "min_points", ">= 1", min_points, error)) return false;
   if (!Check(Finite(max_abs_coordinate) && max_abs_coordinate > 0 && max_abs_coordinate <= 1e5,
              p + "max_abs_coordinate", "in (0, 1e5]", max_abs_coordinate, error)) return false;

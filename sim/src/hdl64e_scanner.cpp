@@ -178,12 +178,29 @@ void IntersectCoherent16(RTCScene scene, const int* valid, RTCRayHit16* rh) {
   for (int lane = 0; lane < 16; ++lane) {
     rh->hit.geomID[lane] = RTC_INVALID_GEOMETRY_ID;
     rh->hit.instID[0][lane] = RTC_INVALID_GEOMETRY_ID;
+    rh->hit.Ng_x[lane] = rh->hit.Ng_y[lane] = rh->hit.Ng_z[lane] = 0.f;  // misses leave them unset
   }
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
   rtcIntersect16(valid, scene, &context, rh);
 }
+
+// Flush-to-zero and denormals-are-zero while tracing (Embree's advice), and the thread's own
+// floating-point mode back afterwards: a worker thread, or the caller, must not keep it.
+class FlushDenormals {
+ public:
+  FlushDenormals() : saved_(_mm_getcsr()) {
+    _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
+    _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
+  }
+  ~FlushDenormals() { _mm_setcsr(saved_); }
+  FlushDenormals(const FlushDenormals&) = delete;
+  FlushDenormals& operator=(const FlushDenormals&) = delete;
+
+ private:
+  unsigned saved_;
+};
 
 void ErrorCallback(void* user, RTCError code, const char* message) {
   auto* first = static_cast<std::string*>(user);
@@ -398,8 +415,7 @@ std::size_t Hdl64eScanner::TraceBare(int threads) {
   tbb::task_arena& arena = scene_->Arena(threads);
   arena.execute([&] {
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, packets, 64), [&](const tbb::blocked_range<std::size_t>& r) {
-      _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
-      _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
+      const FlushDenormals ftz;
       alignas(64) int valid[16];
       std::fill(valid, valid + 16, -1);
       for (std::size_t k = r.begin(); k != r.end(); ++k) {
@@ -501,6 +517,9 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
       throw std::invalid_argument("VehicleBox " + std::to_string(v.id) + ": pose must be finite");
     }
     const auto it = at_end.find(v.id);
+    if (it != at_end.end() && !std::isfinite(it->second->pose.x + it->second->pose.y + it->second->pose.yaw)) {
+      throw std::invalid_argument("VehicleBox " + std::to_string(v.id) + ": pose must be finite");
+    }
     SpinVehicle sv{v, motion && it != at_end.end() ? it->second->pose : v.pose};
     sv.cos0 = std::cos(v.pose.yaw);
     sv.sin0 = std::sin(v.pose.yaw);
@@ -555,8 +574,7 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
   const __m128 vdrop = _mm_set1_ps(static_cast<float>(p.dropout_probability));
 
   auto trace_chunk = [&](int chunk) {
-    _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
-    _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
+    const FlushDenormals ftz;
     std::vector<ScanPoint>& points = out[static_cast<std::size_t>(chunk)];
     points.clear();
     std::vector<std::uint64_t>& tally = tallies.local();

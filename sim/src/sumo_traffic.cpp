@@ -59,7 +59,7 @@ SumoTraffic::Snapshot SumoTraffic::Read() {
     }
     VehicleBox v;
     auto it = ids_.find(id);
-    if (it == ids_.end()) it = ids_.emplace(id, static_cast<std::uint32_t>(ids_.size() + 1)).first;
+    if (it == ids_.end()) it = ids_.emplace(id, options_.first_id + static_cast<std::uint32_t>(ids_.size())).first;
     v.id = it->second;
     v.sumo_id = id;
     v.type = libsumo::Vehicle::getTypeID(id);
@@ -70,6 +70,24 @@ SumoTraffic::Snapshot SumoTraffic::Read() {
     s.vehicles.push_back(v);
   }
   return s;
+}
+
+std::vector<Building> SumoTraffic::Buildings() const {
+  std::vector<Building> out;
+  try {
+    for (const std::string& id : libsumo::Polygon::getIDList()) {
+      if (libsumo::Polygon::getType(id) != "building") continue;
+      Building b;
+      for (const libsumo::TraCIPosition& p : libsumo::Polygon::getShape(id).value) b.footprint.emplace_back(p.x, p.y);
+      if (b.footprint.size() > 3 && b.footprint.front() == b.footprint.back()) b.footprint.pop_back();
+      const std::string h = libsumo::Polygon::getParameter(id, "height");
+      b.height = h.empty() ? 10.0 : std::stod(h);
+      if (b.footprint.size() >= 3 && b.height > 0) out.push_back(b);
+    }
+  } catch (const std::exception& e) {
+    throw SumoError(options_.config + ": reading buildings: " + e.what());
+  }
+  return out;
 }
 
 void SumoTraffic::Step() {

@@ -18,5 +18,6 @@ constexpr int kExitBadInput = 2;
 using Runner = std::function<int()>;
 
 void AddEstimateCommand(CLI::App& app, Runner* run);
+void AddSimulateCommand(CLI::App& app, Runner* run);
 
 }  // namespace velopose::cli

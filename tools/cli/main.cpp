@@ -10,6 +10,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   velopose::cli::Runner run;
   velopose::cli::AddEstimateCommand(app, &run);
+  velopose::cli::AddSimulateCommand(app, &run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

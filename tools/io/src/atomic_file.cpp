@@ -14,7 +14,10 @@ void WriteFileAtomically(const std::string& path, const std::string& bytes) {
   std::FILE* f = std::fopen(tmp.c_str(), "wb");
   if (f == nullptr) throw std::runtime_error(path + ": cannot write: " + std::strerror(errno));
   const bool written = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
-  const bool flushed = std::fflush(f) == 0 && ::fsync(::fileno(f)) == 0;
+  // No fsync: the rename alone keeps a killed process from leaving a truncated file under the
+  // final name (the case that matters here); surviving a power cut would need fsync, at ~10 ms
+  // a file on this machine.
+  const bool flushed = std::fflush(f) == 0;
   const int saved = errno;
   if (std::fclose(f) != 0 || !written || !flushed) {
     std::remove(tmp.c_str());

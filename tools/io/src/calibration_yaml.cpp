@@ -1,5 +1,6 @@
 #include "velopose/io/calibration_yaml.h"
 
+#include <algorithm>
 #include <filesystem>
 
 #include <yaml-cpp/yaml.h>
@@ -34,9 +35,10 @@ std::string BundledCalibrationDir() { return VELOPOSE_CALIBRATION_DIR; }
 sim::Hdl64eCalibration LoadCalibration(const std::string& name_or_path) {
   namespace fs = std::filesystem;
   std::string path = name_or_path;
-  if (!fs::exists(path) && name_or_path.find('/') == std::string::npos) {
+  std::error_code ec;
+  if (!fs::exists(path, ec) && name_or_path.find('/') == std::string::npos) {
     const fs::path bundled = fs::path(BundledCalibrationDir()) / (name_or_path + ".yaml");
-    if (fs::exists(bundled)) path = bundled.string();
+    if (fs::exists(bundled, ec)) path = bundled.string();
   }
   YAML::Node root;
   try {

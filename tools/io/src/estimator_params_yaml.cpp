@@ -109,12 +109,16 @@ EstimatorParams LoadEstimatorParams(const std::string& path, EstimatorParams par
     }
     return false;
   };
+  auto key_of = [&](const YAML::Node& k) {
+    if (!k.IsScalar()) throw InputError(Where(path, k, "?") + ": parameter names must be plain words");
+    return k.Scalar();
+  };
   for (const auto& kv : root) {
-    const std::string key = kv.first.as<std::string>();
+    const std::string key = key_of(kv.first);
     if (kv.second.IsMap()) {
       if (!known(key, "")) throw InputError(Where(path, kv.first, key) + ": unknown section");
       for (const auto& inner : kv.second) {
-        const std::string k = inner.first.as<std::string>();
+        const std::string k = key_of(inner.first);
         if (!known(key, k)) throw InputError(Where(path, inner.first, key + "." + k) + ": unknown key");
       }
     } else if (!known("", key)) {

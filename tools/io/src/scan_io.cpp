@@ -1,6 +1,9 @@
 #include "velopose/io/scan_io.h"
 
+#include <cmath>
 #include <fstream>
+#include <limits>
+#include <type_traits>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -15,15 +18,37 @@ using nlohmann::json;
 json PoseJson(const sim::PlanarPose& p) { return {{"x", p.x}, {"y", p.y}, {"yaw", p.yaw}}; }
 json SensorJson(const sim::SensorPose& p) { return {{"x", p.x}, {"y", p.y}, {"z", p.z}, {"yaw", p.yaw}}; }
 
-// Reads j[key] as T, or throws naming the file and the key's path.
+// Reads j[key] as T, or throws naming the file and the key's path. Integers must be integers
+// in T's range (no silent wrap-around of -5 or truncation of 1e20).
 template <typename T>
 T Field(const json& j, const char* key, const std::string& where) {
   if (!j.is_object() || !j.contains(key)) throw InputError(where + "." + key + ": missing");
-  try {
-    return j.at(key).get<T>();
-  } catch (const json::exception&) {
-    throw InputError(where + "." + key + ": wrong type (" + std::string(j.at(key).type_name()) + ")");
+  const json& v = j.at(key);
+  auto wrong = [&] { return InputError(where + "." + key + ": wrong type (" + std::string(v.type_name()) + ")"); };
+  if constexpr (std::is_same_v<T, bool>) {
+    if (!v.is_boolean()) throw wrong();
+  } else if constexpr (std::is_integral_v<T>) {
+    if (!v.is_number_integer()) throw wrong();
+    bool fits;
+    if (v.is_number_unsigned()) {
+      fits = v.get<std::uint64_t>() <= static_cast<std::uint64_t>(std::numeric_limits<T>::max());
+    } else {
+      const std::int64_t x = v.get<std::int64_t>();
+      fits = x >= static_cast<std::int64_t>(std::numeric_limits<T>::min()) &&
+             (x <= 0 || static_cast<std::uint64_t>(x) <= static_cast<std::uint64_t>(std::numeric_limits<T>::max()));
+    }
+    if (!fits) throw InputError(where + "." + key + ": out of range");
+  } else if constexpr (std::is_floating_point_v<T>) {
+    if (!v.is_number()) throw wrong();
+  } else {
+    if (!v.is_string()) throw wrong();
   }
+  return v.get<T>();
+}
+
+template <typename T>
+T OptionalField(const json& j, const char* key, const std::string& where, T fallback) {
+  return j.is_object() && j.contains(key) ? Field<T>(j, key, where) : fallback;
 }
 
 sim::PlanarPose ParsePose(const json& j, const char* key, const std::string& where) {
@@ -67,6 +92,11 @@ std::vector<sim::ScanPoint> CloudToScanPoints(const PointCloud& cloud, const std
   }
   std::vector<sim::ScanPoint> points(cloud.xyz.size());
   for (std::size_t i = 0; i < points.size(); ++i) {
+    const double ring = (*f[1])[i], label = (*f[3])[i];
+    if (!(ring >= 0 && ring <= 65535 && ring == std::floor(ring)) ||
+        !(label >= 0 && label <= 4294967295.0 && label == std::floor(label))) {
+      throw InputError(path + ": point " + std::to_string(i) + ": ring and label must be whole numbers in range");
+    }
     points[i] = {cloud.xyz[i].x(), cloud.xyz[i].y(), cloud.xyz[i].z(), static_cast<float>((*f[0])[i]),
                  static_cast<std::uint16_t>((*f[1])[i]), static_cast<float>((*f[2])[i]),
                  static_cast<std::uint32_t>((*f[3])[i])};
@@ -135,14 +165,14 @@ sim::GroundTruth ReadLabelsJson(const std::string& path) {
     const std::string w = where + ".objects[" + std::to_string(i) + "]";
     sim::ObjectTruth ot;
     ot.id = Field<std::uint32_t>(o, "id", w);
-    ot.sumo_id = o.value("sumo_id", "");
-    ot.type = o.value("type", "");
+    ot.sumo_id = OptionalField<std::string>(o, "sumo_id", w, "");
+    ot.type = OptionalField<std::string>(o, "type", w, "");
     ot.length = Field<double>(o, "length", w);
     ot.width = Field<double>(o, "width", w);
     ot.height = Field<double>(o, "height", w);
     ot.pose = ParsePose(o, "pose", w);
     ot.pose_world = ParsePose(o, "pose_world", w);
-    ot.reference_time = o.value("reference_time", 0.0);
+    ot.reference_time = OptionalField<double>(o, "reference_time", w, 0.0);
     ot.pose_end = ParsePose(o, "pose_end", w);
     ot.pose_end_world = ParsePose(o, "pose_end_world", w);
     ot.num_points = Field<std::size_t>(o, "num_points", w);

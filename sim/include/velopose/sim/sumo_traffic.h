@@ -25,6 +25,7 @@ struct SumoOptions {
   std::uint64_t seed = 1;        // SUMO's --seed
   std::string ego_vehicle;       // SUMO id of the ego: taken out of the vehicles, its pose is the ego's
   std::vector<std::string> extra_args;  // appended to the sumo command line
+  std::uint32_t first_id = 1;    // SUMO's vehicles get labels first_id, first_id + 1, ... (> 0)
 };
 
 // SUMO reports a vehicle by its front bumper's centre and an angle in degrees clockwise from
@@ -46,7 +47,12 @@ class SumoTraffic {
   // of first appearance (1, 2, ...), so the same run gives the same ids. Steps SUMO as needed.
   WorldState At(double t);
 
+  // The SUMO polygons of type "building" (from the config's additional files), extruded to
+  // their "height" parameter (default 10 m).
+  std::vector<Building> Buildings() const;
+
   bool ego_present() const { return ego_seen_; }  // the ego has entered the network
+  bool ego_in_network() const { return current_.has_ego; }  // ... and is in it at the last step
   double step_length() const { return step_; }
   const std::string& config() const { return options_.config; }
 

@@ -4,7 +4,7 @@
 namespace velopose::io {
 
 // Writes `bytes` to `path` through a temporary file in the same directory and a rename, so an
-// interrupted run never leaves a truncated file under the final name. Throws
+// interrupted (killed) run never leaves a truncated file under the final name. Throws
 // std::runtime_error naming the file on failure.
 void WriteFileAtomically(const std::string& path, const std::string& bytes);
 

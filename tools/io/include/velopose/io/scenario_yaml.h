@@ -1,0 +1,41 @@
+#pragma once
+// scenario.yaml: what a scenario folder (scenarios/NAME/) holds besides its SUMO sources.
+//
+//   sumo: {config: crossroads.sumocfg, nodes: crossroads.nod.xml, edges: crossroads.edg.xml}
+//   sensor: {calibration: 64e_s2-nominal, height: 1.73, rate_hz: 10}
+//   ego: {vehicle: ego}            # a SUMO vehicle, or
+//   # ego: {pose: [x, y, yaw]}     # static
+//   static_vehicles: [{id: target, pose: [x, y, yaw], length: 4.8, width: 1.8, height: 1.5}]
+//   frames: 200
+//   seed: 1
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "velopose/io/errors.h"
+#include "velopose/sim/world.h"
+
+namespace velopose::io {
+
+struct ScenarioConfig {
+  std::string dir;            // the scenario folder
+  std::string name;           // its folder name
+  std::string sumo_config;    // absolute path, empty = no traffic
+  std::string sumo_nodes, sumo_edges;  // netconvert sources (absolute), empty if the config has its net
+  std::string calibration = "64e_s2-nominal";
+  double sensor_height = 1.73;
+  double rate_hz = 10.0;
+  std::string ego_vehicle;                 // SUMO id, or empty
+  std::optional<sim::PlanarPose> ego_pose;  // static ego
+  std::vector<sim::VehicleBox> static_vehicles;  // sumo_id holds the name given
+  int frames = 200;
+  std::uint64_t seed = 1;
+};
+
+// Reads DIR/scenario.yaml. Throws InputError naming the file, the line and the key for
+// anything missing, mistyped, unknown or pointing at a file that does not exist.
+ScenarioConfig LoadScenario(const std::string& dir);
+
+}  // namespace velopose::io

@@ -1,0 +1,124 @@
+#include "velopose/io/scenario_yaml.h"
+
+#include <cmath>
+#include <filesystem>
+#include <set>
+
+#include <yaml-cpp/yaml.h>
+
+namespace velopose::io {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Reader {
+  std::string path;
+  std::string At(const YAML::Node& n, const std::string& key) const {
+    return (n.Mark().line >= 0 ? path + ":" + std::to_string(n.Mark().line + 1) : path) + ": key '" + key + "'";
+  }
+  template <typename T>
+  T Get(const YAML::Node& n, const std::string& key) const {
+    try {
+      return n.as<T>();
+    } catch (const YAML::Exception&) {
+      throw InputError(At(n, key) + ": expected a " + Kind<T>() + ", got '" + (n.IsScalar() ? n.Scalar() : "a collection") + "'");
+    }
+  }
+  template <typename T>
+  static const char* Kind() {
+    if constexpr (std::is_same_v<T, std::string>) return "string";
+    else if constexpr (std::is_integral_v<T>) return "whole number";
+    else return "number";
+  }
+  void OnlyKeys(const YAML::Node& map, const std::string& where, std::set<std::string> allowed) const {
+    if (!map.IsMap()) throw InputError(At(map, where) + ": expected a mapping");
+    for (const auto& kv : map) {
+      const std::string k = kv.first.as<std::string>();
+      if (!allowed.count(k)) throw InputError(At(kv.first, where.empty() ? k : where + "." + k) + ": unknown key");
+    }
+  }
+  std::string File(const YAML::Node& n, const std::string& key, const std::string& dir) const {
+    const fs::path p = fs::path(dir) / Get<std::string>(n, key);
+    if (!fs::exists(p)) throw InputError(At(n, key) + ": no such file: " + p.string());
+    return fs::absolute(p).lexically_normal().string();
+  }
+  sim::PlanarPose Pose(const YAML::Node& n, const std::string& key) const {
+    if (!n.IsSequence() || n.size() != 3) throw InputError(At(n, key) + ": expected [x, y, yaw]");
+    const sim::PlanarPose p{Get<double>(n[0], key), Get<double>(n[1], key), Get<double>(n[2], key)};
+    if (!std::isfinite(p.x + p.y + p.yaw)) throw InputError(At(n, key) + ": must be finite");
+    return p;
+  }
+};
+
+}  // namespace
+
+ScenarioConfig LoadScenario(const std::string& dir) {
+  ScenarioConfig c;
+  c.dir = fs::absolute(dir).lexically_normal().string();
+  c.name = fs::path(c.dir).filename().string();
+  if (c.name.empty()) c.name = fs::path(c.dir).parent_path().filename().string();
+  const Reader r{(fs::path(c.dir) / "scenario.yaml").string()};
+  if (!fs::is_directory(dir)) throw InputError(dir + ": not a scenario folder");
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(r.path);
+  } catch (const YAML::BadFile&) {
+    throw InputError(r.path + ": cannot open (a scenario folder holds a scenario.yaml)");
+  } catch (const YAML::Exception& e) {
+    throw InputError(r.path + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
+  }
+  if (!root.IsMap()) throw InputError(r.path + ": expected a mapping");
+  r.OnlyKeys(root, "", {"sumo", "sensor", "ego", "static_vehicles", "frames", "seed", "buildings"});
+  if (const YAML::Node s = root["sumo"]) {
+    r.OnlyKeys(s, "sumo", {"config", "nodes", "edges"});
+    if (!s["config"]) throw InputError(r.At(s, "sumo.config") + ": missing");
+    c.sumo_config = r.File(s["config"], "sumo.config", c.dir);
+    if (s["nodes"] || s["edges"]) {
+      if (!s["nodes"] || !s["edges"]) throw InputError(r.At(s, "sumo") + ": nodes and edges go together");
+      c.sumo_nodes = r.File(s["nodes"], "sumo.nodes", c.dir);
+      c.sumo_edges = r.File(s["edges"], "sumo.edges", c.dir);
+    }
+  }
+  if (const YAML::Node s = root["sensor"]) {
+    r.OnlyKeys(s, "sensor", {"calibration", "height", "rate_hz"});
+    if (s["calibration"]) c.calibration = r.Get<std::string>(s["calibration"], "sensor.calibration");
+    if (s["height"]) c.sensor_height = r.Get<double>(s["height"], "sensor.height");
+    if (s["rate_hz"]) c.rate_hz = r.Get<double>(s["rate_hz"], "sensor.rate_hz");
+  }
+  if (const YAML::Node e = root["ego"]) {
+    r.OnlyKeys(e, "ego", {"vehicle", "pose"});
+    if (e["vehicle"] && e["pose"]) throw InputError(r.At(e, "ego") + ": give vehicle or pose, not both");
+    if (e["vehicle"]) {
+      c.ego_vehicle = r.Get<std::string>(e["vehicle"], "ego.vehicle");
+      if (c.sumo_config.empty()) throw InputError(r.At(e, "ego.vehicle") + ": needs sumo.config");
+    }
+    if (e["pose"]) c.ego_pose = r.Pose(e["pose"], "ego.pose");
+  }
+  if (c.ego_vehicle.empty() && !c.ego_pose) c.ego_pose = sim::PlanarPose{};
+  if (const YAML::Node list = root["static_vehicles"]) {
+    if (!list.IsSequence()) throw InputError(r.At(list, "static_vehicles") + ": expected a list");
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const std::string w = "static_vehicles[" + std::to_string(i) + "]";
+      const YAML::Node v = list[i];
+      r.OnlyKeys(v, w, {"id", "pose", "length", "width", "height", "type"});
+      if (!v["pose"]) throw InputError(r.At(v, w + ".pose") + ": missing");
+      sim::VehicleBox b;
+      b.sumo_id = v["id"] ? r.Get<std::string>(v["id"], w + ".id") : "static_" + std::to_string(i);
+      b.type = v["type"] ? r.Get<std::string>(v["type"], w + ".type") : "car";
+      b.pose = r.Pose(v["pose"], w + ".pose");
+      if (v["length"]) b.length = r.Get<double>(v["length"], w + ".length");
+      if (v["width"]) b.width = r.Get<double>(v["width"], w + ".width");
+      if (v["height"]) b.height = r.Get<double>(v["height"], w + ".height");
+      if (!(b.length > 0 && b.width > 0 && b.height > 0)) throw InputError(r.At(v, w) + ": length, width and height must be > 0");
+      c.static_vehicles.push_back(b);
+    }
+  }
+  if (root["frames"]) c.frames = r.Get<int>(root["frames"], "frames");
+  if (c.frames < 1) throw InputError(r.At(root["frames"], "frames") + ": must be >= 1");
+  if (root["seed"]) c.seed = r.Get<std::uint64_t>(root["seed"], "seed");
+  if (root["buildings"]) throw InputError(r.At(root["buildings"], "buildings") +
+                                          ": give buildings as SUMO polygons in the config's additional files");
+  return c;
+}
+
+}  // namespace velopose::io
