@@ -36,6 +36,8 @@ velopose_test(hdl64e_scanner velopose::sim velopose::io)
 velopose_test(scan_io velopose::io)
 velopose_test(sumo_traffic velopose::sim)
 add_dependencies(test_sumo_traffic scenario_nets)
+velopose_test(simulate velopose::io)
+add_dependencies(test_simulate velopose)
 velopose_test(cli velopose::io nlohmann_json::nlohmann_json)
 add_dependencies(test_cli velopose velopose-make-example-clusters)
 

@@ -1,0 +1,134 @@
+// `velopose simulate` end to end on the crossroads scenario: the files it writes, their
+// agreement with each other, the same bytes on 1 and 2 threads, and bad scenarios.
+#include <sys/wait.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "velopose/io/scan_io.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int exit_code;
+  std::string err;
+};
+
+Result Velopose(const std::string& args) {
+  const fs::path err = fs::temp_directory_path() / ("velopose_sim_err_" + std::to_string(::getpid()));
+  const int status = std::system((std::string(VELOPOSE_BINARY) + " " + args + " > /dev/null 2> " + err.string()).c_str());
+  std::ifstream in(err);
+  std::stringstream e;
+  e << in.rdbuf();
+  fs::remove(err);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, e.str()};
+}
+
+std::string Bytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), {});
+}
+
+class Simulate : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("velopose_sim_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+  const std::string scenario_ = std::string(VELOPOSE_SOURCE_DIR) + "/scenarios/crossroads";
+};
+
+TEST_F(Simulate, CrossroadsWritesConsistentScansAndLabels) {
+  const fs::path a = dir_ / "a", b = dir_ / "b";
+  Result r = Velopose("simulate " + scenario_ + " --out " + a.string() + " --frames 3 --format pcd,kitti --threads 1");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = Velopose("simulate " + scenario_ + " --out " + b.string() + " --frames 3 --format pcd,kitti --threads 2");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (int k = 0; k < 3; ++k) {
+    char name[16];
+    std::snprintf(name, sizeof name, "%06d", k);
+    const fs::path pcd = a / "scans" / (std::string(name) + ".pcd"), json = a / "labels" / (std::string(name) + ".json");
+    ASSERT_TRUE(fs::exists(pcd) && fs::exists(json) && fs::exists(a / "kitti" / "velodyne" / (std::string(name) + ".bin")));
+    // The same bytes on one thread and two.
+    for (const fs::path& rel : {fs::path("scans") / (std::string(name) + ".pcd"), fs::path("labels") / (std::string(name) + ".json"),
+                               fs::path("kitti") / "velodyne" / (std::string(name) + ".bin")}) {
+      EXPECT_TRUE(Bytes(a / rel) == Bytes(b / rel)) << rel;
+    }
+    // Every labelled point belongs to an object of the labels, and the counts agree.
+    const velopose::sim::GroundTruth truth = velopose::io::ReadLabelsJson(json.string());
+    EXPECT_EQ(truth.frame, k);
+    EXPECT_NEAR(truth.sensor_pose_world.z, 1.73, 1e-12);
+    EXPECT_NEAR(truth.time_end - truth.time_start, 0.1, 1e-9);
+    const auto points = velopose::io::CloudToScanPoints(velopose::io::ReadPcd(pcd.string()), pcd.string());
+    EXPECT_GT(points.size(), 50000u);
+    std::map<std::uint32_t, std::size_t> count;
+    for (const auto& p : points) {
+      if (p.label) ++count[p.label];
+    }
+    for (const auto& o : truth.objects) {
+      EXPECT_EQ(o.num_points, count[o.id]) << o.sumo_id;
+      EXPECT_FALSE(o.sumo_id.empty());
+      count.erase(o.id);
+    }
+    EXPECT_TRUE(count.empty()) << "points labelled with an id the labels do not list";
+    EXPECT_GT(truth.objects.size(), 5u);
+  }
+  std::ifstream run(a / "run.json");
+  std::stringstream text;
+  text << run.rdbuf();
+  EXPECT_NE(text.str().find("\"frames\": 3"), std::string::npos) << text.str();
+}
+
+TEST_F(Simulate, RefusesToOverwriteAndNamesBadScenarios) {
+  const fs::path out = dir_ / "out";
+  ASSERT_EQ(Velopose("simulate " + scenario_ + " --out " + out.string() + " --frames 1").exit_code, 0);
+  Result r = Velopose("simulate " + scenario_ + " --out " + out.string() + " --frames 1");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--overwrite"), std::string::npos) << r.err;
+  EXPECT_EQ(Velopose("simulate " + scenario_ + " --out " + out.string() + " --frames 1 --overwrite").exit_code, 0);
+
+  const fs::path empty = dir_ / "empty";
+  fs::create_directories(empty);
+  r = Velopose("simulate " + empty.string() + " --out " + (dir_ / "o1").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find((empty / "scenario.yaml").string() + ": cannot open"), std::string::npos) << r.err;
+
+  const fs::path typo = dir_ / "typo";
+  fs::create_directories(typo);
+  std::ofstream(typo / "scenario.yaml") << "ego: {pose: [0, 0, 0]}\nframez: 3\n";
+  r = Velopose("simulate " + typo.string() + " --out " + (dir_ / "o2").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("scenario.yaml:2: key 'framez': unknown key"), std::string::npos) << r.err;
+
+  std::ofstream(typo / "scenario.yaml") << "sumo: {config: missing.sumocfg}\n";
+  r = Velopose("simulate " + typo.string() + " --out " + (dir_ / "o3").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("key 'sumo.config': no such file"), std::string::npos) << r.err;
+}
+
+TEST_F(Simulate, AStaticSceneNeedsNoTraffic) {
+  const fs::path sc = dir_ / "square";
+  fs::create_directories(sc);
+  std::ofstream(sc / "scenario.yaml") << "ego: {pose: [0, 0, 0]}\n"
+                                         "static_vehicles: [{id: target, pose: [10, 0, 0.5], length: 4.8, width: 1.8, height: 1.5}]\n"
+                                         "frames: 2\n";
+  const Result r = Velopose("simulate " + sc.string() + " --out " + (dir_ / "o").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto truth = velopose::io::ReadLabelsJson((dir_ / "o" / "labels" / "000001.json").string());
+  ASSERT_EQ(truth.objects.size(), 1u);
+  EXPECT_EQ(truth.objects[0].sumo_id, "target");
+  EXPECT_NEAR(truth.objects[0].pose.x, 10.0, 1e-9);
+  EXPECT_GT(truth.objects[0].num_points, 1000u);
+}
+
+}  // namespace
