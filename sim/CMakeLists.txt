@@ -9,6 +9,7 @@ add_library(velopose_sim
   src/hdl64e_model.cpp
   src/hdl64e_scanner.cpp
   src/sumo_traffic.cpp
+  src/trajectory.cpp
   src/types.cpp)
 add_library(velopose::sim ALIAS velopose_sim)
 target_include_directories(velopose_sim PUBLIC

@@ -112,11 +112,18 @@ int RunSimulate(const SimulateOptions& o) {
     const double dt = model.spin_duration();
     // Scans start when the ego enters the network (or at once for a static ego).
     double t0 = 0;
-    if (traffic && !sc.ego_vehicle.empty()) {
-      for (int i = 1; i <= 36000 && !traffic->ego_present(); ++i) traffic->At(t0 = i * traffic->step_length());
-      if (!traffic->ego_present()) {
-        throw io::InputError(sc.sumo_config + ": ego vehicle '" + sc.ego_vehicle + "' never entered the network");
+    if (traffic) {
+      // SUMO's steps up to start_time and until the ego is in the network.
+      const double step = traffic->step_length();
+      int i = 0;
+      while (i * step < sc.start_time - 1e-9 || (!sc.ego_vehicle.empty() && !traffic->ego_in_network())) {
+        if (++i * step > sc.start_time + 3600) {  // an hour of traffic without the ego
+          throw io::InputError(sc.sumo_config + ": ego vehicle '" + sc.ego_vehicle + "' never entered the network");
+        }
+        traffic->At(t0 = i * step);
       }
+    } else {
+      t0 = sc.start_time;
     }
     const bool progress = ::isatty(STDERR_FILENO);
     sim::Scan scan;
@@ -135,6 +142,10 @@ int RunSimulate(const SimulateOptions& o) {
       start.time = t;
       end.time = t + dt;
       if (sc.ego_pose) start.ego = end.ego = *sc.ego_pose;
+      if (sc.ego_trajectory) {
+        start.ego = sc.ego_trajectory->At(k * dt);
+        end.ego = sc.ego_trajectory->At((k + 1) * dt);
+      }
       for (std::size_t i = 0; i < sc.static_vehicles.size(); ++i) {
         sim::VehicleBox v = sc.static_vehicles[i];
         v.id = static_cast<std::uint32_t>(i + 1);

@@ -27,7 +27,9 @@ struct Reader {
   template <typename T>
   static const char* Kind() {
     if constexpr (std::is_same_v<T, std::string>) return "string";
+    else if constexpr (std::is_same_v<T, bool>) return "true or false";
     else if constexpr (std::is_integral_v<T>) return "whole number";
+    else if constexpr (!std::is_arithmetic_v<T>) return "list";
     else return "number";
   }
   void OnlyKeys(const YAML::Node& map, const std::string& where, std::set<std::string> allowed) const {
@@ -68,7 +70,7 @@ ScenarioConfig LoadScenario(const std::string& dir) {
     throw InputError(r.path + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
   }
   if (!root.IsMap()) throw InputError(r.path + ": expected a mapping");
-  r.OnlyKeys(root, "", {"sumo", "sensor", "ego", "static_vehicles", "frames", "seed", "buildings"});
+  r.OnlyKeys(root, "", {"sumo", "sensor", "ego", "static_vehicles", "start_time", "frames", "seed", "buildings"});
   if (const YAML::Node s = root["sumo"]) {
     r.OnlyKeys(s, "sumo", {"config", "nodes", "edges"});
     if (!s["config"]) throw InputError(r.At(s, "sumo.config") + ": missing");
@@ -86,15 +88,46 @@ ScenarioConfig LoadScenario(const std::string& dir) {
     if (s["rate_hz"]) c.rate_hz = r.Get<double>(s["rate_hz"], "sensor.rate_hz");
   }
   if (const YAML::Node e = root["ego"]) {
-    r.OnlyKeys(e, "ego", {"vehicle", "pose"});
-    if (e["vehicle"] && e["pose"]) throw InputError(r.At(e, "ego") + ": give vehicle or pose, not both");
+    r.OnlyKeys(e, "ego", {"vehicle", "pose", "trajectory"});
+    if (static_cast<int>(bool(e["vehicle"])) + bool(e["pose"]) + bool(e["trajectory"]) > 1) {
+      throw InputError(r.At(e, "ego") + ": give one of vehicle, pose and trajectory");
+    }
+    if (const YAML::Node t = e["trajectory"]) {
+      r.OnlyKeys(t, "ego.trajectory",
+                 {"type", "center", "radius", "radii", "clockwise", "directions", "speed", "segment_seconds", "start_angle"});
+      if (!t["type"] || r.Get<std::string>(t["type"], "ego.trajectory.type") != "circle") {
+        throw InputError(r.At(t, "ego.trajectory.type") + ": expected 'circle'");
+      }
+      sim::CircleTrajectory c_t;
+      if (t["center"]) {
+        if (!t["center"].IsSequence() || t["center"].size() != 2) throw InputError(r.At(t["center"], "ego.trajectory.center") + ": expected [x, y]");
+        c_t.center_x = r.Get<double>(t["center"][0], "ego.trajectory.center");
+        c_t.center_y = r.Get<double>(t["center"][1], "ego.trajectory.center");
+      }
+      if (t["radius"]) c_t.radii = {r.Get<double>(t["radius"], "ego.trajectory.radius")};
+      if (t["radii"]) c_t.radii = r.Get<std::vector<double>>(t["radii"], "ego.trajectory.radii");
+      if (t["clockwise"]) c_t.clockwise = {r.Get<bool>(t["clockwise"], "ego.trajectory.clockwise")};
+      if (t["directions"]) {
+        c_t.clockwise.clear();
+        for (const std::string& d : r.Get<std::vector<std::string>>(t["directions"], "ego.trajectory.directions")) {
+          if (d != "cw" && d != "ccw") throw InputError(r.At(t["directions"], "ego.trajectory.directions") + ": expected cw or ccw, got '" + d + "'");
+          c_t.clockwise.push_back(d == "cw");
+        }
+      }
+      if (t["speed"]) c_t.speed = r.Get<double>(t["speed"], "ego.trajectory.speed");
+      if (t["segment_seconds"]) c_t.segment_duration = r.Get<double>(t["segment_seconds"], "ego.trajectory.segment_seconds");
+      if (t["start_angle"]) c_t.start_angle = r.Get<double>(t["start_angle"], "ego.trajectory.start_angle");
+      std::string error;
+      if (!c_t.Validate(&error)) throw InputError(r.At(t, "ego.trajectory") + ": " + error);
+      c.ego_trajectory = c_t;
+    }
     if (e["vehicle"]) {
       c.ego_vehicle = r.Get<std::string>(e["vehicle"], "ego.vehicle");
       if (c.sumo_config.empty()) throw InputError(r.At(e, "ego.vehicle") + ": needs sumo.config");
     }
     if (e["pose"]) c.ego_pose = r.Pose(e["pose"], "ego.pose");
   }
-  if (c.ego_vehicle.empty() && !c.ego_pose) c.ego_pose = sim::PlanarPose{};
+  if (c.ego_vehicle.empty() && !c.ego_pose && !c.ego_trajectory) c.ego_pose = sim::PlanarPose{};
   if (const YAML::Node list = root["static_vehicles"]) {
     if (!list.IsSequence()) throw InputError(r.At(list, "static_vehicles") + ": expected a list");
     for (std::size_t i = 0; i < list.size(); ++i) {
@@ -113,6 +146,8 @@ ScenarioConfig LoadScenario(const std::string& dir) {
       c.static_vehicles.push_back(b);
     }
   }
+  if (root["start_time"]) c.start_time = r.Get<double>(root["start_time"], "start_time");
+  if (!(c.start_time >= 0 && std::isfinite(c.start_time))) throw InputError(r.At(root["start_time"], "start_time") + ": must be >= 0");
   if (root["frames"]) c.frames = r.Get<int>(root["frames"], "frames");
   if (c.frames < 1) throw InputError(r.At(root["frames"], "frames") + ": must be >= 1");
   if (root["seed"]) c.seed = r.Get<std::uint64_t>(root["seed"], "seed");

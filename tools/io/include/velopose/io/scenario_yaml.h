@@ -4,8 +4,11 @@
 //   sumo: {config: crossroads.sumocfg, nodes: crossroads.nod.xml, edges: crossroads.edg.xml}
 //   sensor: {calibration: 64e_s2-nominal, height: 1.73, rate_hz: 10}
 //   ego: {vehicle: ego}            # a SUMO vehicle, or
-//   # ego: {pose: [x, y, yaw]}     # static
+//   # ego: {pose: [x, y, yaw]}     # static, or
+//   # ego: {trajectory: {type: circle, center: [x, y], radii: [5, 10], directions: [cw, ccw],
+//   #                    speed: 5, segment_seconds: 20}}   (radius: r, clockwise: true also work)
 //   static_vehicles: [{id: target, pose: [x, y, yaw], length: 4.8, width: 1.8, height: 1.5}]
+//   start_time: 0                # [s]
 //   frames: 200
 //   seed: 1
 
@@ -15,6 +18,7 @@
 #include <vector>
 
 #include "velopose/io/errors.h"
+#include "velopose/sim/trajectory.h"
 #include "velopose/sim/world.h"
 
 namespace velopose::io {
@@ -29,7 +33,9 @@ struct ScenarioConfig {
   double rate_hz = 10.0;
   std::string ego_vehicle;                 // SUMO id, or empty
   std::optional<sim::PlanarPose> ego_pose;  // static ego
+  std::optional<sim::CircleTrajectory> ego_trajectory;
   std::vector<sim::VehicleBox> static_vehicles;  // sumo_id holds the name given
+  double start_time = 0;  // [s]: the first scan at or after it (and after the ego enters)
   int frames = 200;
   std::uint64_t seed = 1;
 };

@@ -1,0 +1,8 @@
+# Queues at a red light, the ego waiting at the western stop line with traffic all round: many
+# vehicles hidden behind others in the top view yet seen over them (the paper's Fig. 8).
+sumo: {config: crowded-crossroads.sumocfg, nodes: ../crossroads/crossroads.nod.xml, edges: ../crossroads/crossroads.edg.xml}
+sensor: {calibration: 64e_s2-nominal, height: 1.73, rate_hz: 10}
+ego: {vehicle: ego}
+start_time: 70   # [s]: scans begin once the ego has reached the stop line
+frames: 200
+seed: 1
