@@ -132,3 +132,41 @@ TEST_F(Simulate, AStaticSceneNeedsNoTraffic) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST_F(Simulate, OpenSquareCirclesTheTargetWhichIsInEveryScan) {
+  const fs::path out = dir_ / "os";
+  const std::string sc = std::string(VELOPOSE_SOURCE_DIR) + "/scenarios/open-square";
+  ASSERT_EQ(Velopose("simulate " + sc + " --out " + out.string() + " --frames 30 --format kitti").exit_code, 0);
+  for (int k = 0; k < 30; ++k) {
+    char name[32];
+    std::snprintf(name, sizeof name, "labels/%06d.json", k);
+    const auto t = velopose::io::ReadLabelsJson((out / name).string());
+    ASSERT_EQ(t.objects.size(), 1u);
+    EXPECT_EQ(t.objects[0].sumo_id, "target");
+    EXPECT_GT(t.objects[0].num_points, 1000u) << k;
+    EXPECT_NEAR(t.objects[0].range, 5.0, 0.05) << k;  // the first circuit: radius 5 m round the target
+  }
+}
+
+TEST_F(Simulate, CrowdedCrossroadsHidesAFifthOfTheVehiclesInTheTopView) {
+  // The contract: at least 20 % of the labelled vehicles with 10 or more points are
+  // xy_occluded (seen over others that hide them in the top view).
+  const fs::path out = dir_ / "cc";
+  const std::string sc = std::string(VELOPOSE_SOURCE_DIR) + "/scenarios/crowded-crossroads";
+  ASSERT_EQ(Velopose("simulate " + sc + " --out " + out.string() + " --frames 100 --format kitti").exit_code, 0);
+  int seen = 0, hidden = 0;
+  for (const auto& f : fs::directory_iterator(out / "labels")) {
+    for (const auto& o : velopose::io::ReadLabelsJson(f.path().string()).objects) {
+      if (o.num_points < 10) continue;
+      ++seen;
+      hidden += o.xy_occluded;
+    }
+  }
+  std::printf("%d of %d labelled vehicles with >= 10 points are xy_occluded\n", hidden, seen);
+  EXPECT_GT(seen, 1000);
+  EXPECT_GE(hidden, 0.2 * seen);
+}
+
+}  // namespace
