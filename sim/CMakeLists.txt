@@ -8,6 +8,8 @@ add_library(velopose_sim
   src/calibration.cpp
   src/hdl64e_model.cpp
   src/hdl64e_scanner.cpp
+  src/sumo_backend_libsumo.cpp
+  src/sumo_backend_libtraci.cpp
   src/sumo_traffic.cpp
   src/trajectory.cpp
   src/types.cpp)
@@ -17,7 +19,7 @@ target_include_directories(velopose_sim PUBLIC
   $<INSTALL_INTERFACE:include>)
 target_link_libraries(velopose_sim
   PUBLIC Eigen3::Eigen
-  PRIVATE embree TBB::tbb Sumo::libsumo velopose_warnings)
+  PRIVATE embree TBB::tbb Sumo::libsumo Sumo::libtraci velopose_warnings)
 set_target_properties(velopose_sim PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # Where the bundled calibrations live (sim/calibration/): io resolves names like 64e_s2-nominal.
 set(VELOPOSE_CALIBRATION_DIR "${CMAKE_CURRENT_SOURCE_DIR}/calibration" CACHE PATH

@@ -170,3 +170,78 @@ TEST_F(Simulate, CrowdedCrossroadsHidesAFifthOfTheVehiclesInTheTopView) {
 }
 
 }  // namespace
+
+namespace {
+
+std::map<std::string, std::string> Tree(const fs::path& root) {
+  std::map<std::string, std::string> files;
+  for (const auto& e : fs::recursive_directory_iterator(root)) {
+    if (e.is_regular_file() && e.path().filename() != "run.json" && e.path().parent_path().filename() != "net") {
+      files[fs::relative(e.path(), root).string()] = Bytes(e.path());
+    }
+  }
+  return files;
+}
+
+TEST_F(Simulate, ResumeFinishesAnInterruptedRunWithTheSameBytes) {
+  const fs::path whole = dir_ / "whole", cut = dir_ / "cut";
+  const std::string args = "simulate " + scenario_ + " --frames 6 --format pcd,kitti --out ";
+  ASSERT_EQ(Velopose(args + whole.string()).exit_code, 0);
+  ASSERT_EQ(Velopose(args + cut.string()).exit_code, 0);
+  // As if killed while writing frame 3: its scan is there, its labels (written last) are not.
+  for (int k = 3; k < 6; ++k) {
+    char name[32];
+    std::snprintf(name, sizeof name, "%06d", k);
+    fs::remove(cut / "labels" / (std::string(name) + ".json"));
+    if (k > 3) fs::remove(cut / "scans" / (std::string(name) + ".pcd"));
+  }
+  EXPECT_EQ(Velopose(args + cut.string()).exit_code, 2);  // neither --resume nor --overwrite
+  const Result r = Velopose(args + cut.string() + " --resume");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(Tree(whole) == Tree(cut));
+  EXPECT_EQ(Tree(whole).size(), 18u);
+  // Resuming with another seed is another run.
+  const Result other = Velopose(args + cut.string() + " --resume --seed 9");
+  EXPECT_EQ(other.exit_code, 2);
+  EXPECT_NE(other.err.find("--resume of a different run (seed was 1, now 9)"), std::string::npos) << other.err;
+}
+
+TEST_F(Simulate, ShardsPartitionTheSeeds) {
+  const fs::path sc = dir_ / "square";
+  fs::create_directories(sc);
+  std::ofstream(sc / "scenario.yaml") << "ego: {pose: [0, 0, 0]}\n"
+                                         "static_vehicles: [{id: target, pose: [12, 3, 0.5]}]\nframes: 1\n";
+  const fs::path out = dir_ / "data";
+  ASSERT_EQ(Velopose("simulate " + sc.string() + " --out " + out.string() + " --seeds 1..5 --shard 0/2").exit_code, 0);
+  EXPECT_TRUE(fs::exists(out / "seed_1") && fs::exists(out / "seed_3") && fs::exists(out / "seed_5"));
+  EXPECT_FALSE(fs::exists(out / "seed_2") || fs::exists(out / "seed_4"));
+  ASSERT_EQ(Velopose("simulate " + sc.string() + " --out " + out.string() + " --seeds 1..5 --shard 1/2").exit_code, 0);
+  EXPECT_TRUE(fs::exists(out / "seed_2") && fs::exists(out / "seed_4"));
+  // A shard's run is the single run of that seed.
+  ASSERT_EQ(Velopose("simulate " + sc.string() + " --out " + (dir_ / "one").string() + " --seed 4").exit_code, 0);
+  EXPECT_TRUE(Tree(out / "seed_4") == Tree(dir_ / "one"));
+  EXPECT_FALSE(Tree(out / "seed_2") == Tree(dir_ / "one"));
+  EXPECT_EQ(Velopose("simulate " + sc.string() + " --out " + out.string() + " --seeds 5..1").exit_code, 2);
+  EXPECT_EQ(Velopose("simulate " + sc.string() + " --out " + out.string() + " --seeds 1..5 --shard 2/2").exit_code, 2);
+}
+
+TEST_F(Simulate, TraciDrivesASumoStartedElsewhere) {
+  // The same run twice: SUMO in process, and a sumo started here with --remote-port driven
+  // over TraCI. Same seed, same traffic, same labels.
+  const fs::path in_process = dir_ / "libsumo", remote = dir_ / "traci";
+  ASSERT_EQ(Velopose("simulate " + scenario_ + " --frames 3 --out " + in_process.string()).exit_code, 0);
+  const int port = 20000 + ::getpid() % 20000;
+  const std::string net = (in_process / "net" / "crossroads.net.xml").string();
+  const std::string sumo = "SUMO_HOME=/usr/share/sumo sumo -c " + scenario_ + "/crossroads.sumocfg -n " + net +
+                           " --seed 1 --no-step-log true --no-warnings true --xml-validation never --remote-port " +
+                           std::to_string(port) + " > " + (dir_ / "sumo.log").string() + " 2>&1 &";
+  ASSERT_EQ(std::system(sumo.c_str()), 0);
+  const Result r = Velopose("simulate " + scenario_ + " --frames 3 --out " + remote.string() + " --traci-port " +
+                            std::to_string(port));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* f : {"labels/000000.json", "labels/000002.json", "scans/000001.pcd"}) {
+    EXPECT_TRUE(Bytes(in_process / f) == Bytes(remote / f)) << f;
+  }
+}
+
+}  // namespace

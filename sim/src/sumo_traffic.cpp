@@ -1,9 +1,10 @@
 #include "velopose/sim/sumo_traffic.h"
 
 #include <cmath>
+#include <algorithm>
 #include <cstdlib>
 
-#include <libsumo/libsumo.h>
+#include "sumo_backend.h"
 
 namespace velopose::sim {
 namespace {
@@ -20,79 +21,81 @@ PlanarPose PoseFromSumo(double front_x, double front_y, double angle_deg, double
 SumoTraffic::SumoTraffic(const SumoOptions& options) : options_(options) {
   if (g_running) throw SumoError(options.config + ": another SUMO simulation is running in this process");
   ::setenv("SUMO_HOME", "/usr/share/sumo", 0);
-  std::vector<std::string> cmd = {"sumo", "-c", options.config, "--seed", std::to_string(options.seed),
-                                  "--no-step-log", "true", "--no-warnings", "true", "--xml-validation", "never"};
-  if (!options.net_file.empty()) cmd.insert(cmd.end(), {"-n", options.net_file});
-  cmd.insert(cmd.end(), options.extra_args.begin(), options.extra_args.end());
   try {
-    libsumo::Simulation::start(cmd);
-    step_ = libsumo::Simulation::getDeltaT();
+    if (options.traci_port > 0) {
+      backend_ = ConnectTraci(options.traci_port);
+    } else {
+      std::vector<std::string> cmd = {"sumo", "-c", options.config, "--seed", std::to_string(options.seed),
+                                      "--no-step-log", "true", "--no-warnings", "true", "--xml-validation", "never"};
+      if (!options.net_file.empty()) cmd.insert(cmd.end(), {"-n", options.net_file});
+      cmd.insert(cmd.end(), options.extra_args.begin(), options.extra_args.end());
+      backend_ = StartLibsumo(cmd);
+    }
     g_running = true;
+    step_ = backend_->DeltaT();
     current_ = Read();
     previous_ = current_;
+  } catch (const SumoError&) {
+    throw;
   } catch (const std::exception& e) {
-    if (libsumo::Simulation::isLoaded()) libsumo::Simulation::close();
-    throw SumoError(options.config + ": SUMO failed to start: " + e.what());
+    if (backend_) {
+      try {
+        backend_->Close();
+      } catch (...) {
+      }
+    }
+    g_running = false;
+    throw SumoError(options.config + ": SUMO failed to start" +
+                    (options.traci_port > 0 ? " (TraCI port " + std::to_string(options.traci_port) + ")" : std::string()) +
+                    ": " + e.what());
   }
 }
 
 SumoTraffic::~SumoTraffic() {
   try {
-    libsumo::Simulation::close();
+    backend_->Close();
   } catch (...) {
   }
   g_running = false;
 }
 
+std::vector<Building> SumoTraffic::Buildings() const {
+  try {
+    return backend_->Buildings();
+  } catch (const std::exception& e) {
+    throw SumoError(options_.config + ": reading buildings: " + e.what());
+  }
+}
+
 SumoTraffic::Snapshot SumoTraffic::Read() {
   Snapshot s;
-  s.time = libsumo::Simulation::getTime();
-  for (const std::string& id : libsumo::Vehicle::getIDList()) {
-    const libsumo::TraCIPosition p = libsumo::Vehicle::getPosition(id);
-    const double length = libsumo::Vehicle::getLength(id);
-    const PlanarPose pose = PoseFromSumo(p.x, p.y, libsumo::Vehicle::getAngle(id), length);
-    if (id == options_.ego_vehicle) {
+  s.time = backend_->Time();
+  for (const SumoVehicleState& st : backend_->Vehicles()) {
+    const PlanarPose pose = PoseFromSumo(st.x, st.y, st.angle, st.length);
+    if (st.id == options_.ego_vehicle) {
       s.has_ego = true;
       s.ego = pose;
       ego_seen_ = true;
       continue;
     }
     VehicleBox v;
-    auto it = ids_.find(id);
-    if (it == ids_.end()) it = ids_.emplace(id, options_.first_id + static_cast<std::uint32_t>(ids_.size())).first;
+    auto it = ids_.find(st.id);
+    if (it == ids_.end()) it = ids_.emplace(st.id, options_.first_id + static_cast<std::uint32_t>(ids_.size())).first;
     v.id = it->second;
-    v.sumo_id = id;
-    v.type = libsumo::Vehicle::getTypeID(id);
-    v.length = length;
-    v.width = libsumo::Vehicle::getWidth(id);
-    v.height = libsumo::Vehicle::getHeight(id);
+    v.sumo_id = st.id;
+    v.type = st.type;
+    v.length = st.length;
+    v.width = st.width;
+    v.height = st.height;
     v.pose = pose;
     s.vehicles.push_back(v);
   }
   return s;
 }
 
-std::vector<Building> SumoTraffic::Buildings() const {
-  std::vector<Building> out;
-  try {
-    for (const std::string& id : libsumo::Polygon::getIDList()) {
-      if (libsumo::Polygon::getType(id) != "building") continue;
-      Building b;
-      for (const libsumo::TraCIPosition& p : libsumo::Polygon::getShape(id).value) b.footprint.emplace_back(p.x, p.y);
-      if (b.footprint.size() > 3 && b.footprint.front() == b.footprint.back()) b.footprint.pop_back();
-      const std::string h = libsumo::Polygon::getParameter(id, "height");
-      b.height = h.empty() ? 10.0 : std::stod(h);
-      if (b.footprint.size() >= 3 && b.height > 0) out.push_back(b);
-    }
-  } catch (const std::exception& e) {
-    throw SumoError(options_.config + ": reading buildings: " + e.what());
-  }
-  return out;
-}
-
 void SumoTraffic::Step() {
   try {
-    libsumo::Simulation::step();
+    backend_->Step();
     previous_ = std::move(current_);
     current_ = Read();
   } catch (const std::exception& e) {

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -35,6 +36,10 @@ struct SimulateOptions {
   std::vector<std::string> formats{"pcd"};
   int threads = 0;
   bool overwrite = false;
+  bool resume = false;
+  std::string seeds;  // "A..B": one run per seed into DIR/seed_S
+  std::string shard;  // "i/n": this machine's part of the seeds
+  int traci_port = 0;  // > 0: drive a sumo started with --remote-port instead of libsumo
 };
 
 std::string Quote(const std::string& s) {
@@ -64,114 +69,188 @@ std::string FrameName(int k) {
   return b;
 }
 
-int RunSimulate(const SimulateOptions& o) {
+// A frame is complete when its labels file exists: they are written last, each file through a
+// rename. Returns how many leading frames of `out` are complete.
+int CompleteFrames(const fs::path& out, int frames) {
+  int k = 0;
+  while (k < frames && fs::exists(out / "labels" / (FrameName(k) + ".json"))) ++k;
+  return k;
+}
+
+// One run of the scenario with one seed into `out`. `resume_from` frames already on disk are
+// not written again (the traffic is replayed to reach them, so the rest is the same bytes).
+void RunOne(const io::ScenarioConfig& sc, const SimulateOptions& o, std::uint64_t seed, const fs::path& out, int frames,
+            int resume_from) {
   const auto t_begin = std::chrono::steady_clock::now();
-  io::ScenarioConfig sc;
-  try {
-    sc = io::LoadScenario(o.scenario);
-  } catch (const io::InputError& e) {
-    std::cerr << "velopose simulate: " << e.what() << "\n";
-    return kExitBadInput;
-  }
-  const int frames = o.frames > 0 ? o.frames : sc.frames;
-  const std::uint64_t seed = o.seed.value_or(sc.seed);
   const bool pcd = std::find(o.formats.begin(), o.formats.end(), "pcd") != o.formats.end();
   const bool kitti = std::find(o.formats.begin(), o.formats.end(), "kitti") != o.formats.end();
-  const fs::path out(o.out);
-  if (fs::exists(out) && !fs::is_empty(out) && !o.overwrite) {
-    std::cerr << "velopose simulate: " << o.out << ": exists and is not empty (pass --overwrite to replace it)\n";
-    return kExitBadInput;
-  }
   fs::create_directories(out / "scans");
   fs::create_directories(out / "labels");
   if (kitti) fs::create_directories(out / "kitti" / "velodyne");
+  // What the run is; a resumed run must be the same run.
+  const nlohmann::json what = {{"scenario", sc.dir}, {"seed", seed}, {"frames_asked", frames}, {"formats", o.formats}};
+  const fs::path run_file = out / "run.json";
+  if (resume_from > 0 || fs::exists(run_file)) {
+    if (fs::exists(run_file)) {
+      std::ifstream in(run_file);
+      nlohmann::json before = nlohmann::json::parse(in, nullptr, false);
+      for (const auto& [key, value] : what.items()) {
+        if (!before.is_object() || before[key] != value) {
+          throw io::InputError(run_file.string() + ": --resume of a different run (" + key + " was " +
+                               (before.is_object() ? before[key].dump() : std::string("?")) + ", now " + value.dump() + ")");
+        }
+      }
+    }
+  }
+  nlohmann::json run = what;
+  run["status"] = "running";
+  io::WriteFileAtomically(run_file.string(), run.dump(1) + "\n");
 
-  try {
-    // The sensor.
-    std::string calibration = sc.calibration;
-    if (fs::exists(fs::path(sc.dir) / calibration)) calibration = (fs::path(sc.dir) / calibration).string();
-    sim::Hdl64eParams params;
-    params.mount_height = sc.sensor_height;
-    params.rate_hz = sc.rate_hz;
-    const sim::Hdl64eModel model(io::LoadCalibration(calibration), params);
-    // The traffic, and the static world it names.
-    std::unique_ptr<sim::SumoTraffic> traffic;
-    sim::StaticWorld world;
-    const std::uint32_t first_sumo_id = static_cast<std::uint32_t>(sc.static_vehicles.size()) + 1;
-    if (!sc.sumo_config.empty()) {
-      sim::SumoOptions so;
-      so.config = sc.sumo_config;
-      if (!sc.sumo_nodes.empty()) so.net_file = BuildNetwork(sc, out / "net");
-      so.seed = seed;
-      so.ego_vehicle = sc.ego_vehicle;
-      so.first_id = first_sumo_id;
-      traffic = std::make_unique<sim::SumoTraffic>(so);
-      world.buildings = traffic->Buildings();
+  // The sensor.
+  std::string calibration = sc.calibration;
+  if (fs::exists(fs::path(sc.dir) / calibration)) calibration = (fs::path(sc.dir) / calibration).string();
+  sim::Hdl64eParams params;
+  params.mount_height = sc.sensor_height;
+  params.rate_hz = sc.rate_hz;
+  const sim::Hdl64eModel model(io::LoadCalibration(calibration), params);
+  // The traffic, and the static world it names.
+  std::unique_ptr<sim::SumoTraffic> traffic;
+  sim::StaticWorld world;
+  if (!sc.sumo_config.empty()) {
+    sim::SumoOptions so;
+    so.config = sc.sumo_config;
+    if (!sc.sumo_nodes.empty()) so.net_file = BuildNetwork(sc, out / "net");
+    so.seed = seed;
+    so.ego_vehicle = sc.ego_vehicle;
+    so.first_id = static_cast<std::uint32_t>(sc.static_vehicles.size()) + 1;
+    so.traci_port = o.traci_port;
+    traffic = std::make_unique<sim::SumoTraffic>(so);
+    world.buildings = traffic->Buildings();
+  }
+  sim::Hdl64eScanner scanner(model, world);
+  const double dt = model.spin_duration();
+  // Scans start at start_time, and not before the ego is in the network.
+  double t0 = sc.start_time;
+  if (traffic) {
+    const double step = traffic->step_length();
+    int i = 0;
+    t0 = 0;
+    while (i * step < sc.start_time - 1e-9 || (!sc.ego_vehicle.empty() && !traffic->ego_in_network())) {
+      if (++i * step > sc.start_time + 3600) {  // an hour of traffic without the ego
+        throw io::InputError(sc.sumo_config + ": ego vehicle '" + sc.ego_vehicle + "' never entered the network");
+      }
+      traffic->At(t0 = i * step);
     }
-    sim::Hdl64eScanner scanner(model, world);
-    const double dt = model.spin_duration();
-    // Scans start when the ego enters the network (or at once for a static ego).
-    double t0 = 0;
+  }
+  const bool progress = ::isatty(STDERR_FILENO);
+  sim::Scan scan;
+  int written = resume_from;
+  for (int k = 0; k < frames; ++k) {
+    const double t = t0 + k * dt;
+    sim::WorldState start, end;
     if (traffic) {
-      // SUMO's steps up to start_time and until the ego is in the network.
-      const double step = traffic->step_length();
-      int i = 0;
-      while (i * step < sc.start_time - 1e-9 || (!sc.ego_vehicle.empty() && !traffic->ego_in_network())) {
-        if (++i * step > sc.start_time + 3600) {  // an hour of traffic without the ego
-          throw io::InputError(sc.sumo_config + ": ego vehicle '" + sc.ego_vehicle + "' never entered the network");
-        }
-        traffic->At(t0 = i * step);
+      start = traffic->At(t);
+      end = traffic->At(t + dt);
+      if (!sc.ego_vehicle.empty() && !traffic->ego_in_network()) {
+        std::cerr << "velopose simulate: the ego left the network at t = " << t << " s after " << k << " frames\n";
+        break;
       }
+    }
+    if (k < resume_from) continue;  // on disk already
+    start.time = t;
+    end.time = t + dt;
+    if (sc.ego_pose) start.ego = end.ego = *sc.ego_pose;
+    if (sc.ego_trajectory) {
+      start.ego = sc.ego_trajectory->At(k * dt);
+      end.ego = sc.ego_trajectory->At((k + 1) * dt);
+    }
+    for (std::size_t i = 0; i < sc.static_vehicles.size(); ++i) {
+      sim::VehicleBox v = sc.static_vehicles[i];
+      v.id = static_cast<std::uint32_t>(i + 1);
+      start.vehicles.push_back(v);
+      end.vehicles.push_back(v);
+    }
+    // A seed per frame, from the run's seed and the frame's number.
+    scanner.Spin(start, end, seed * 0x9E3779B97F4A7C15ull + static_cast<std::uint64_t>(k), &scan, k, o.threads);
+    const std::string name = FrameName(k);
+    if (pcd) io::WriteScanPcd((out / "scans" / (name + ".pcd")).string(), scan);
+    if (kitti) io::WriteScanKittiBin((out / "kitti" / "velodyne" / (name + ".bin")).string(), scan);
+    io::WriteLabelsJson((out / "labels" / (name + ".json")).string(), scan.truth);  // last: marks the frame complete
+    ++written;
+    if (progress) {
+      std::fprintf(stderr, "\r%s seed %llu: frame %d/%d (t = %.1f s, %zu points)   ", sc.name.c_str(),
+                   static_cast<unsigned long long>(seed), k + 1, frames, t, scan.points.size());
+    }
+  }
+  if (progress) std::fprintf(stderr, "\n");
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
+  run["status"] = "complete";
+  run["frames"] = written;
+  run["time_start"] = t0;
+  run["rate_hz"] = sc.rate_hz;
+  run["calibration"] = model.calibration().name;
+  run["version"] = "0.1.0";
+  io::WriteFileAtomically(run_file.string(), run.dump(1) + "\n");
+  std::cout << sc.name << " seed " << seed << ": " << written << " frames in " << out.string() << " (" << seconds
+            << " s)\n";
+}
+
+// "A..B" or "A" into the seeds A to B.
+bool ParseSeeds(const std::string& text, std::uint64_t* a, std::uint64_t* b) {
+  const std::size_t dots = text.find("..");
+  try {
+    std::size_t used = 0;
+    if (dots == std::string::npos) {
+      *a = *b = std::stoull(text, &used);
+      return used == text.size();
+    }
+    *a = std::stoull(text.substr(0, dots), &used);
+    if (used != dots) return false;
+    *b = std::stoull(text.substr(dots + 2), &used);
+    return used == text.size() - dots - 2 && *a <= *b;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+int RunSimulate(const SimulateOptions& o) {
+  try {
+    const io::ScenarioConfig sc = io::LoadScenario(o.scenario);
+    const int frames = o.frames > 0 ? o.frames : sc.frames;
+    // Seeds: one run into DIR, or with --seeds A..B one into DIR/seed_S per seed, of which
+    // --shard i/n takes every n-th from the i-th: disjoint shards whose union is the whole.
+    std::vector<std::pair<std::uint64_t, fs::path>> runs;
+    if (o.seeds.empty()) {
+      runs.push_back({o.seed.value_or(sc.seed), fs::path(o.out)});
     } else {
-      t0 = sc.start_time;
-    }
-    const bool progress = ::isatty(STDERR_FILENO);
-    sim::Scan scan;
-    int written = 0;
-    for (int k = 0; k < frames; ++k) {
-      const double t = t0 + k * dt;
-      sim::WorldState start, end;
-      if (traffic) {
-        start = traffic->At(t);
-        end = traffic->At(t + dt);
-        if (!sc.ego_vehicle.empty() && !traffic->ego_in_network()) {
-          std::cerr << "velopose simulate: the ego left the network at t = " << t << " s after " << k << " frames\n";
-          break;
+      std::uint64_t a = 0, b = 0;
+      if (!ParseSeeds(o.seeds, &a, &b)) throw io::InputError("--seeds: expected A..B with A <= B, got '" + o.seeds + "'");
+      int shard = 0, shards = 1;
+      if (!o.shard.empty() && (std::sscanf(o.shard.c_str(), "%d/%d", &shard, &shards) != 2 || shards < 1 || shard < 0 ||
+                               shard >= shards)) {
+        throw io::InputError("--shard: expected i/n with 0 <= i < n, got '" + o.shard + "'");
+      }
+      for (std::uint64_t s = a; s <= b; ++s) {
+        if ((s - a) % static_cast<std::uint64_t>(shards) == static_cast<std::uint64_t>(shard)) {
+          runs.push_back({s, fs::path(o.out) / ("seed_" + std::to_string(s))});
         }
       }
-      start.time = t;
-      end.time = t + dt;
-      if (sc.ego_pose) start.ego = end.ego = *sc.ego_pose;
-      if (sc.ego_trajectory) {
-        start.ego = sc.ego_trajectory->At(k * dt);
-        end.ego = sc.ego_trajectory->At((k + 1) * dt);
-      }
-      for (std::size_t i = 0; i < sc.static_vehicles.size(); ++i) {
-        sim::VehicleBox v = sc.static_vehicles[i];
-        v.id = static_cast<std::uint32_t>(i + 1);
-        start.vehicles.push_back(v);
-        end.vehicles.push_back(v);
-      }
-      // A seed per frame, from the run's seed and the frame's number.
-      scanner.Spin(start, end, seed * 0x9E3779B97F4A7C15ull + static_cast<std::uint64_t>(k), &scan, k, o.threads);
-      const std::string name = FrameName(k);
-      if (pcd) io::WriteScanPcd((out / "scans" / (name + ".pcd")).string(), scan);
-      if (kitti) io::WriteScanKittiBin((out / "kitti" / "velodyne" / (name + ".bin")).string(), scan);
-      io::WriteLabelsJson((out / "labels" / (name + ".json")).string(), scan.truth);
-      ++written;
-      if (progress) {
-        std::fprintf(stderr, "\r%s: frame %d/%d (t = %.1f s, %zu points)   ", sc.name.c_str(), k + 1, frames, t,
-                     scan.points.size());
-      }
     }
-    if (progress) std::fprintf(stderr, "\n");
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
-    const nlohmann::json run = {{"scenario", sc.dir},     {"seed", seed},       {"frames", written},
-                                {"frames_asked", frames}, {"time_start", t0},   {"rate_hz", sc.rate_hz},
-                                {"calibration", model.calibration().name},     {"formats", o.formats},
-                                {"seconds", seconds},     {"version", "0.1.0"}};
-    io::WriteFileAtomically((out / "run.json").string(), run.dump(1) + "\n");
-    std::cout << sc.name << ": " << written << " frames in " << o.out << " (" << seconds << " s)\n";
+    for (const auto& [seed, out] : runs) {
+      int resume_from = 0;
+      if (fs::exists(out) && !fs::is_empty(out)) {
+        if (o.resume) {
+          resume_from = CompleteFrames(out, frames);
+        } else if (!o.overwrite) {
+          std::cerr << "velopose simulate: " << out.string()
+                    << ": exists and is not empty (pass --overwrite to replace it, --resume to finish it)\n";
+          return kExitBadInput;
+        } else {
+          fs::remove_all(out);
+        }
+      }
+      RunOne(sc, o, seed, out, frames, resume_from);
+    }
     return kExitOk;
   } catch (const io::InputError& e) {
     std::cerr << "velopose simulate: " << e.what() << "\n";
@@ -180,7 +259,7 @@ int RunSimulate(const SimulateOptions& o) {
     std::cerr << "velopose simulate: " << e.what() << "\n";
     return kExitBadInput;
   } catch (const std::invalid_argument& e) {
-    std::cerr << "velopose simulate: " << sc.dir << ": " << e.what() << "\n";
+    std::cerr << "velopose simulate: " << o.scenario << ": " << e.what() << "\n";
     return kExitBadInput;
   }
 }
@@ -204,7 +283,14 @@ void AddSimulateCommand(CLI::App& app, Runner* run) {
       ->capture_default_str();
   cmd->add_option("--threads", o->threads, "Ray-casting threads (0 = all cores; the output does not depend on it)")
       ->capture_default_str();
-  cmd->add_flag("--overwrite", o->overwrite, "Write into a non-empty output folder");
+  cmd->add_flag("--overwrite", o->overwrite, "Replace a non-empty output folder");
+  cmd->add_flag("--resume", o->resume,
+                "Finish an interrupted run: keep its complete frames, write the rest (same bytes as one whole run)");
+  cmd->add_option("--seeds", o->seeds, "A..B: one run per seed into DIR/seed_S (a dataset)");
+  cmd->add_option("--shard", o->shard, "i/n: only the seeds whose index in A..B is i modulo n (for batch schedulers)");
+  cmd->add_option("--traci-port", o->traci_port,
+                  "Drive a sumo or sumo-gui you started with --remote-port PORT (same config) instead of running SUMO "
+                  "in process");
   cmd->callback([o, run]() { *run = [o]() { return RunSimulate(*o); }; });
 }
 

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -26,6 +27,10 @@ struct SumoOptions {
   std::string ego_vehicle;       // SUMO id of the ego: taken out of the vehicles, its pose is the ego's
   std::vector<std::string> extra_args;  // appended to the sumo command line
   std::uint32_t first_id = 1;    // SUMO's vehicles get labels first_id, first_id + 1, ... (> 0)
+  // > 0: connect over TraCI to a sumo (or sumo-gui) started with --remote-port traci_port on
+  // this machine, running the same config, instead of running SUMO in process; config, net_file,
+  // seed and extra_args are then the other process's business.
+  int traci_port = 0;
 };
 
 // SUMO reports a vehicle by its front bumper's centre and an angle in degrees clockwise from
@@ -67,6 +72,7 @@ class SumoTraffic {
   void Step();
 
   SumoOptions options_;
+  std::unique_ptr<class SumoBackend> backend_;
   double step_ = 0.1;
   Snapshot previous_, current_;
   std::map<std::string, std::uint32_t> ids_;

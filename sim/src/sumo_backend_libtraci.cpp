@@ -1,0 +1,14 @@
+// SumoBackend over libtraci: the same calls as libsumo's, to a sumo started elsewhere.
+#include <libsumo/libtraci.h>
+
+#define VELOPOSE_SUMO_NS libtraci
+#include "sumo_backend_impl.h"
+
+namespace velopose::sim {
+
+std::unique_ptr<SumoBackend> ConnectTraci(int port) {
+  libtraci::Simulation::init(port, 10);
+  return std::make_unique<Backend>();
+}
+
+}  // namespace velopose::sim
