@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <algorithm>
 #include <map>
 #include <sstream>
 
@@ -242,6 +243,52 @@ TEST_F(Simulate, TraciDrivesASumoStartedElsewhere) {
   for (const char* f : {"labels/000000.json", "labels/000002.json", "scans/000001.pcd"}) {
     EXPECT_TRUE(Bytes(in_process / f) == Bytes(remote / f)) << f;
   }
+}
+
+}  // namespace
+
+namespace {
+
+TEST_F(Simulate, SumoErrorsAreOneLineNamingTheFile) {
+  const std::string cross = std::string(VELOPOSE_SOURCE_DIR) + "/scenarios/crossroads/";
+  // An ego the routes do not have.
+  fs::path sc = dir_ / "noego";
+  fs::create_directories(sc);
+  std::ofstream(sc / "scenario.yaml") << "sumo: {config: " << cross << "crossroads.sumocfg, nodes: " << cross
+                                      << "crossroads.nod.xml, edges: " << cross << "crossroads.edg.xml}\n"
+                                      << "ego: {vehicle: nobody}\nframes: 1\n";
+  Result r = Velopose("simulate " + sc.string() + " --out " + (dir_ / "o1").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("crossroads.sumocfg: ego vehicle 'nobody' never entered the network"), std::string::npos) << r.err;
+  // A route over an edge the network does not have.
+  sc = dir_ / "badroute";
+  fs::create_directories(sc);
+  std::ofstream(sc / "bad.rou.xml") << "<routes><vehicle id=\"v\" depart=\"0\"><route edges=\"nowhere\"/></vehicle></routes>\n";
+  std::ofstream(sc / "bad.sumocfg") << "<configuration><input><route-files value=\"bad.rou.xml\"/></input></configuration>\n";
+  std::ofstream(sc / "scenario.yaml") << "sumo: {config: bad.sumocfg, nodes: " << cross << "crossroads.nod.xml, edges: "
+                                      << cross << "crossroads.edg.xml}\nframes: 1\n";
+  r = Velopose("simulate " + sc.string() + " --out " + (dir_ / "o2").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find((sc / "bad.sumocfg").string() + ": SUMO failed"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  // Nodes that netconvert cannot build.
+  sc = dir_ / "badnet";
+  fs::create_directories(sc);
+  std::ofstream(sc / "x.nod.xml") << "<nodes><node id=\"A\" x=\"zero\" y=\"0\"/></nodes>\n";
+  std::ofstream(sc / "x.edg.xml") << "<edges/>\n";
+  std::ofstream(sc / "x.sumocfg") << "<configuration/>\n";
+  std::ofstream(sc / "scenario.yaml") << "sumo: {config: x.sumocfg, nodes: x.nod.xml, edges: x.edg.xml}\nframes: 1\n";
+  r = Velopose("simulate " + sc.string() + " --out " + (dir_ / "o3").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("x.nod.xml, " + (sc / "x.edg.xml").string() + ": netconvert failed"), std::string::npos) << r.err;
+  // Buildings given as a polygon file with a broken shape.
+  sc = dir_ / "badpoly";
+  fs::create_directories(sc);
+  std::ofstream(sc / "b.poly.xml") << "<additional><poly id=\"h\" type=\"building\" shape=\"1,1 2\"/></additional>\n";
+  std::ofstream(sc / "scenario.yaml") << "buildings: b.poly.xml\nframes: 1\n";
+  r = Velopose("simulate " + sc.string() + " --out " + (dir_ / "o4").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("b.poly.xml: poly 'h': shape: expected \"x,y x,y ...\", got '2'"), std::string::npos) << r.err;
 }
 
 }  // namespace

@@ -7,7 +7,8 @@ add_library(velopose_io
   io/src/estimator_params_yaml.cpp
   io/src/point_cloud.cpp
   io/src/scan_io.cpp
-  io/src/scenario_yaml.cpp)
+  io/src/scenario_yaml.cpp
+  io/src/sumo_polygons.cpp)
 add_library(velopose::io ALIAS velopose_io)
 target_include_directories(velopose_io PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/io/include>)
 target_link_libraries(velopose_io

@@ -24,6 +24,7 @@ class SumoBackend {
   virtual double Time() = 0;
   virtual double DeltaT() = 0;
   virtual void Step() = 0;
+  virtual int MinExpected() = 0;  // vehicles in the network or still to come
   virtual std::vector<SumoVehicleState> Vehicles() = 0;
   virtual std::vector<Building> Buildings() = 0;  // polygons of type "building", "height" param
   virtual void Close() = 0;

@@ -12,6 +12,7 @@ class Backend final : public SumoBackend {
   double Time() override { return VELOPOSE_SUMO_NS::Simulation::getTime(); }
   double DeltaT() override { return VELOPOSE_SUMO_NS::Simulation::getDeltaT(); }
   void Step() override { VELOPOSE_SUMO_NS::Simulation::step(); }
+  int MinExpected() override { return VELOPOSE_SUMO_NS::Simulation::getMinExpectedNumber(); }
   std::vector<SumoVehicleState> Vehicles() override {
     std::vector<SumoVehicleState> out;
     for (const std::string& id : VELOPOSE_SUMO_NS::Vehicle::getIDList()) {

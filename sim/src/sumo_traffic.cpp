@@ -11,6 +11,17 @@ namespace {
 
 bool g_running = false;  // libsumo holds one simulation per process
 
+// SUMO's messages can run over several lines: make them one.
+std::string OneLine(const char* what) {
+  std::string s = what;
+  for (std::size_t i = 0; (i = s.find('\n', i)) != std::string::npos;) {
+    s.replace(i, 1, "; ");
+    while (i + 2 < s.size() && s[i + 2] == ' ') s.erase(i + 2, 1);
+  }
+  while (!s.empty() && (s.back() == ' ' || s.back() == ';')) s.pop_back();
+  return s;
+}
+
 }  // namespace
 
 PlanarPose PoseFromSumo(double front_x, double front_y, double angle_deg, double length) {
@@ -47,7 +58,7 @@ SumoTraffic::SumoTraffic(const SumoOptions& options) : options_(options) {
     g_running = false;
     throw SumoError(options.config + ": SUMO failed to start" +
                     (options.traci_port > 0 ? " (TraCI port " + std::to_string(options.traci_port) + ")" : std::string()) +
-                    ": " + e.what());
+                    ": " + OneLine(e.what()));
   }
 }
 
@@ -59,11 +70,19 @@ SumoTraffic::~SumoTraffic() {
   g_running = false;
 }
 
+bool SumoTraffic::finished() const {
+  try {
+    return backend_->MinExpected() == 0;
+  } catch (const std::exception& e) {
+    throw SumoError(options_.config + ": " + OneLine(e.what()));
+  }
+}
+
 std::vector<Building> SumoTraffic::Buildings() const {
   try {
     return backend_->Buildings();
   } catch (const std::exception& e) {
-    throw SumoError(options_.config + ": reading buildings: " + e.what());
+    throw SumoError(options_.config + ": reading buildings: " + OneLine(e.what()));
   }
 }
 
@@ -99,7 +118,7 @@ void SumoTraffic::Step() {
     previous_ = std::move(current_);
     current_ = Read();
   } catch (const std::exception& e) {
-    throw SumoError(options_.config + ": SUMO failed at t = " + std::to_string(current_.time) + " s: " + e.what());
+    throw SumoError(options_.config + ": SUMO failed at t = " + std::to_string(current_.time) + " s: " + OneLine(e.what()));
   }
 }
 

@@ -20,6 +20,7 @@
 #include "velopose/io/calibration_yaml.h"
 #include "velopose/io/scan_io.h"
 #include "velopose/io/scenario_yaml.h"
+#include "velopose/io/sumo_polygons.h"
 #include "velopose/sim/hdl64e_scanner.h"
 #include "velopose/sim/sumo_traffic.h"
 
@@ -127,6 +128,9 @@ void RunOne(const io::ScenarioConfig& sc, const SimulateOptions& o, std::uint64_
     traffic = std::make_unique<sim::SumoTraffic>(so);
     world.buildings = traffic->Buildings();
   }
+  if (!sc.buildings.empty()) {
+    for (sim::Building& b : io::ReadSumoBuildings(sc.buildings)) world.buildings.push_back(std::move(b));
+  }
   sim::Hdl64eScanner scanner(model, world);
   const double dt = model.spin_duration();
   // Scans start at start_time, and not before the ego is in the network.
@@ -136,7 +140,7 @@ void RunOne(const io::ScenarioConfig& sc, const SimulateOptions& o, std::uint64_
     int i = 0;
     t0 = 0;
     while (i * step < sc.start_time - 1e-9 || (!sc.ego_vehicle.empty() && !traffic->ego_in_network())) {
-      if (++i * step > sc.start_time + 3600) {  // an hour of traffic without the ego
+      if (++i * step > sc.start_time + 3600 || (i * step > sc.start_time && traffic->finished())) {
         throw io::InputError(sc.sumo_config + ": ego vehicle '" + sc.ego_vehicle + "' never entered the network");
       }
       traffic->At(t0 = i * step);

@@ -151,8 +151,7 @@ ScenarioConfig LoadScenario(const std::string& dir) {
   if (root["frames"]) c.frames = r.Get<int>(root["frames"], "frames");
   if (c.frames < 1) throw InputError(r.At(root["frames"], "frames") + ": must be >= 1");
   if (root["seed"]) c.seed = r.Get<std::uint64_t>(root["seed"], "seed");
-  if (root["buildings"]) throw InputError(r.At(root["buildings"], "buildings") +
-                                          ": give buildings as SUMO polygons in the config's additional files");
+  if (root["buildings"]) c.buildings = r.File(root["buildings"], "buildings", c.dir);
   return c;
 }
 

@@ -59,6 +59,8 @@ class SumoTraffic {
   bool ego_present() const { return ego_seen_; }  // the ego has entered the network
   bool ego_in_network() const { return current_.has_ego; }  // ... and is in it at the last step
   double step_length() const { return step_; }
+  // No vehicle is in the network and none is still to come: the traffic is over.
+  bool finished() const;
   const std::string& config() const { return options_.config; }
 
  private:

@@ -9,6 +9,7 @@
 //   #                    speed: 5, segment_seconds: 20}}   (radius: r, clockwise: true also work)
 //   static_vehicles: [{id: target, pose: [x, y, yaw], length: 4.8, width: 1.8, height: 1.5}]
 //   start_time: 0                # [s]
+//   buildings: buildings.poly.xml  # SUMO polygons (sumo_polygons.h)
 //   frames: 200
 //   seed: 1
 
@@ -35,6 +36,7 @@ struct ScenarioConfig {
   std::optional<sim::PlanarPose> ego_pose;  // static ego
   std::optional<sim::CircleTrajectory> ego_trajectory;
   std::vector<sim::VehicleBox> static_vehicles;  // sumo_id holds the name given
+  std::string buildings;      // a SUMO .poly.xml (absolute), or empty
   double start_time = 0;  // [s]: the first scan at or after it (and after the ego enters)
   int frames = 200;
   std::uint64_t seed = 1;
