@@ -151,6 +151,23 @@ TEST_F(Simulate, OpenSquareCirclesTheTargetWhichIsInEveryScan) {
   }
 }
 
+TEST_F(Simulate, OpenSquareIsTwoThousandScansWithTheTargetInEach) {
+  // The whole Table I protocol, labels only: 2000 scans, the target labelled in every one.
+  const fs::path out = dir_ / "os";
+  const std::string sc = std::string(VELOPOSE_SOURCE_DIR) + "/scenarios/open-square";
+  ASSERT_EQ(Velopose("simulate " + sc + " --out " + out.string() + " --format none").exit_code, 0);
+  EXPECT_FALSE(fs::exists(out / "scans" / "000000.pcd"));
+  int scans = 0;
+  for (const auto& f : fs::directory_iterator(out / "labels")) {
+    const auto t = velopose::io::ReadLabelsJson(f.path().string());
+    ASSERT_EQ(t.objects.size(), 1u);
+    EXPECT_GT(t.objects[0].num_points, 100u) << f.path();
+    ++scans;
+  }
+  EXPECT_EQ(scans, 2000);
+  EXPECT_FALSE(fs::exists(out / "labels" / "002000.json"));
+}
+
 TEST_F(Simulate, CrowdedCrossroadsHidesAFifthOfTheVehiclesInTheTopView) {
   // The contract: at least 20 % of the labelled vehicles with 10 or more points are
   // xy_occluded (seen over others that hide them in the top view).

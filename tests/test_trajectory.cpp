@@ -37,6 +37,11 @@ TEST(CircleTrajectory, DrivesEachRadiusBothWaysAlongTheCircle) {
       EXPECT_NEAR(std::hypot(q.x - p.x, q.y - p.y), 4 * 0.1, 1e-3) << k;
     }
   }
+  // A spin that starts on a segment ends on it: no jump to the next circle in mid-spin.
+  const PlanarPose last = c.At(19.9), end = c.At(20.0, c.SegmentOf(19.9));
+  EXPECT_NEAR(std::hypot(end.x - 2, end.y + 1), 5.0, 1e-9);
+  EXPECT_NEAR(std::hypot(end.x - last.x, end.y - last.y), 0.4, 1e-3);
+  EXPECT_EQ(c.SegmentOf(20.0), 1);
   c.radii = {};
   EXPECT_FALSE(c.Validate(&error));
   EXPECT_EQ(error, "CircleTrajectory::radii must list at least one radius");

@@ -22,9 +22,11 @@ bool CircleTrajectory::Validate(std::string* error) const {
   return true;
 }
 
-PlanarPose CircleTrajectory::At(double t) const {
-  const int n = segments();
-  const int seg = std::clamp(static_cast<int>(std::floor(t / segment_duration)), 0, n - 1);
+int CircleTrajectory::SegmentOf(double t) const {
+  return std::clamp(static_cast<int>(std::floor(t / segment_duration + 1e-9)), 0, segments() - 1);
+}
+
+PlanarPose CircleTrajectory::At(double t, int seg) const {
   const double tau = t - seg * segment_duration;
   const double r = radii[static_cast<std::size_t>(seg) / clockwise.size()];
   const bool cw = clockwise[static_cast<std::size_t>(seg) % clockwise.size()];

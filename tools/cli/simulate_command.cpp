@@ -165,8 +165,9 @@ void RunOne(const io::ScenarioConfig& sc, const SimulateOptions& o, std::uint64_
     end.time = t + dt;
     if (sc.ego_pose) start.ego = end.ego = *sc.ego_pose;
     if (sc.ego_trajectory) {
-      start.ego = sc.ego_trajectory->At(k * dt);
-      end.ego = sc.ego_trajectory->At((k + 1) * dt);
+      const int segment = sc.ego_trajectory->SegmentOf(k * dt);
+      start.ego = sc.ego_trajectory->At(k * dt, segment);
+      end.ego = sc.ego_trajectory->At((k + 1) * dt, segment);
     }
     for (std::size_t i = 0; i < sc.static_vehicles.size(); ++i) {
       sim::VehicleBox v = sc.static_vehicles[i];
@@ -194,6 +195,7 @@ void RunOne(const io::ScenarioConfig& sc, const SimulateOptions& o, std::uint64_
   run["rate_hz"] = sc.rate_hz;
   run["calibration"] = model.calibration().name;
   run["version"] = "0.1.0";
+  run["seconds"] = seconds;
   io::WriteFileAtomically(run_file.string(), run.dump(1) + "\n");
   std::cout << sc.name << " seed " << seed << ": " << written << " frames in " << out.string() << " (" << seconds
             << " s)\n";
@@ -281,9 +283,9 @@ void AddSimulateCommand(CLI::App& app, Runner* run) {
   cmd->add_option("--out", o->out, "Output folder")->required();
   cmd->add_option("--frames", o->frames, "Number of scans (default: the scenario's)");
   cmd->add_option("--seed", o->seed, "Seed of SUMO and of the sensor's noise (default: the scenario's)");
-  cmd->add_option("--format", o->formats, "Scan formats: pcd, kitti (comma-separated)")
+  cmd->add_option("--format", o->formats, "Scan formats: pcd, kitti (comma-separated), or none for labels only")
       ->delimiter(',')
-      ->check(CLI::IsMember({"pcd", "kitti"}))
+      ->check(CLI::IsMember({"pcd", "kitti", "none"}))
       ->capture_default_str();
   cmd->add_option("--threads", o->threads, "Ray-casting threads (0 = all cores; the output does not depend on it)")
       ->capture_default_str();

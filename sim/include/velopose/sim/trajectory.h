@@ -20,7 +20,11 @@ struct CircleTrajectory {
   bool Validate(std::string* error) const;
   // The ego's pose at time t [s] since the start: position on the circle, heading along it.
   // Past the last segment the ego stays on it.
-  PlanarPose At(double t) const;
+  PlanarPose At(double t) const { return At(t, SegmentOf(t)); }
+  // The same on a given segment, continued past its end: a spin that starts on one segment
+  // ends on it too, rather than jumping to the next circle in mid-spin.
+  PlanarPose At(double t, int segment) const;
+  int SegmentOf(double t) const;
   int segments() const { return static_cast<int>(radii.size() * clockwise.size()); }
 };
 
