@@ -85,6 +85,13 @@ void RunOne(const io::ScenarioConfig& sc, const SimulateOptions& o, std::uint64_
   const auto t_begin = std::chrono::steady_clock::now();
   const bool pcd = std::find(o.formats.begin(), o.formats.end(), "pcd") != o.formats.end();
   const bool kitti = std::find(o.formats.begin(), o.formats.end(), "kitti") != o.formats.end();
+  // The sensor first: a bad calibration or sensor key fails before anything is written.
+  std::string calibration = sc.calibration;
+  if (fs::exists(fs::path(sc.dir) / calibration)) calibration = (fs::path(sc.dir) / calibration).string();
+  sim::Hdl64eParams params;
+  params.mount_height = sc.sensor_height;
+  params.rate_hz = sc.rate_hz;
+  const sim::Hdl64eModel model(io::LoadCalibration(calibration), params);
   fs::create_directories(out / "scans");
   fs::create_directories(out / "labels");
   if (kitti) fs::create_directories(out / "kitti" / "velodyne");
@@ -107,13 +114,6 @@ void RunOne(const io::ScenarioConfig& sc, const SimulateOptions& o, std::uint64_
   run["status"] = "running";
   io::WriteFileAtomically(run_file.string(), run.dump(1) + "\n");
 
-  // The sensor.
-  std::string calibration = sc.calibration;
-  if (fs::exists(fs::path(sc.dir) / calibration)) calibration = (fs::path(sc.dir) / calibration).string();
-  sim::Hdl64eParams params;
-  params.mount_height = sc.sensor_height;
-  params.rate_hz = sc.rate_hz;
-  const sim::Hdl64eModel model(io::LoadCalibration(calibration), params);
   // The traffic, and the static world it names.
   std::unique_ptr<sim::SumoTraffic> traffic;
   sim::StaticWorld world;
