@@ -6,11 +6,15 @@
 #include <fstream>
 #include <algorithm>
 #include <map>
+#include <regex>
+#include <array>
+#include <cmath>
 #include <sstream>
 
 #include <gtest/gtest.h>
 
 #include "velopose/io/scan_io.h"
+#include "velopose/sim/sumo_traffic.h"
 
 namespace {
 
@@ -306,6 +310,58 @@ TEST_F(Simulate, SumoErrorsAreOneLineNamingTheFile) {
   r = Velopose("simulate " + sc.string() + " --out " + (dir_ / "o4").string());
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("b.poly.xml: poly 'h': shape: expected \"x,y x,y ...\", got '2'"), std::string::npos) << r.err;
+}
+
+}  // namespace
+
+namespace {
+
+// SUMO's FCD record of a run: per record time, per vehicle, front bumper x, y and angle.
+std::map<long, std::map<std::string, std::array<double, 3>>> Fcd(const std::string& cfg, const std::string& net, double end) {
+  const fs::path out = fs::temp_directory_path() / ("velopose_sim_fcd_" + std::to_string(::getpid()) + ".xml");
+  const std::string cmd = "SUMO_HOME=/usr/share/sumo sumo -c " + cfg + " -n " + net +
+                          " --seed 1 --no-step-log true --no-warnings true --xml-validation never --end " +
+                          std::to_string(end) + " --fcd-output " + out.string() + " > /dev/null 2>&1";
+  EXPECT_EQ(std::system(cmd.c_str()), 0);
+  std::ifstream in(out);
+  std::map<long, std::map<std::string, std::array<double, 3>>> at;
+  const std::regex step("<timestep time=\"([0-9.]+)\""),
+      veh("<vehicle id=\"([^\"]+)\" x=\"([-0-9.]+)\" y=\"([-0-9.]+)\" angle=\"([-0-9.]+)\"");
+  long now = -1;
+  for (std::string line; std::getline(in, line);) {
+    std::smatch m;
+    if (std::regex_search(line, m, step)) now = std::lround(std::stod(m[1]) * 10);  // tenths of a second
+    if (now >= 0 && std::regex_search(line, m, veh)) at[now][m[1]] = {std::stod(m[2]), std::stod(m[3]), std::stod(m[4])};
+  }
+  fs::remove(out);
+  return at;
+}
+
+TEST_F(Simulate, CrossroadsLabelsMatchSumosPositions) {
+  const fs::path out = dir_ / "cr";
+  ASSERT_EQ(Velopose("simulate " + scenario_ + " --out " + out.string() + " --frames 100 --format none").exit_code, 0);
+  const auto truth = velopose::io::ReadLabelsJson((out / "labels" / "000099.json").string());
+  const auto fcd = Fcd(scenario_ + "/crossroads.sumocfg", (out / "net" / "crossroads.net.xml").string(), truth.time_end + 0.3);
+  int compared = 0;
+  for (const auto& o : truth.objects) {
+    if (o.num_points == 0) continue;
+    // libsumo's clock at t is SUMO's FCD record stamped t - 0.1 s (see test_sumo_traffic.cpp).
+    const double t = truth.time_start + o.reference_time;
+    const long before = static_cast<long>(std::floor(t * 10 + 1e-9)) - 1;
+    const double s = t * 10 - 1 - before;
+    ASSERT_TRUE(fcd.count(before) && fcd.count(before + 1)) << t;
+    if (!fcd.at(before).count(o.sumo_id) || !fcd.at(before + 1).count(o.sumo_id)) continue;
+    const auto& a = fcd.at(before).at(o.sumo_id);
+    const auto& b = fcd.at(before + 1).at(o.sumo_id);
+    const auto pa = velopose::sim::PoseFromSumo(a[0], a[1], a[2], o.length);
+    const auto pb = velopose::sim::PoseFromSumo(b[0], b[1], b[2], o.length);
+    const auto expected = velopose::sim::Interpolate(pa, pb, s);
+    EXPECT_NEAR(o.pose_world.x, expected.x, 0.02) << o.sumo_id;
+    EXPECT_NEAR(o.pose_world.y, expected.y, 0.02) << o.sumo_id;
+    EXPECT_NEAR(std::remainder(o.pose_world.yaw - expected.yaw, 2 * M_PI), 0.0, 2e-3) << o.sumo_id;
+    ++compared;
+  }
+  EXPECT_GE(compared, 3);
 }
 
 }  // namespace
