@@ -98,15 +98,13 @@ void RunOne(const io::ScenarioConfig& sc, const SimulateOptions& o, std::uint64_
   // What the run is; a resumed run must be the same run.
   const nlohmann::json what = {{"scenario", sc.dir}, {"seed", seed}, {"frames_asked", frames}, {"formats", o.formats}};
   const fs::path run_file = out / "run.json";
-  if (resume_from > 0 || fs::exists(run_file)) {
-    if (fs::exists(run_file)) {
-      std::ifstream in(run_file);
-      nlohmann::json before = nlohmann::json::parse(in, nullptr, false);
-      for (const auto& [key, value] : what.items()) {
-        if (!before.is_object() || before[key] != value) {
-          throw io::InputError(run_file.string() + ": --resume of a different run (" + key + " was " +
-                               (before.is_object() ? before[key].dump() : std::string("?")) + ", now " + value.dump() + ")");
-        }
+  if (fs::exists(run_file)) {  // only when resuming: otherwise the folder was empty
+    std::ifstream in(run_file);
+    nlohmann::json before = nlohmann::json::parse(in, nullptr, false);
+    for (const auto& [key, value] : what.items()) {
+      if (!before.is_object() || before[key] != value) {
+        throw io::InputError(run_file.string() + ": --resume of a different run (" + key + " was " +
+                             (before.is_object() ? before[key].dump() : std::string("?")) + ", now " + value.dump() + ")");
       }
     }
   }

@@ -1,6 +1,7 @@
 #include "velopose/io/scan_io.h"
 
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <limits>
 #include <type_traits>
@@ -105,19 +106,37 @@ std::vector<sim::ScanPoint> CloudToScanPoints(const PointCloud& cloud, const std
 }
 
 void WriteScanPcd(const std::string& path, const sim::Scan& scan) {
-  WritePcd(path, ScanToCloud(scan), PcdEncoding::kBinary);
+  // The header WritePcd writes for these fields, then the points packed as they are in the
+  // file (26 bytes each): a scan is written in a few milliseconds rather than field by field.
+  const std::size_t n = scan.points.size();
+  std::string body = "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z intensity ring time label\n"
+                     "SIZE 4 4 4 4 2 4 4\nTYPE F F F F U F U\nCOUNT 1 1 1 1 1 1 1\nWIDTH " +
+                     std::to_string(n) + "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + std::to_string(n) + "\nDATA binary\n";
+  const std::size_t header = body.size();
+  body.resize(header + 26 * n);
+  char* out = body.data() + header;
+  for (const sim::ScanPoint& p : scan.points) {
+    std::memcpy(out, &p.x, 4);
+    std::memcpy(out + 4, &p.y, 4);
+    std::memcpy(out + 8, &p.z, 4);
+    std::memcpy(out + 12, &p.intensity, 4);
+    std::memcpy(out + 16, &p.ring, 2);
+    std::memcpy(out + 18, &p.time, 4);
+    std::memcpy(out + 22, &p.label, 4);
+    out += 26;
+  }
+  WriteFileAtomically(path, body);
 }
 
 void WriteScanKittiBin(const std::string& path, const sim::Scan& scan) {
-  PointCloud c;
-  c.xyz.reserve(scan.points.size());
-  c.field_names = {"intensity"};
-  c.field_values.assign(1, {});
+  std::string body(16 * scan.points.size(), '\0');
+  char* out = body.data();
   for (const sim::ScanPoint& p : scan.points) {
-    c.xyz.emplace_back(p.x, p.y, p.z);
-    c.field_values[0].push_back(p.intensity / 255.0);  // KITTI reflectance is in [0, 1]
+    const float v[4] = {p.x, p.y, p.z, p.intensity / 255.0f};  // KITTI reflectance is in [0, 1]
+    std::memcpy(out, v, 16);
+    out += 16;
   }
-  WriteKittiBin(path, c);
+  WriteFileAtomically(path, body);
 }
 
 std::string LabelsToJson(const sim::GroundTruth& t) {
