@@ -67,23 +67,6 @@ sim::SensorPose ParseSensor(const json& j, const char* key, const std::string& w
 
 }  // namespace
 
-PointCloud ScanToCloud(const sim::Scan& scan) {
-  PointCloud c;
-  const std::size_t n = scan.points.size();
-  c.xyz.resize(n);
-  c.field_names = {"intensity", "ring", "time", "label"};
-  c.field_values.assign(4, std::vector<double>(n));
-  for (std::size_t i = 0; i < n; ++i) {
-    const sim::ScanPoint& p = scan.points[i];
-    c.xyz[i] = {p.x, p.y, p.z};
-    c.field_values[0][i] = p.intensity;
-    c.field_values[1][i] = p.ring;
-    c.field_values[2][i] = p.time;
-    c.field_values[3][i] = p.label;
-  }
-  return c;
-}
-
 std::vector<sim::ScanPoint> CloudToScanPoints(const PointCloud& cloud, const std::string& path) {
   const std::vector<double>* f[4];
   const char* names[4] = {"intensity", "ring", "time", "label"};

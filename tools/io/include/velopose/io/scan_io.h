@@ -13,7 +13,6 @@
 
 namespace velopose::io {
 
-PointCloud ScanToCloud(const sim::Scan& scan);
 // The points of a PCD with the scan's fields (read with ReadPcd); InputError if one is missing.
 std::vector<sim::ScanPoint> CloudToScanPoints(const PointCloud& cloud, const std::string& path);
 
