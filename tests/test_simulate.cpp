@@ -365,3 +365,59 @@ TEST_F(Simulate, CrossroadsLabelsMatchSumosPositions) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST_F(Simulate, CommandLineAndFileMistakesAreRefusedWithoutHarm) {
+  const fs::path sc = dir_ / "sq";
+  fs::create_directories(sc);
+  std::ofstream(sc / "scenario.yaml") << "ego: {pose: [0, 0, 0]}\nbuildings: b.poly.xml\nframes: 1\n";
+  // Comments, single quotes, a long element, a polygon that is not a building, params either way round.
+  std::string many_params;
+  for (int i = 0; i < 5000; ++i) many_params += "<param key=\"k" + std::to_string(i) + "\" value=\"v\"/>\n";
+  std::ofstream(sc / "b.poly.xml") << "<additional>\n<!-- <poly id='old' type='building' shape='broken'/> -->\n"
+                                   << "<poly id='a' type='building' shape='10,-5 20,-5 20,5 10,5'>" << many_params
+                                   << "<param value='6' key='height'/></poly>\n"
+                                   << "<poly id=\"tree\" type=\"vegetation\" shape=\"1,1 2,1 2,2\"/>\n</additional>\n";
+  Result r = Velopose("simulate " + sc.string() + " --out " + (dir_ / "o").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  // --overwrite deletes only an earlier run's output.
+  fs::create_directories(dir_ / "keep");
+  std::ofstream(dir_ / "keep" / "x") << "precious";
+  r = Velopose("simulate " + sc.string() + " --out " + (dir_ / "keep").string() + " --overwrite");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_TRUE(fs::exists(dir_ / "keep" / "x"));
+  r = Velopose("simulate " + sc.string() + " --out " + sc.string() + " --overwrite");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_TRUE(fs::exists(sc / "scenario.yaml"));
+  // Seeds and shards.
+  for (const char* bad : {"--seeds 1..-1", "--seeds 3..1", "--seeds 1..2 --shard 1/2x", "--shard 0/2", "--seed 4294967296",
+                          "--frames -5"}) {
+    r = Velopose("simulate " + sc.string() + " --out " + (dir_ / "o2").string() + " " + bad);
+    EXPECT_EQ(r.exit_code, 2) << bad << ": " << r.err;
+  }
+  // A key that is not a word.
+  std::ofstream(sc / "scenario.yaml") << "? [a, b]\n: 1\n";
+  r = Velopose("simulate " + sc.string() + " --out " + (dir_ / "o3").string());
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("keys must be plain words"), std::string::npos) << r.err;
+}
+
+TEST_F(Simulate, ResumeTakesTheScenarioPathAnyWayItIsWritten) {
+  const fs::path out = dir_ / "o";
+  ASSERT_EQ(Velopose("simulate " + scenario_ + " --out " + out.string() + " --frames 2 --format none").exit_code, 0);
+  fs::remove(out / "labels" / "000001.json");
+  const Result r = Velopose("simulate " + scenario_ + "/ --out " + out.string() + " --frames 2 --format none --resume");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(out / "labels" / "000001.json"));
+}
+
+TEST_F(Simulate, TraciWithNobodyListeningIsAnError) {
+  const int port = 20000 + (::getpid() + 7) % 20000;
+  const Result r = Velopose("simulate " + scenario_ + " --out " + (dir_ / "o").string() + " --frames 1 --traci-port " +
+                            std::to_string(port));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("SUMO failed to start (TraCI port " + std::to_string(port) + ")"), std::string::npos) << r.err;
+}
+
+}  // namespace

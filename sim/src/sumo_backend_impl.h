@@ -1,5 +1,8 @@
 // The body of SumoBackend, written once against VELOPOSE_SUMO_NS (libsumo or libtraci: the
 // two share their API). Included by exactly one .cpp per namespace, after its SUMO header.
+#include <cmath>
+#include <cstdlib>
+#include <stdexcept>
 #include <string>
 
 #include "sumo_backend.h"
@@ -31,8 +34,13 @@ class Backend final : public SumoBackend {
       for (const auto& p : VELOPOSE_SUMO_NS::Polygon::getShape(id).value) b.footprint.emplace_back(p.x, p.y);
       if (b.footprint.size() > 3 && b.footprint.front() == b.footprint.back()) b.footprint.pop_back();
       const std::string h = VELOPOSE_SUMO_NS::Polygon::getParameter(id, "height");
-      b.height = h.empty() ? 10.0 : std::stod(h);
-      if (b.footprint.size() >= 3 && b.height > 0) out.push_back(b);
+      char* end = nullptr;
+      b.height = h.empty() ? 10.0 : std::strtod(h.c_str(), &end);
+      if (!h.empty() && (*end != '\0' || !(b.height > 0) || !std::isfinite(b.height))) {
+        throw std::invalid_argument("polygon '" + id + "': height must be a positive number, got '" + h + "'");
+      }
+      if (b.footprint.size() < 3) throw std::invalid_argument("polygon '" + id + "': fewer than three points");
+      out.push_back(b);
     }
     return out;
   }

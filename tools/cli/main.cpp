@@ -1,10 +1,14 @@
 // velopose: the command line. Thin: parse, hand over to a subcommand, map errors to exit codes.
+#include <csignal>
 #include <exception>
 #include <iostream>
 
 #include "commands.h"
 
 int main(int argc, char** argv) {
+  // A TraCI peer that is not there (simulate --traci-port) must be an error message, not a
+  // silent death by SIGPIPE on the socket.
+  std::signal(SIGPIPE, SIG_IGN);
   CLI::App app{"velopose: vehicle pose estimation from Velodyne points (likelihood field model + Scaling "
                "Series) and the testbed that scores it"};
   app.require_subcommand(1);

@@ -199,22 +199,20 @@ void RunOne(const io::ScenarioConfig& sc, const SimulateOptions& o, std::uint64_
             << " s)\n";
 }
 
-// "A..B" or "A" into the seeds A to B.
+constexpr std::uint64_t kMaxSeed = 2147483647;  // SUMO takes an int
+
+// A whole number in [0, kMaxSeed], digits only.
+bool ParseSeed(const std::string& text, std::uint64_t* v) {
+  if (text.empty() || text.size() > 10 || text.find_first_not_of("0123456789") != std::string::npos) return false;
+  *v = std::stoull(text);
+  return *v <= kMaxSeed;
+}
+
+// "A..B" or "A" into the seeds A to B (at most a million of them).
 bool ParseSeeds(const std::string& text, std::uint64_t* a, std::uint64_t* b) {
   const std::size_t dots = text.find("..");
-  try {
-    std::size_t used = 0;
-    if (dots == std::string::npos) {
-      *a = *b = std::stoull(text, &used);
-      return used == text.size();
-    }
-    *a = std::stoull(text.substr(0, dots), &used);
-    if (used != dots) return false;
-    *b = std::stoull(text.substr(dots + 2), &used);
-    return used == text.size() - dots - 2 && *a <= *b;
-  } catch (const std::exception&) {
-    return false;
-  }
+  if (dots == std::string::npos) return ParseSeed(text, a) && ParseSeed(text, b);
+  return ParseSeed(text.substr(0, dots), a) && ParseSeed(text.substr(dots + 2), b) && *a <= *b && *b - *a < 1000000;
 }
 
 int RunSimulate(const SimulateOptions& o) {
@@ -224,14 +222,16 @@ int RunSimulate(const SimulateOptions& o) {
     // Seeds: one run into DIR, or with --seeds A..B one into DIR/seed_S per seed, of which
     // --shard i/n takes every n-th from the i-th: disjoint shards whose union is the whole.
     std::vector<std::pair<std::uint64_t, fs::path>> runs;
+    if (!o.shard.empty() && o.seeds.empty()) throw io::InputError("--shard: needs --seeds A..B");
+    if (o.seed && *o.seed > kMaxSeed) throw io::InputError("--seed: must be in [0, 2147483647] (SUMO's)");
     if (o.seeds.empty()) {
       runs.push_back({o.seed.value_or(sc.seed), fs::path(o.out)});
     } else {
       std::uint64_t a = 0, b = 0;
       if (!ParseSeeds(o.seeds, &a, &b)) throw io::InputError("--seeds: expected A..B with A <= B, got '" + o.seeds + "'");
-      int shard = 0, shards = 1;
-      if (!o.shard.empty() && (std::sscanf(o.shard.c_str(), "%d/%d", &shard, &shards) != 2 || shards < 1 || shard < 0 ||
-                               shard >= shards)) {
+      int shard = 0, shards = 1, used = 0;
+      if (!o.shard.empty() && (std::sscanf(o.shard.c_str(), "%d/%d%n", &shard, &shards, &used) != 2 ||
+                               used != static_cast<int>(o.shard.size()) || shards < 1 || shard < 0 || shard >= shards)) {
         throw io::InputError("--shard: expected i/n with 0 <= i < n, got '" + o.shard + "'");
       }
       for (std::uint64_t s = a; s <= b; ++s) {
@@ -250,6 +250,15 @@ int RunSimulate(const SimulateOptions& o) {
                     << ": exists and is not empty (pass --overwrite to replace it, --resume to finish it)\n";
           return kExitBadInput;
         } else {
+          // Only ever delete an earlier run's output, never a folder of something else.
+          std::error_code ec;
+          const fs::path canon = fs::weakly_canonical(out, ec);
+          if (!fs::exists(out / "run.json") || canon == fs::path(sc.dir) ||
+              fs::path(sc.dir).string().rfind(canon.string() + "/", 0) == 0) {
+            std::cerr << "velopose simulate: " << out.string()
+                      << ": not a velopose simulate output (no run.json), or holds the scenario: refusing to delete it\n";
+            return kExitBadInput;
+          }
           fs::remove_all(out);
         }
       }
@@ -279,8 +288,8 @@ void AddSimulateCommand(CLI::App& app, Runner* run) {
       "DIR/kitti/velodyne/NNNNNN.bin with --format kitti, and DIR/run.json. docs/formats.md has the formats.");
   cmd->add_option("scenario", o->scenario, "Scenario folder (holds scenario.yaml)")->required();
   cmd->add_option("--out", o->out, "Output folder")->required();
-  cmd->add_option("--frames", o->frames, "Number of scans (default: the scenario's)");
-  cmd->add_option("--seed", o->seed, "Seed of SUMO and of the sensor's noise (default: the scenario's)");
+  cmd->add_option("--frames", o->frames, "Number of scans (default: the scenario's)")->check(CLI::Range(1, 10000000));
+  cmd->add_option("--seed", o->seed, "Seed of SUMO and of the sensor's noise, 0-2147483647 (default: the scenario's)");
   cmd->add_option("--format", o->formats, "Scan formats: pcd, kitti (comma-separated), or none for labels only")
       ->delimiter(',')
       ->check(CLI::IsMember({"pcd", "kitti", "none"}))

@@ -35,7 +35,8 @@ struct Reader {
   void OnlyKeys(const YAML::Node& map, const std::string& where, std::set<std::string> allowed) const {
     if (!map.IsMap()) throw InputError(At(map, where) + ": expected a mapping");
     for (const auto& kv : map) {
-      const std::string k = kv.first.as<std::string>();
+      if (!kv.first.IsScalar()) throw InputError(At(kv.first, where) + ": keys must be plain words");
+      const std::string k = kv.first.Scalar();
       if (!allowed.count(k)) throw InputError(At(kv.first, where.empty() ? k : where + "." + k) + ": unknown key");
     }
   }
@@ -56,7 +57,10 @@ struct Reader {
 
 ScenarioConfig LoadScenario(const std::string& dir) {
   ScenarioConfig c;
-  c.dir = fs::absolute(dir).lexically_normal().string();
+  std::error_code ec;
+  c.dir = fs::weakly_canonical(fs::absolute(dir), ec).string();
+  if (ec || c.dir.empty()) c.dir = fs::absolute(dir).lexically_normal().string();
+  while (c.dir.size() > 1 && c.dir.back() == '/') c.dir.pop_back();
   c.name = fs::path(c.dir).filename().string();
   if (c.name.empty()) c.name = fs::path(c.dir).parent_path().filename().string();
   const Reader r{(fs::path(c.dir) / "scenario.yaml").string()};
@@ -149,8 +153,12 @@ ScenarioConfig LoadScenario(const std::string& dir) {
   if (root["start_time"]) c.start_time = r.Get<double>(root["start_time"], "start_time");
   if (!(c.start_time >= 0 && std::isfinite(c.start_time))) throw InputError(r.At(root["start_time"], "start_time") + ": must be >= 0");
   if (root["frames"]) c.frames = r.Get<int>(root["frames"], "frames");
-  if (c.frames < 1) throw InputError(r.At(root["frames"], "frames") + ": must be >= 1");
-  if (root["seed"]) c.seed = r.Get<std::uint64_t>(root["seed"], "seed");
+  if (c.frames < 1 || c.frames > 10000000) throw InputError(r.At(root["frames"], "frames") + ": must be in [1, 10000000]");
+  if (root["seed"]) {
+    const std::int64_t seed = r.Get<std::int64_t>(root["seed"], "seed");
+    if (seed < 0 || seed > 2147483647) throw InputError(r.At(root["seed"], "seed") + ": must be in [0, 2147483647] (SUMO's)");
+    c.seed = static_cast<std::uint64_t>(seed);
+  }
   if (root["buildings"]) c.buildings = r.File(root["buildings"], "buildings", c.dir);
   return c;
 }
