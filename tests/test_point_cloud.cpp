@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/temp_dir_test.h"
+
 #include "velopose/io/point_cloud.h"
 
 namespace velopose::io {
@@ -12,14 +14,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-class PointCloudFiles : public ::testing::Test {
+class PointCloudFiles : public velopose::testing::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("velopose_pcd_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
+  PointCloudFiles() : TempDirTest("pcd") {}
   std::string Path(const std::string& name) const { return (dir_ / name).string(); }
   std::string Write(const std::string& name, const std::string& bytes) const {
     std::ofstream(Path(name), std::ios::binary) << bytes;
@@ -34,7 +31,6 @@ class PointCloudFiles : public ::testing::Test {
     }
     return "";
   }
-  fs::path dir_;
 };
 
 PointCloud Sample() {

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/temp_dir_test.h"
+
 #include "velopose/io/atomic_file.h"
 #include "velopose/io/calibration_yaml.h"
 #include "velopose/io/scan_io.h"
@@ -15,19 +17,13 @@ namespace {
 
 namespace fs = std::filesystem;
 
-class Files : public ::testing::Test {
+class Files : public velopose::testing::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("velopose_scan_io_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
+  Files() : TempDirTest("scan_io") {}
   std::string Write(const std::string& name, const std::string& text) const {
     std::ofstream((dir_ / name).string()) << text;
     return (dir_ / name).string();
   }
-  fs::path dir_;
 };
 
 std::string Text(const std::string& path) {

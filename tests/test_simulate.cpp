@@ -13,6 +13,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/temp_dir_test.h"
+
 #include "velopose/io/scan_io.h"
 #include "velopose/sim/sumo_traffic.h"
 
@@ -40,16 +42,9 @@ std::string Bytes(const fs::path& p) {
   return std::string((std::istreambuf_iterator<char>(in)), {});
 }
 
-class Simulate : public ::testing::Test {
+class Simulate : public velopose::testing::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("velopose_sim_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
+  Simulate() : TempDirTest("sim") {}
   const std::string scenario_ = std::string(VELOPOSE_SOURCE_DIR) + "/scenarios/crossroads";
 };
 
