@@ -65,12 +65,12 @@ inline double NormalQuantile(double p) {
 
 // Four normal quantiles: the central rational function of NormalQuantile in SSE floats (the
 // usual case), the tails lane by lane in double.
-inline void NormalQuantile4(const double u[4], float z[4]) {
-  constexpr double low = 0.02425;
+inline void NormalQuantile4(const float u[4], float z[4]) {
+  constexpr float low = 0.02425f;
   alignas(16) float q[4];
   bool tail = false;
   for (int j = 0; j < 4; ++j) {
-    q[j] = static_cast<float>(u[j] - 0.5);
+    q[j] = u[j] - 0.5f;
     tail |= u[j] < low || u[j] > 1 - low;
   }
   const __m128 vq = _mm_load_ps(q), r = _mm_mul_ps(vq, vq);
@@ -86,7 +86,7 @@ inline void NormalQuantile4(const double u[4], float z[4]) {
   _mm_storeu_ps(z, _mm_div_ps(_mm_mul_ps(horner(a, 6, r), vq), horner(b, 6, r)));
   if (tail) {
     for (int j = 0; j < 4; ++j) {
-      if (u[j] < low || u[j] > 1 - low) z[j] = static_cast<float>(NormalQuantile(u[j]));
+      if (u[j] < low || u[j] > 1 - low) z[j] = static_cast<float>(NormalQuantile(static_cast<double>(u[j])));
     }
   }
 }
@@ -302,7 +302,7 @@ class EmbreeScene {
 
   RTCScene scene() const { return scene_; }
   unsigned static_instance() const { return static_instance_; }
-  float static_reflectivity(unsigned prim) const { return statics_.reflectivity[prim]; }
+  const float* static_reflectivity() const { return statics_.reflectivity.data(); }  // per triangle
   const std::vector<unsigned>& instance_ids() const { return instance_ids_; }
 
   void Check() {
@@ -536,17 +536,18 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
   // buildings and vehicles along a spin would mispredict.
   struct Surface {
     std::uint32_t label = 0;
-    double reflectivity = -1;  // < 0: the static mesh's, per triangle
-    double cos0 = 1, sin0 = 0, turn = 0;
-    int vehicle = -1;          // index into `vehicles`, -1 for the static world
+    float reflectivity = -1;  // < 0: the static mesh's, per triangle
+    float cos0 = 1, sin0 = 0, turn = 0;
+    int vehicle = -1;         // index into `vehicles`, -1 for the static world
   };
   std::vector<Surface> surface_of;
   for (unsigned id : scene_->instance_ids()) surface_of.resize(std::max<std::size_t>(surface_of.size(), id + 1));
   surface_of.resize(std::max<std::size_t>(surface_of.size(), scene_->static_instance() + 1));
   for (std::size_t k = 0; k < vehicles.size(); ++k) {
     const SpinVehicle& v = vehicles[k];
-    surface_of[scene_->instance_ids()[k]] = {v.box.id, v.box.reflectivity, v.cos0, v.sin0, motion ? v.turn : 0.0,
-                                             static_cast<int>(k)};
+    surface_of[scene_->instance_ids()[k]] = {v.box.id, static_cast<float>(v.box.reflectivity),
+                                             static_cast<float>(v.cos0), static_cast<float>(v.sin0),
+                                             static_cast<float>(motion ? v.turn : 0.0), static_cast<int>(k)};
   }
   surface_of[scene_->static_instance()] = Surface{};
   const PlanarPose ego_end = motion ? end.ego : start.ego;
@@ -565,6 +566,8 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
   RTCScene scene = scene_->scene();
   const std::vector<float>& ray_table = ray_table_;
   const std::uint64_t seed_key = SplitMix64(seed);
+  const float* static_reflectivity = scene_->static_reflectivity();
+  const unsigned static_instance = scene_->static_instance();
   // Per thread: points and summed firing columns per vehicle. Integers, so the totals do not
   // depend on which thread traced what.
   tbb::enumerable_thread_specific<std::vector<std::uint64_t>> tallies(std::vector<std::uint64_t>(2 * vehicles.size(), 0));
@@ -595,7 +598,7 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
     }
     // Returns of the chunk by column and ring, emitted in that order at the end.
     ScanPoint found[kColumnsPerChunk][64];
-    bool has[kColumnsPerChunk][64] = {};
+    std::uint64_t has[kColumnsPerChunk] = {0, 0, 0, 0};  // bit r: ring r returned
     for (std::size_t b0 = 0; b0 < beams.size(); b0 += 4) {
       alignas(64) RTCRayHit16 rh;
       alignas(64) int valid[16];
@@ -632,8 +635,7 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
         const int column = c0 + k;
         if (column >= columns) break;
         const int L = 4 * k;
-        alignas(16) float refl[4], cos0[4], sin0[4], turn[4], drop[4], z[4] = {0.f, 0.f, 0.f, 0.f};
-        double unoise[4];
+        alignas(16) float refl[4], cos0[4], sin0[4], turn[4], drop[4], unoise[4], z[4] = {0.f, 0.f, 0.f, 0.f};
         const Surface* sf[4];
         for (int j = 0; j < 4; ++j) {
           const int lane = L + j;
@@ -641,17 +643,16 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
           // What was hit. Embree gives the normal in the instanced scene's frame: the world's
           // for the static mesh, the unit box's for a vehicle, to be turned by its yaw at the
           // firing time (the scale keeps a box face's normal).
-          sf[j] = &surface_of[hit ? rh.hit.instID[0][lane] : scene_->static_instance()];
-          refl[j] = !hit ? 0.f
-                         : static_cast<float>(sf[j]->reflectivity >= 0 ? sf[j]->reflectivity
-                                                                       : scene_->static_reflectivity(rh.hit.primID[lane]));
-          cos0[j] = static_cast<float>(sf[j]->cos0);
-          sin0[j] = static_cast<float>(sf[j]->sin0);
-          turn[j] = static_cast<float>(sf[j]->turn);
-          // One counter-based draw per ray: 24 bits decide the drop-out, 40 the noise.
-          const std::uint64_t bits = SplitMix64(seed_key + static_cast<std::uint64_t>(column) * 64 + beams[b0 + j].ring);
-          drop[j] = p.dropout ? static_cast<float>(static_cast<double>(bits >> 40) * 0x1.0p-24) : 1.f;
-          unoise[j] = (static_cast<double>(bits & 0xFFFFFFFFFFull) + 0.5) * 0x1.0p-40;  // (0, 1)
+          sf[j] = &surface_of[hit ? rh.hit.instID[0][lane] : static_instance];
+          refl[j] = !hit ? 0.f : sf[j]->reflectivity >= 0 ? sf[j]->reflectivity : static_reflectivity[rh.hit.primID[lane]];
+          cos0[j] = sf[j]->cos0;
+          sin0[j] = sf[j]->sin0;
+          turn[j] = sf[j]->turn;
+          // One counter-based draw per ray (beams are in ring order: ring = b0 + j): 24 bits
+          // decide the drop-out, 24 the noise.
+          const std::uint64_t bits = SplitMix64(seed_key + static_cast<std::uint64_t>(column) * 64 + b0 + j);
+          drop[j] = static_cast<float>(bits >> 40) * 0x1.0p-24f;
+          unoise[j] = (static_cast<float>(bits & 0xFFFFFFu) + 0.5f) * 0x1.0p-24f;  // (0, 1)
         }
         if (p.range_noise) NormalQuantile4(unoise, z);
         const __m128 tfar = _mm_loadu_ps(&rh.ray.tfar[L]);
@@ -697,10 +698,10 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
         const float time = static_cast<float>(model_.firing_time(column));
         for (int j = 0; j < 4; ++j) {
           if (!(mask & (1 << j))) continue;
-          const int ring = beams[b0 + j].ring;
+          const std::size_t ring = b0 + static_cast<std::size_t>(j);
           found[k][ring] = {px[j], py[j], pz[j], std::floor(pi[j] + 0.5f), static_cast<std::uint16_t>(ring), time,
                             sf[j]->label};
-          has[k][ring] = true;
+          has[k] |= std::uint64_t{1} << ring;
           if (sf[j]->vehicle >= 0) {  // points and the sum of their firing columns, per vehicle
             ++tally[2 * static_cast<std::size_t>(sf[j]->vehicle)];
             tally[2 * static_cast<std::size_t>(sf[j]->vehicle) + 1] += static_cast<std::uint64_t>(column);
@@ -709,9 +710,7 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
       }
     }
     for (int k = 0; k < kColumnsPerChunk; ++k) {
-      for (std::size_t r = 0; r < beams.size(); ++r) {
-        if (has[k][r]) points.push_back(found[k][r]);
-      }
+      for (std::uint64_t bits = has[k]; bits != 0; bits &= bits - 1) points.push_back(found[k][__builtin_ctzll(bits)]);
     }
   };
 
