@@ -10,11 +10,10 @@ namespace velopose::estimator {
 PreparedPoints PreparePoints(const Cluster& cluster, double voxel_size, double max_abs_coordinate,
                              double weight_exponent) {
   PreparedPoints out;
-  out.num_input = cluster.points.size();
   const double ox = cluster.sensor_origin.x(), oy = cluster.sensor_origin.y();
   std::vector<double> xs, ys;
-  xs.reserve(out.num_input);
-  ys.reserve(out.num_input);
+  xs.reserve(cluster.points.size());
+  ys.reserve(cluster.points.size());
   for (const Eigen::Vector3f& p : cluster.points) {
     const bool finite = std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z());
     if (!finite || std::abs(p.x() - ox) > max_abs_coordinate || std::abs(p.y() - oy) > max_abs_coordinate) {

@@ -390,10 +390,11 @@ std::size_t Hdl64eScanner::TraceBare(int threads) {
       for (std::size_t b0 = 0; b0 < beams.size(); b0 += 4, ++k) {
         RTCRay16& r = bare_->rays[k];
         for (int lane = 0; lane < 16; ++lane) {
-          Eigen::Vector3d o, d;
-          model_.Ray(beams[b0 + lane % 4], std::min(c0 + lane / 4, columns - 1), &o, &d);
-          o = R * o + T;
-          d = R * d;
+          // The same sensor-frame rays as Spin traces, from the table built once.
+          const float* t = &ray_table_[static_cast<std::size_t>(std::min(c0 + lane / 4, columns - 1)) * 6 * 64 + b0 +
+                                       static_cast<std::size_t>(lane % 4)];
+          const Eigen::Vector3d o = R * Eigen::Vector3d(t[0], t[64], t[128]) + T;
+          const Eigen::Vector3d d = R * Eigen::Vector3d(t[192], t[256], t[320]);
           r.org_x[lane] = static_cast<float>(o.x());
           r.org_y[lane] = static_cast<float>(o.y());
           r.org_z[lane] = static_cast<float>(o.z());
@@ -440,7 +441,6 @@ namespace {
 struct SpinVehicle {
   VehicleBox box;    // pose = at the spin's start
   PlanarPose end;    // at its end
-  double cos0 = 1, sin0 = 0, turn = 0;  // cos, sin of the start yaw; yaw change over the spin
   PlanarPose At(double s) const { return Interpolate(box.pose, end, s); }
 };
 
@@ -520,11 +520,7 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
     if (it != at_end.end() && !std::isfinite(it->second->pose.x + it->second->pose.y + it->second->pose.yaw)) {
       throw std::invalid_argument("VehicleBox " + std::to_string(v.id) + ": pose must be finite");
     }
-    SpinVehicle sv{v, motion && it != at_end.end() ? it->second->pose : v.pose};
-    sv.cos0 = std::cos(v.pose.yaw);
-    sv.sin0 = std::sin(v.pose.yaw);
-    sv.turn = WrapAngle(sv.end.yaw - v.pose.yaw);
-    vehicles.push_back(sv);
+    vehicles.push_back({v, motion && it != at_end.end() ? it->second->pose : v.pose});
   }
   std::vector<std::pair<VehicleBox, PlanarPose>> placed;
   for (const SpinVehicle& v : vehicles) placed.push_back({v.box, v.end});
@@ -545,9 +541,10 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
   surface_of.resize(std::max<std::size_t>(surface_of.size(), scene_->static_instance() + 1));
   for (std::size_t k = 0; k < vehicles.size(); ++k) {
     const SpinVehicle& v = vehicles[k];
+    const double yaw = v.box.pose.yaw, turn = motion ? WrapAngle(v.end.yaw - yaw) : 0.0;
     surface_of[scene_->instance_ids()[k]] = {v.box.id, static_cast<float>(v.box.reflectivity),
-                                             static_cast<float>(v.cos0), static_cast<float>(v.sin0),
-                                             static_cast<float>(motion ? v.turn : 0.0), static_cast<int>(k)};
+                                             static_cast<float>(std::cos(yaw)), static_cast<float>(std::sin(yaw)),
+                                             static_cast<float>(turn), static_cast<int>(k)};
   }
   surface_of[scene_->static_instance()] = Surface{};
   const PlanarPose ego_end = motion ? end.ego : start.ego;

@@ -18,9 +18,8 @@ struct PointsXY {
 
 struct PreparedPoints {
   PointsXY points;
-  std::size_t num_input = 0;
   std::size_t num_dropped = 0;  // non-finite or beyond max_abs_coordinate
-  std::size_t num_valid = 0;    // num_input - num_dropped, before downsampling
+  std::size_t num_valid = 0;    // points kept (input less dropped), before downsampling
 };
 
 // Drops points with a non-finite coordinate or |x - origin.x|, |y - origin.y| > max_abs_coordinate,
