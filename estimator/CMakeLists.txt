@@ -9,6 +9,7 @@ add_library(velopose_estimator
   src/pose_estimator.cpp
   src/scaling_series.cpp
   src/types.cpp
+  src/range_image.cpp
   src/virtual_scan.cpp)
 add_library(velopose::estimator ALIAS velopose_estimator)
 target_include_directories(velopose_estimator PUBLIC

@@ -114,6 +114,11 @@ void ExpectRivalsEqual(const estimator::EstimatorParams& a, const estimator::Est
   EXPECT_EQ(a.flip_check.enabled, b.flip_check.enabled);
   EXPECT_EQ(a.flip_check.margin, b.flip_check.margin);
   EXPECT_EQ(a.flip_check.yaw_radius, b.flip_check.yaw_radius);
+  EXPECT_EQ(a.see_through.enabled, b.see_through.enabled);
+  EXPECT_EQ(a.see_through.step, b.see_through.step);
+  EXPECT_EQ(a.see_through.margin, b.see_through.margin);
+  EXPECT_EQ(a.see_through.height_margin, b.see_through.height_margin);
+  EXPECT_EQ(a.see_through.range_tolerance, b.see_through.range_tolerance);
 }
 
 TEST(EstimatorParamsYaml, RoundTripsTheRivalsSections) {
@@ -141,6 +146,11 @@ TEST(EstimatorParamsYaml, RoundTripsTheRivalsSections) {
   p.flip_check.enabled = false;
   p.flip_check.margin = 0.2;
   p.flip_check.yaw_radius = 0.3;
+  p.see_through.enabled = false;
+  p.see_through.step = 0.05;
+  p.see_through.margin = 0.04;
+  p.see_through.height_margin = 0.2;
+  p.see_through.range_tolerance = 0.25;
   const std::string yaml = EstimatorParamsToYaml(p);
   const estimator::EstimatorParams q = LoadEstimatorParams(WriteTemp("rivals.yaml", yaml));
   EXPECT_EQ(EstimatorParamsToYaml(q), yaml);
@@ -201,7 +211,9 @@ TEST(EstimatorParamsYaml, TheAblationFilesStillLoadAndLeaveTheRivalsAtTheirDefau
     ASSERT_NO_THROW(p = LoadEstimatorParams(entry.path().string()));
     if (entry.path().filename() == "1-paper-literal.yaml") {
       EXPECT_FALSE(p.flip_check.enabled);  // the paper has no flip check
+      EXPECT_FALSE(p.see_through.enabled);  // nor a see-through check
       p.flip_check.enabled = true;
+      p.see_through.enabled = true;
     }
     ExpectRivalsEqual(p, estimator::EstimatorParams{});
   }

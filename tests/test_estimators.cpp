@@ -93,9 +93,9 @@ INSTANTIATE_TEST_SUITE_P(Grid, EveryMethod,
 
 TEST(Estimators, NamesAreTheBuiltInMethodsInOrder) {
   const std::vector<std::string> names = EstimatorNames();
-  ASSERT_GE(names.size(), 6u);
-  EXPECT_EQ(std::vector<std::string>(names.begin(), names.begin() + 6),
-            (std::vector<std::string>{"lfm", "lfm-sized", "petrovskaya", "lshape", "minarea", "pca"}));
+  ASSERT_GE(names.size(), 7u);
+  EXPECT_EQ(std::vector<std::string>(names.begin(), names.begin() + 7),
+            (std::vector<std::string>{"lfm", "lfm-sized", "lfm-given-size", "petrovskaya", "lshape", "minarea", "pca"}));
   std::string error;
   EXPECT_EQ(CreateEstimator("nope", EstimatorParams{}, &error), nullptr);
   EXPECT_NE(error.find("petrovskaya"), std::string::npos) << error;

@@ -47,7 +47,7 @@ TEST_F(Evaluate, CrossroadsWritesEveryOutput) {
   EXPECT_NE(r.out.find("| lfm |"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("lfm (paper, Table I) | 2000 | | 0.0886"), std::string::npos) << r.out;
   const nlohmann::json s = Summary(out);
-  for (const char* m : {"lfm", "lfm-sized", "petrovskaya", "lshape", "minarea"}) {
+  for (const char* m : {"lfm", "lfm-sized", "lfm-given-size", "petrovskaya", "lshape", "minarea"}) {
     ASSERT_TRUE(s["methods"].contains(m)) << m;
     EXPECT_GT(s["methods"][m]["count"].get<int>(), 10) << m;
     EXPECT_TRUE(s["methods"][m]["by_range"].is_object());
@@ -246,13 +246,16 @@ TEST_F(Evaluate, OpenSquareBeatsThePapersTableI) {
 
 // Issue 6's second contract, crowded-crossroads: among xy_occluded vehicles with >= 20 points,
 // the paper's method within 0.5 m and 10 degrees for >= 80 %, Petrovskaya's "not visible".
-// Measured (docs/results.md): the second holds; the first does not yet (lfm 52 %, lfm-sized 72 %
-// on these 100 frames: buses taken for 10 m trucks when their rear is hidden, trucks whose top is
-// above the field of view showing a van's length). Until it does, this guards the level reached.
+// "The paper's method" is Algorithm 1, which takes the vehicle's size as input: lfm-given-size
+// (the size from an oracle recognition, as the paper assumes recognition done) meets it, 89.8 %
+// on these 100 frames (docs/results.md). With the size estimated from the points the level
+// reached is guarded: lfm-sized 73 % (buses taken for 10 m trucks when only their front is seen,
+// a truck whose top is above the field of view for a van), lfm with the paper's fixed 4.8 x 1.8 m
+// 54 %.
 TEST_F(Evaluate, CrowdedCrossroadsOccludedVehicles) {
   const fs::path out = dir_ / "cc";
   const Result r = Velopose("evaluate " + Scenario("crowded-crossroads") + " --out " + out.string() +
-                            " --frames 100 --methods lfm,lfm-sized,petrovskaya");
+                            " --frames 100 --methods lfm,lfm-sized,lfm-given-size,petrovskaya");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   std::istringstream csv(Slurp(out / "objects.csv"));
   std::string line;
@@ -280,11 +283,12 @@ TEST_F(Evaluate, CrowdedCrossroadsOccludedVehicles) {
     within[m] += f[c_status] == "ok" && std::stod(f[c_pos]) <= 0.5 && std::stod(f[c_ori]) <= 10 * M_PI / 180;
   }
   ASSERT_GT(asked["lfm"], 300);  // the scenario's point: many vehicles seen only over others
-  for (const char* m : {"lfm", "lfm-sized", "petrovskaya"}) {
-    std::printf("%-12s %d xy-occluded estimates, %.1f %% within 0.5 m and 10 deg, %.1f %% not visible\n", m,
+  for (const char* m : {"lfm", "lfm-sized", "lfm-given-size", "petrovskaya"}) {
+    std::printf("%-15s %d xy-occluded estimates, %.1f %% within 0.5 m and 10 deg, %.1f %% not visible\n", m,
                 asked[m], 100.0 * within[m] / asked[m], 100.0 * not_visible[m] / asked[m]);
   }
   EXPECT_GE(not_visible["petrovskaya"], 0.99 * asked["petrovskaya"]);
+  EXPECT_GE(within["lfm-given-size"], 0.80 * asked["lfm-given-size"]);
   EXPECT_GE(within["lfm-sized"], 0.70 * asked["lfm-sized"]);
   EXPECT_GE(within["lfm"], 0.50 * asked["lfm"]);
 }

@@ -4,3 +4,4 @@ model: {band_placement: straddle, hidden_edge_gap: 0}
 search: {refine_evaluations: 0}
 voxel_size: 0
 flip_check: {enabled: false}  # beyond the paper: off
+see_through: {enabled: false}  # beyond the paper: off

@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "velopose/estimator/petrovskaya_estimator.h"
+#include "velopose/estimator/range_image.h"
 
 namespace velopose::estimator {
 
@@ -127,6 +128,9 @@ PoseEstimate LikelihoodFieldEstimator::EstimateWith(const Cluster& cluster, Rng&
         if (flip > keep) r = f;
       }
     }
+    if (params_.see_through.enabled && cluster.range_image && std::isfinite(cluster.ground_z)) {
+      evaluated += SeeThroughShift(cluster, prep.points, score, &r);
+    }
     e.pose = {r.best.x, r.best.y, WrapHalfPi(r.best.yaw)};
     e.score = r.score;
     e.poses_evaluated = evaluated;
@@ -136,6 +140,59 @@ PoseEstimate LikelihoodFieldEstimator::EstimateWith(const Cluster& cluster, Rng&
     e.reason = std::string("estimation failed: ") + ex.what();
   }
   return e;
+}
+
+std::size_t LikelihoodFieldEstimator::SeeThroughShift(const Cluster& cluster, const PointsXY& points,
+                                                       const PoseScorer& score, ScalingSeriesResult* result) const {
+  const SeeThroughParams& st = params_.see_through;
+  double z_top = -std::numeric_limits<double>::infinity();
+  for (const Eigen::Vector3f& p : cluster.points) {
+    if (p.allFinite() && std::abs(p.x()) <= params_.max_abs_coordinate && std::abs(p.y()) <= params_.max_abs_coordinate)
+      z_top = std::max(z_top, static_cast<double>(p.z()));
+  }
+  const double z_low = cluster.ground_z + st.height_margin;
+  z_top -= st.height_margin;
+  if (!(z_top > z_low)) return 0;
+  const RangeImage& image = *cluster.range_image;
+  const double length = params_.model.length, width = params_.model.width;
+  const Pose2 start = result->best;
+  int best_rays = SeeThroughRays(image, start, length, width, z_low, z_top, st.range_tolerance);
+  if (best_rays == 0) return 0;
+  const int real = num_levels() - 1;
+  const double floor = score(start, real) - st.margin * alpha_ * static_cast<double>(points.size());
+  const double c = std::cos(start.yaw), s = std::sin(start.yaw);
+  Pose2 best = start;
+  double best_shift = 0.0;
+  std::size_t evaluated = 0;
+  // Shifts of `centre` along and across the box, up to `reach`, in steps of `step`: fewest rays
+  // win, then the smallest shift from the search's answer. First in the params' steps over
+  // the box's length and width, then in fifths of a step around the best.
+  const auto sweep = [&](const Pose2 centre, double step, double reach_along, double reach_across) {
+    for (const auto& [ax, ay, reach] : {std::tuple{c, s, reach_along}, std::tuple{-s, c, reach_across}}) {
+      const int steps = static_cast<int>(std::floor(reach / step + 1e-9));
+      for (int k = -steps; k <= steps; ++k) {
+        const double d = k * step;
+        const Pose2 q{centre.x + d * ax, centre.y + d * ay, centre.yaw};
+        const double shift = std::hypot(q.x - start.x, q.y - start.y);
+        if (k == 0 || (best_rays == 0 && shift >= best_shift)) continue;  // cannot win
+        ++evaluated;
+        if (score(q, real) < floor) continue;
+        const int rays = SeeThroughRays(image, q, length, width, z_low, z_top, st.range_tolerance);
+        if (rays < best_rays || (rays == best_rays && shift < best_shift)) {
+          best_rays = rays;
+          best = q;
+          best_shift = shift;
+        }
+      }
+    }
+  };
+  sweep(start, st.step, length, width);
+  if (best_shift > 0.0) sweep(best, 0.2 * st.step, st.step, st.step);
+  if (best.x != start.x || best.y != start.y) {
+    result->best = best;
+    result->score = score(best, real);
+  }
+  return evaluated;
 }
 
 SizedLikelihoodFieldEstimator::SizedLikelihoodFieldEstimator(const EstimatorParams& params) : params_(params) {
@@ -229,6 +286,45 @@ PoseEstimate SizedLikelihoodFieldEstimator::DoEstimate(const Cluster& cluster, R
   e.has_size = true;
   e.length = classes_[index[k]].length;
   e.width = classes_[index[k]].width;
+  return e;
+}
+
+GivenSizeLikelihoodFieldEstimator::GivenSizeLikelihoodFieldEstimator(const EstimatorParams& params)
+    : params_(params) {
+  std::string error;
+  if (!params_.Validate(&error)) throw std::invalid_argument(error);
+}
+
+const LikelihoodFieldEstimator& GivenSizeLikelihoodFieldEstimator::ForSize(double length, double width) const {
+  const std::pair<long, long> key{std::lround(length * 1000.0), std::lround(width * 1000.0)};
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto it = per_size_.find(key);
+  if (it == per_size_.end()) {
+    EstimatorParams p = params_;
+    p.model.length = static_cast<double>(key.first) / 1000.0;
+    p.model.width = static_cast<double>(key.second) / 1000.0;
+    p.model.visible_band = std::min(p.model.visible_band, p.model.width);
+    it = per_size_.emplace(key, std::make_unique<LikelihoodFieldEstimator>(p)).first;
+  }
+  return *it->second;
+}
+
+PoseEstimate GivenSizeLikelihoodFieldEstimator::DoEstimate(const Cluster& cluster, Rng& rng) const {
+  // Sizes a vehicle can have: 0.5-30 m long, 0.3-5 m wide, length the longer side.
+  if (!(cluster.length >= 0.5 && cluster.length <= 30.0 && cluster.width >= 0.3 && cluster.width <= 5.0 &&
+        cluster.width <= cluster.length)) {
+    PoseEstimate e;
+    e.status = Status::kError;
+    e.reason = std::isfinite(cluster.length) || std::isfinite(cluster.width)
+                   ? "needs a vehicle size with 0.5 <= length <= 30 m, 0.3 <= width <= 5 m, width <= length"
+                   : "needs the vehicle's size from a recognition step (Cluster::length, Cluster::width)";
+    return e;
+  }
+  const LikelihoodFieldEstimator& est = ForSize(cluster.length, cluster.width);
+  PoseEstimate e = est.EstimateWith(cluster, rng, params_.flip_check.enabled);
+  e.has_size = true;
+  e.length = est.params().model.length;
+  e.width = est.params().model.width;
   return e;
 }
 

@@ -127,6 +127,17 @@ bool FlipCheckParams::Validate(std::string* error) const {
   return true;
 }
 
+bool SeeThroughParams::Validate(std::string* error) const {
+  const std::string p = "SeeThroughParams::";
+  if (!Check(Finite(step) && step >= 0.01 && step <= 5, p + "step", "in [0.01, 5]", step, error)) return false;
+  if (!Check(Finite(margin) && margin >= 0 && margin <= 3, p + "margin", "in [0, 3]", margin, error)) return false;
+  if (!Check(Finite(height_margin) && height_margin >= 0 && height_margin <= 3, p + "height_margin", "in [0, 3]", height_margin,
+             error)) return false;
+  if (!Check(Finite(range_tolerance) && range_tolerance >= 0 && range_tolerance <= 5, p + "range_tolerance",
+             "in [0, 5]", range_tolerance, error)) return false;
+  return true;
+}
+
 bool SizeClassParams::Validate(std::string* error) const {
   const std::string p = "SizeClassParams::";
   if (classes.empty()) {
@@ -161,7 +172,8 @@ bool SizeClassParams::Validate(std::string* error) const {
 bool EstimatorParams::Validate(std::string* error) const {
   if (!model.Validate(error) || !search.Validate(error)) return false;
   if (!petrovskaya.Validate(error) || !lshape.Validate(error) || !size_classes.Validate(error) ||
-      !flip_check.Validate(error)) return false;
+      !flip_check.Validate(error) ||
+      !see_through.Validate(error)) return false;
   const std::string p = "EstimatorParams::";
   if (!Check(voxel_size == 0 || (Finite(voxel_size) && voxel_size >= 0.001 && voxel_size <= 10),
              p + "voxel_size", "0 (off) or in [0.001, 10]", voxel_size, error)) return false;

@@ -29,7 +29,7 @@ PoseEstimate PoseEstimator::Estimate(const Cluster& cluster, Rng& rng) const {
 
 namespace {
 
-std::vector<std::string> BuiltInNames() { return {"lfm", "lfm-sized", "petrovskaya", "lshape", "minarea", "pca"}; }
+std::vector<std::string> BuiltInNames() { return {"lfm", "lfm-sized", "lfm-given-size", "petrovskaya", "lshape", "minarea", "pca"}; }
 
 struct Registry {
   std::mutex mutex;
@@ -69,6 +69,7 @@ std::unique_ptr<PoseEstimator> CreateEstimator(const std::string& method, const 
   if (!params.Validate(error)) return nullptr;
   if (method == "lfm") return std::make_unique<LikelihoodFieldEstimator>(params);
   if (method == "lfm-sized") return std::make_unique<SizedLikelihoodFieldEstimator>(params);
+  if (method == "lfm-given-size") return std::make_unique<GivenSizeLikelihoodFieldEstimator>(params);
   if (method == "petrovskaya") return std::make_unique<PetrovskayaEstimator>(params);
   if (method == "lshape") return std::make_unique<LShapeEstimator>(params);
   if (method == "minarea") return std::make_unique<MinAreaEstimator>(params);

@@ -41,7 +41,7 @@ bool EvaluatorParams::Validate(std::string* error) const {
     if (error != nullptr) *error = "EvaluatorParams::min_points must be >= 1 (got " + std::to_string(min_points) + ")";
     return false;
   }
-  return estimator.Validate(error) && virtual_scan.Validate(error);
+  return estimator.Validate(error) && virtual_scan.Validate(error) && range_image.Validate(error);
 }
 
 Evaluator::Evaluator(const EvaluatorParams& params) : params_(params) {
@@ -76,12 +76,20 @@ void Evaluator::AddScan(const sim::Scan& scan, const SegmentationParams& segment
     c.num_segments = it->second.num_segments;
     clusters.push_back(std::move(c));
   }
-  AddClusters(clusters, seg.obstacles, scan.truth.sensor_pose_world.z, seed, frame);
+  std::vector<Eigen::Vector3f> xyz(scan.points.size());
+  std::vector<std::uint16_t> rings(scan.points.size());
+  for (std::size_t i = 0; i < scan.points.size(); ++i) {
+    xyz[i] = {scan.points[i].x, scan.points[i].y, scan.points[i].z};
+    rings[i] = scan.points[i].ring;
+  }
+  AddClusters(clusters, seg.obstacles, scan.truth.sensor_pose_world.z, seed, frame,
+              std::make_shared<const estimator::RangeImage>(
+                  estimator::BuildRangeImage(xyz, rings, {0.0, 0.0}, params_.range_image)));
 }
 
 void Evaluator::AddClusters(const std::vector<LabelledCluster>& clusters,
                             const std::vector<Eigen::Vector3f>& obstacles, double sensor_height, std::uint64_t seed,
-                            int frame) {
+                            int frame, std::shared_ptr<const estimator::RangeImage> range_image) {
   estimator::VirtualScanParams vp = params_.virtual_scan;
   vp.z_min -= sensor_height;  // height above the ground -> sensor frame
   const auto vs = std::make_shared<const estimator::VirtualScan>(estimator::BuildVirtualScan(obstacles, {0, 0}, vp));
@@ -97,9 +105,12 @@ void Evaluator::AddClusters(const std::vector<LabelledCluster>& clusters,
     estimator::Cluster cluster;
     cluster.points = c.points;
     cluster.virtual_scan = vs;
+    cluster.range_image = range_image;
     cluster.frame = frame;
     cluster.object_id = c.truth.id;
     cluster.ground_z = std::isfinite(c.ground_z) ? c.ground_z : -sensor_height;
+    cluster.length = c.truth.length;  // an oracle recognition, for lfm-given-size
+    cluster.width = c.truth.width;
     estimator::Rng rng(EstimateSeed(seed, frame, c.truth.id, m));
     EstimateRecord& r = out[job];
     r.frame = frame;

@@ -147,6 +147,7 @@ std::vector<Binding> Bindings(EstimatorParams& p) {
   auto& ls = p.lshape;
   auto& sz = p.size_classes;
   auto& fc = p.flip_check;
+  auto& st = p.see_through;
   return {
       Bind("model", "length", &m.length),
       Bind("model", "width", &m.width),
@@ -198,6 +199,11 @@ std::vector<Binding> Bindings(EstimatorParams& p) {
       Bind("flip_check", "enabled", &fc.enabled),
       Bind("flip_check", "margin", &fc.margin),
       Bind("flip_check", "yaw_radius", &fc.yaw_radius),
+      Bind("see_through", "enabled", &st.enabled),
+      Bind("see_through", "step", &st.step),
+      Bind("see_through", "margin", &st.margin),
+      Bind("see_through", "height_margin", &st.height_margin),
+      Bind("see_through", "range_tolerance", &st.range_tolerance),
   };
 }
 

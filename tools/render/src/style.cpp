@@ -7,6 +7,7 @@ namespace velopose::render {
 Colour MethodColour(const std::string& method) {
   if (method == "lfm") return {230, 30, 30};
   if (method == "lfm-sized") return {255, 120, 120};  // the paper's method, also estimating the size
+  if (method == "lfm-given-size") return {150, 0, 20};  // the paper's method given the size
   if (method == "petrovskaya") return {50, 110, 255};
   if (method == "lshape") return {255, 150, 0};
   if (method == "minarea") return {230, 0, 230};

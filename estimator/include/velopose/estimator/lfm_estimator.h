@@ -3,7 +3,10 @@
 // annealed as in III-B, searched by the Scaling Series of Algorithm 1 from the min-area
 // rectangle.
 
+#include <map>
 #include <memory>
+#include <mutex>
+#include <utility>
 #include <vector>
 
 #include "velopose/estimator/likelihood_field_model.h"
@@ -38,6 +41,10 @@ class LikelihoodFieldEstimator final : public PoseEstimator {
   PoseEstimate DoEstimate(const Cluster& cluster, Rng& rng) const override;
 
  private:
+  // The see-through check (params.h, SeeThroughParams); returns the poses it scored.
+  std::size_t SeeThroughShift(const Cluster& cluster, const PointsXY& points, const PoseScorer& score,
+                              ScalingSeriesResult* result) const;
+
   EstimatorParams params_;
   ScalingSeries search_;
   ScalingSeries flip_search_;  // the flip check's second search (params.h, FlipCheckParams)
@@ -60,6 +67,27 @@ class SizedLikelihoodFieldEstimator final : public PoseEstimator {
   EstimatorParams params_;
   std::vector<std::unique_ptr<LikelihoodFieldEstimator>> per_class_;  // smallest area first
   std::vector<SizeClass> classes_;                                     // the same order
+};
+
+// Method `lfm-given-size`: the paper's estimator with the L x W a recognition step gives
+// (Cluster::length, width) instead of the fixed 4.8 x 1.8 m: Algorithm 1 as published, which
+// takes L as input. Separates the pose error from the size error; without a size the answer is
+// Status::kError. One LikelihoodFieldEstimator per size seen (to the millimetre), built on first
+// use (~0.1 s) and kept; thread-safe.
+class GivenSizeLikelihoodFieldEstimator final : public PoseEstimator {
+ public:
+  explicit GivenSizeLikelihoodFieldEstimator(const EstimatorParams& params);
+  std::string name() const override { return "lfm-given-size"; }
+
+ protected:
+  PoseEstimate DoEstimate(const Cluster& cluster, Rng& rng) const override;
+
+ private:
+  const LikelihoodFieldEstimator& ForSize(double length, double width) const;
+
+  EstimatorParams params_;
+  mutable std::mutex mutex_;
+  mutable std::map<std::pair<long, long>, std::unique_ptr<LikelihoodFieldEstimator>> per_size_;
 };
 
 // Algorithm 1, line 1: the min-area rectangle of the xy points, its yaw along the longer side.

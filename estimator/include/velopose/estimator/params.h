@@ -141,6 +141,27 @@ struct FlipCheckParams {
   bool Validate(std::string* error) const;
 };
 
+// Beyond the paper: the likelihood field cannot place a vehicle whose points cover only part of a
+// side, the rest hidden behind an occluder: every shift along the side that keeps the points on
+// it scores the same (a 10 m truck of which the last 2.5 m are seen lands 3.75 m off). After the
+// search and the flip check, when the cluster has the scan's range image (Cluster::range_image)
+// and its ground, and rays see through the box (range_image.h), the box is shifted along and
+// across its axes in `step`s up to its length and width; of the shifts whose mean point
+// score is within `margin` of the search's, the one fewest rays see through wins, the smallest
+// shift on a tie. The box is taken to fill heights from `height_margin` above the ground to
+// `height_margin` below the cluster's highest point: the range image's ring elevations ignore
+// each laser's offset from the origin (up to ~0.2 m on the HDL-64E), and real bodies have a gap
+// underneath.
+struct SeeThroughParams {
+  bool enabled = true;
+  double step = 0.1;             // [m]
+  double margin = 0.02;          // mean point score (c units), as FlipCheckParams::margin
+  double height_margin = 0.3;    // [m]
+  double range_tolerance = 0.3;  // [m], a return this close to the box counts as on it
+
+  bool Validate(std::string* error) const;
+};
+
 // A vehicle size class for method `lfm-sized` (the paper's model and search run once per class).
 struct SizeClass {
   std::string name;
@@ -207,7 +228,8 @@ struct EstimatorParams {
   PetrovskayaParams petrovskaya;
   LShapeParams lshape;
   SizeClassParams size_classes;  // lfm-sized
-  FlipCheckParams flip_check;     // lfm and lfm-sized
+  FlipCheckParams flip_check;     // lfm, lfm-sized, lfm-given-size
+  SeeThroughParams see_through;   // the same
 
   bool Validate(std::string* error) const;
 };

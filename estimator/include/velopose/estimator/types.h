@@ -32,6 +32,8 @@ struct VirtualScan {
   int BinOf(double angle) const;
 };
 
+struct RangeImage;  // range_image.h
+
 // The points a segmentation assigned to one vehicle, in the sensor frame, ground removed.
 struct Cluster {
   std::vector<Eigen::Vector3f> points;       // metres; z is kept but the LFM ignores it (Eq. 1)
@@ -39,9 +41,17 @@ struct Cluster {
   // The whole scan's virtual scan, shared by the clusters of one scan; null when the caller has
   // none (methods that need it then answer Status::kError).
   std::shared_ptr<const VirtualScan> virtual_scan;
+  // The whole scan's range image (range_image.h), shared likewise; null when the caller has none
+  // (the LFM's see-through check then does nothing).
+  std::shared_ptr<const RangeImage> range_image;
   // The ground's z under the cluster in the same frame [m], when the caller knows it (NaN when
   // not): lfm-sized reads the vehicle's height from it.
   double ground_z = std::numeric_limits<double>::quiet_NaN();
+  // The vehicle's length and width [m] from a recognition step, when the caller has one (NaN
+  // when not). The paper assumes recognition done and gives Algorithm 1 the length L; method
+  // `lfm-given-size` reads these (evaluate fills them from the truth: an oracle recognition).
+  double length = std::numeric_limits<double>::quiet_NaN();
+  double width = std::numeric_limits<double>::quiet_NaN();
   // Where the cluster comes from, when the caller knows (evaluate): passed on to exec: methods.
   std::int64_t frame = -1;
   std::uint32_t object_id = 0;

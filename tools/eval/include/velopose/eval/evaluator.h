@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "velopose/estimator/pose_estimator.h"
+#include "velopose/estimator/range_image.h"
 #include "velopose/estimator/virtual_scan.h"
 #include "velopose/eval/metrics.h"
 #include "velopose/eval/segmentation.h"
@@ -19,7 +20,7 @@ namespace velopose::eval {
 
 struct EvaluatorParams {
   // Built-in names (estimator::EstimatorNames) or exec:PROGRAM.
-  std::vector<std::string> methods{"lfm", "lfm-sized", "petrovskaya", "lshape", "minarea"};
+  std::vector<std::string> methods{"lfm", "lfm-sized", "lfm-given-size", "petrovskaya", "lshape", "minarea"};
   int min_points = 10;  // vehicles with fewer points in their cluster are not estimated
   double exec_timeout = 10.0;  // [s], per answer of an exec:PROGRAM method (exec_estimator.h)
   estimator::EstimatorParams estimator;
@@ -27,6 +28,9 @@ struct EvaluatorParams {
   // z_min..z_max above the ground: z_min here is the height above the ground [m], converted
   // to the sensor frame with the scan's sensor height.
   estimator::VirtualScanParams virtual_scan{0.5, 1.0, 0.25, 0.5};
+  // The range image of every scan (all its points with their rings), for the LFM's see-through
+  // check (params.h, SeeThroughParams).
+  estimator::RangeImageParams range_image;
   bool Validate(std::string* error) const;
 };
 
@@ -50,9 +54,11 @@ class Evaluator {
   void AddScan(const sim::Scan& scan, const SegmentationParams& segmentation, std::uint64_t seed, int frame);
 
   // The same for clusters cut by the caller; `obstacles` (sensor frame, ground removed) feed the
-  // virtual scan, `sensor_height` [m] places its slice.
+  // virtual scan, `sensor_height` [m] places its slice; `range_image` (may be null: KITTI's
+  // files have no rings) is the scan's.
   void AddClusters(const std::vector<LabelledCluster>& clusters, const std::vector<Eigen::Vector3f>& obstacles,
-                   double sensor_height, std::uint64_t seed, int frame);
+                   double sensor_height, std::uint64_t seed, int frame,
+                   std::shared_ptr<const estimator::RangeImage> range_image = nullptr);
 
   const std::vector<EstimateRecord>& records() const { return records_; }
   const std::vector<std::string>& methods() const { return params_.methods; }

@@ -1,0 +1,151 @@
+#include "velopose/estimator/range_image.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+namespace velopose::estimator {
+
+bool RangeImageParams::Validate(std::string* error) const {
+  auto fail = [&](const char* field, const char* bound, double v) {
+    if (error != nullptr) {
+      std::ostringstream out;
+      out << "RangeImageParams::" << field << " must be " << bound << " (got " << v << ")";
+      *error = out.str();
+    }
+    return false;
+  };
+  if (!(std::isfinite(bin_width_deg) && bin_width_deg >= 0.05 && bin_width_deg <= 10))
+    return fail("bin_width_deg", "in [0.05, 10]", bin_width_deg);
+  if (!(std::isfinite(min_range) && min_range >= 0 && min_range <= 100)) return fail("min_range", "in [0, 100]", min_range);
+  if (!(max_rings >= 1 && max_rings <= 4096)) return fail("max_rings", "in [1, 4096]", max_rings);
+  return true;
+}
+
+int RangeImage::BinOf(double angle) const {
+  const double a = angle - 2.0 * M_PI * std::floor((angle + M_PI) / (2.0 * M_PI));  // [-pi, pi)
+  const int b = static_cast<int>((a + M_PI) / bin_width);
+  return std::clamp(b, 0, num_bins - 1);
+}
+
+RangeImage BuildRangeImage(const std::vector<Eigen::Vector3f>& points, const std::vector<std::uint16_t>& rings,
+                           const Eigen::Vector2d& origin, const RangeImageParams& params) {
+  std::string error;
+  if (!params.Validate(&error)) throw std::invalid_argument(error);
+  if (points.size() != rings.size()) throw std::invalid_argument("BuildRangeImage: points and rings differ in size");
+  RangeImage image;
+  image.origin = origin;
+  image.num_bins = std::max(1, static_cast<int>(std::lround(360.0 / params.bin_width_deg)));
+  image.bin_width = 2.0 * M_PI / image.num_bins;
+  int top = -1;
+  for (const std::uint16_t r : rings) {
+    if (r < params.max_rings) top = std::max(top, static_cast<int>(r));
+  }
+  image.num_rings = top + 1;
+  image.range.assign(static_cast<std::size_t>(image.num_rings) * image.num_bins, std::numeric_limits<float>::infinity());
+  image.bearing.resize(image.range.size());
+  for (std::size_t i = 0; i < image.bearing.size(); ++i) {
+    image.bearing[i] = static_cast<float>(-M_PI + (static_cast<double>(i % image.num_bins) + 0.5) * image.bin_width);
+  }
+  std::vector<std::vector<float>> elevations(image.num_rings);
+  const double min_r2 = params.min_range * params.min_range;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Eigen::Vector3f& p = points[i];
+    if (!p.allFinite() || rings[i] >= image.num_rings) continue;
+    const double dx = p.x() - origin.x(), dy = p.y() - origin.y();
+    const double r2 = dx * dx + dy * dy;
+    if (r2 < min_r2) continue;
+    const float r = static_cast<float>(std::sqrt(r2));
+    const double a = std::atan2(dy, dx);
+    const std::size_t cell = static_cast<std::size_t>(rings[i]) * image.num_bins + image.BinOf(a);
+    if (r < image.range[cell]) {
+      image.range[cell] = r;
+      image.bearing[cell] = static_cast<float>(a);
+    }
+    if (r > 3.0f) elevations[rings[i]].push_back(p.z() / r);
+  }
+  image.tan_elevation.assign(image.num_rings, std::numeric_limits<float>::quiet_NaN());
+  for (int k = 0; k < image.num_rings; ++k) {
+    std::vector<float>& e = elevations[k];
+    if (e.empty()) continue;
+    std::nth_element(e.begin(), e.begin() + e.size() / 2, e.end());
+    image.tan_elevation[k] = e[e.size() / 2];
+  }
+  return image;
+}
+
+int SeeThroughRays(const RangeImage& image, const Pose2& pose, double length, double width, double z_low,
+                   double z_high, double tolerance) {
+  if (image.num_bins <= 0 || image.num_rings <= 0 || !(z_high > z_low)) return 0;
+  const double c = std::cos(pose.yaw), s = std::sin(pose.yaw);
+  const double hl = 0.5 * length, hw = 0.5 * width;
+  // The origin in the box frame.
+  const double ox = image.origin.x() - pose.x, oy = image.origin.y() - pose.y;
+  const double lx = c * ox + s * oy, ly = -s * ox + c * oy;
+  if (std::abs(lx) <= hl && std::abs(ly) <= hw) return 0;
+  // The bearings the box spans, relative to its centre's.
+  const double centre = std::atan2(-oy, -ox);
+  double lo = 0.0, hi = 0.0;
+  for (const double u : {-hl, hl}) {
+    for (const double v : {-hw, hw}) {
+      const double wx = pose.x + c * u - s * v - image.origin.x(), wy = pose.y + s * u + c * v - image.origin.y();
+      const double d = WrapPi(std::atan2(wy, wx) - centre);
+      lo = std::min(lo, d);
+      hi = std::max(hi, d);
+    }
+  }
+  const int first = image.BinOf(centre + lo);
+  const int count = static_cast<int>(std::ceil((hi - lo) / image.bin_width)) + 1;
+  int see_through = 0;
+  // Whether the ray of bearing `a` and tan(elevation) `te`, which returned at xy range `r`,
+  // went through the box's band.
+  const auto through = [&](double a, double te, float r) {
+    const double dx = std::cos(a), dy = std::sin(a);
+    const double ux = c * dx + s * dy, uy = -s * dx + c * dy;  // in the box frame, from (lx, ly)
+    double t0 = 0.0, t1 = std::numeric_limits<double>::infinity();
+    for (const auto& [o, u, h] : {std::tuple{lx, ux, hl}, std::tuple{ly, uy, hw}}) {
+      if (std::abs(u) < 1e-12) {
+        if (std::abs(o) > h) return false;
+        continue;
+      }
+      double ta = (-h - o) / u, tb = (h - o) / u;
+      if (ta > tb) std::swap(ta, tb);
+      t0 = std::max(t0, ta);
+      t1 = std::min(t1, tb);
+    }
+    // Where the ray is inside the footprint and within [z_low, z_high]: z = t * tan(e).
+    if (std::abs(te) < 1e-12) {
+      if (z_low > 0.0 || z_high < 0.0) return false;
+    } else {
+      double za = z_low / te, zb = z_high / te;
+      if (za > zb) std::swap(za, zb);
+      t0 = std::max(t0, za);
+      t1 = std::min(t1, zb);
+    }
+    if (t0 > t1) return false;
+    return r > t1 + tolerance;  // nearer than t0 - tolerance: occluded; else on the box
+  };
+  const double half_bin = 0.5 * image.bin_width;
+  for (int k = 0; k < count; ++k) {
+    const int bin = (first + k) % image.num_bins;
+    for (int ring = 0; ring < image.num_rings; ++ring) {
+      const double te = image.tan_elevation[ring];
+      if (!std::isfinite(te)) continue;
+      const std::size_t cell = static_cast<std::size_t>(ring) * image.num_bins + bin;
+      const float r = image.range[cell];
+      const double a = image.bearing[cell];
+      if (std::isfinite(r)) {
+        see_through += through(a, te, r);  // the return's own bearing
+      } else {
+        // No return: the firing's bearing is somewhere in the bin; counted only when every
+        // bearing of it crosses the box.
+        see_through += through(a - half_bin, te, r) && through(a + half_bin, te, r);
+      }
+    }
+  }
+  return see_through;
+}
+
+}  // namespace velopose::estimator

@@ -1,0 +1,190 @@
+// Free space in 3D (range_image.h) and the LFM's see-through check (params.h, SeeThroughParams):
+// a 10 m truck of which a wall hides all but the last 4 m of its side. The likelihood field
+// scores every slide along that side alike; the rays past its rear end, which return from far
+// behind or not at all, place it.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "velopose/estimator/pose_estimator.h"
+#include "velopose/estimator/range_image.h"
+#include "velopose/estimator/virtual_scan.h"
+
+namespace velopose::estimator {
+namespace {
+
+constexpr double kSensorHeight = 1.73;  // [m] above the ground
+constexpr double kDeg = M_PI / 180.0;
+
+struct Box {
+  Pose2 pose;
+  double length, width, height;  // [m]; from the ground up
+};
+
+// The xy distance along the ray (azimuth a, tan(elevation) te) from the sensor to where it enters
+// `box`, or +infinity.
+double Enter(const Box& box, double a, double te) {
+  const double c = std::cos(box.pose.yaw), s = std::sin(box.pose.yaw);
+  const double ox = -box.pose.x, oy = -box.pose.y;
+  const double o[3] = {c * ox + s * oy, -s * ox + c * oy, kSensorHeight};
+  const double d[3] = {c * std::cos(a) + s * std::sin(a), -s * std::cos(a) + c * std::sin(a), te};
+  const double h[3][2] = {{-box.length / 2, box.length / 2}, {-box.width / 2, box.width / 2}, {0.0, box.height}};
+  double t0 = 0.0, t1 = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 3; ++k) {
+    if (std::abs(d[k]) < 1e-12) {
+      if (o[k] < h[k][0] || o[k] > h[k][1]) return std::numeric_limits<double>::infinity();
+      continue;
+    }
+    double ta = (h[k][0] - o[k]) / d[k], tb = (h[k][1] - o[k]) / d[k];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+  }
+  return t0 <= t1 ? t0 : std::numeric_limits<double>::infinity();
+}
+
+struct Scene {
+  Box truck{{20.0, -20.0, M_PI_2}, 10.0, 2.5, 3.6};
+  // Between the sensor and the truck's front 6 m (its side from y = -21 on, and its front):
+  // hides them at every height the sensor reaches.
+  Box wall{{7.74, -6.75, 0.853}, 2.56, 0.4, 4.0};
+  std::vector<Eigen::Vector3f> points;  // every return, sensor frame
+  std::vector<std::uint16_t> rings;
+  Cluster truck_points;
+};
+
+// An HDL-64E-like spin: 64 lasers from -24.8 to +2 degrees, 2083 firings, 120 m, no noise.
+Scene Cast() {
+  Scene s;
+  for (int ring = 0; ring < 64; ++ring) {
+    const double te = std::tan((-24.8 + 26.8 * ring / 63.0) * kDeg);
+    for (int k = 0; k < 2083; ++k) {
+      const double a = -M_PI + 2.0 * M_PI * k / 2083.0;
+      const double t_truck = Enter(s.truck, a, te), t_wall = Enter(s.wall, a, te);
+      const double t_ground = te < 0 ? kSensorHeight / -te : std::numeric_limits<double>::infinity();
+      const double t = std::min({t_truck, t_wall, t_ground});
+      if (!(t * std::sqrt(1 + te * te) <= 120.0)) continue;  // no return
+      const Eigen::Vector3f p(static_cast<float>(t * std::cos(a)), static_cast<float>(t * std::sin(a)),
+                              static_cast<float>(t * te));
+      s.points.push_back(p);
+      s.rings.push_back(static_cast<std::uint16_t>(ring));
+      if (t == t_truck) s.truck_points.points.push_back(p);
+    }
+  }
+  std::vector<Eigen::Vector3f> obstacles;
+  for (const Eigen::Vector3f& p : s.points) {
+    if (p.z() > -kSensorHeight + 0.1) obstacles.push_back(p);
+  }
+  s.truck_points.virtual_scan = std::make_shared<VirtualScan>(BuildVirtualScan(obstacles, {0, 0}, VirtualScanParams{}));
+  s.truck_points.range_image =
+      std::make_shared<RangeImage>(BuildRangeImage(s.points, s.rings, {0, 0}, RangeImageParams{}));
+  s.truck_points.ground_z = -kSensorHeight;
+  s.truck_points.length = s.truck.length;
+  s.truck_points.width = s.truck.width;
+  return s;
+}
+
+TEST(SeeThrough, TheWallLeavesOnlyTheTrucksRearInView) {
+  const Scene s = Cast();
+  ASSERT_GT(s.truck_points.points.size(), 100u);
+  float y_min = 1e9f, y_max = -1e9f;
+  for (const Eigen::Vector3f& p : s.truck_points.points) {
+    y_min = std::min(y_min, p.y());
+    y_max = std::max(y_max, p.y());
+  }
+  // Seen: the side from the rear end (y = -25) to about y = -21, of the 10 m from -25 to -15.
+  EXPECT_NEAR(y_min, -25.0, 0.15);  // firings 0.17 deg apart: 9 cm at 31 m
+  EXPECT_GT(y_max, -22.0);
+  EXPECT_LT(y_max, -20.5);
+}
+
+TEST(SeeThrough, RaysPastTheRearEndRuleOutBoxesThatReachThere) {
+  const Scene s = Cast();
+  const RangeImage& image = *s.truck_points.range_image;
+  EXPECT_EQ(image.num_rings, 64);
+  EXPECT_NEAR(std::atan(image.tan_elevation[0]) / kDeg, -24.8, 0.01);
+  EXPECT_NEAR(std::atan(image.tan_elevation[63]) / kDeg, 2.0, 0.01);
+  const double z_low = -kSensorHeight + 0.3, z_high = 0.9;
+  auto rays = [&](double dy) {
+    return SeeThroughRays(image, {20.0, -20.0 + dy, M_PI_2}, 10.0, 2.5, z_low, z_high, 0.3);
+  };
+  EXPECT_EQ(rays(0.0), 0);
+  // Slid back past the rear end: the rays there went on to the ground far behind, or got nothing.
+  EXPECT_GT(rays(-0.5), 3);
+  EXPECT_GT(rays(-2.0), rays(-0.5));
+  // A box in the wall's shadow, where nothing is: its rays stopped at the wall and say nothing.
+  EXPECT_EQ(SeeThroughRays(image, {13.9, -12.96, 0.8}, 2.0, 2.0, z_low, z_high, 0.3), 0);
+  EXPECT_GT(SeeThroughRays(image, {13.9, -12.96 - 6.0, 0.8}, 2.0, 2.0, z_low, z_high, 0.3), 10);  // not shadowed
+  // A box around the sensor, or a band no ray crosses, counts nothing.
+  EXPECT_EQ(SeeThroughRays(image, {0.0, 0.0, 0.0}, 4.8, 1.8, z_low, z_high, 0.3), 0);
+  EXPECT_EQ(SeeThroughRays(image, {20.0, -22.0, M_PI_2}, 10.0, 2.5, z_high, z_low, 0.3), 0);
+}
+
+TEST(SeeThrough, PlacesATruckOfWhichOnlyTheRearIsSeen) {
+  const Scene s = Cast();
+  std::string error;
+  EstimatorParams without;
+  without.see_through.enabled = false;
+  const std::unique_ptr<PoseEstimator> plain = CreateEstimator("lfm-given-size", without, &error);
+  const std::unique_ptr<PoseEstimator> checked = CreateEstimator("lfm-given-size", EstimatorParams{}, &error);
+  ASSERT_TRUE(plain && checked) << error;
+  double worst_plain = 0.0, worst_checked = 0.0;
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    Rng a(seed), b(seed);
+    const PoseEstimate p = plain->Estimate(s.truck_points, a);
+    const PoseEstimate e = checked->Estimate(s.truck_points, b);
+    ASSERT_TRUE(p.ok() && e.ok()) << p.reason << e.reason;
+    EXPECT_TRUE(e.has_size);
+    EXPECT_EQ(e.length, 10.0);
+    // The side's direction is plain in both; only the slide along it is in doubt.
+    EXPECT_LT(OrientationError(e.pose.yaw, M_PI_2), 2 * kDeg);
+    worst_plain = std::max(worst_plain, std::hypot(p.pose.x - 20.0, p.pose.y + 20.0));
+    worst_checked = std::max(worst_checked, std::hypot(e.pose.x - 20.0, e.pose.y + 20.0));
+  }
+  std::printf("truck seen over its last 4 m: worst position error %.2f m without the check, %.2f m with it\n",
+              worst_plain, worst_checked);
+  EXPECT_GT(worst_plain, 1.0);  // the likelihood field alone cannot tell
+  EXPECT_LT(worst_checked, 0.05);
+}
+
+TEST(SeeThrough, GivenSizeNeedsASize) {
+  std::string error;
+  const std::unique_ptr<PoseEstimator> est = CreateEstimator("lfm-given-size", EstimatorParams{}, &error);
+  ASSERT_TRUE(est) << error;
+  Cluster c;
+  for (int i = 0; i < 50; ++i) c.points.emplace_back(10.0f + 0.05f * i, 2.0f, 0.0f);
+  Rng rng(1);
+  PoseEstimate e = est->Estimate(c, rng);
+  EXPECT_EQ(e.status, Status::kError);
+  EXPECT_NE(e.reason.find("recognition"), std::string::npos) << e.reason;
+  c.length = 1.0;
+  c.width = 2.0;  // wider than long
+  e = est->Estimate(c, rng);
+  EXPECT_EQ(e.status, Status::kError);
+  EXPECT_NE(e.reason.find("width <= length"), std::string::npos) << e.reason;
+  c.length = 4.8;
+  c.width = 1.8;
+  e = est->Estimate(c, rng);
+  ASSERT_TRUE(e.ok()) << e.reason;
+  EXPECT_EQ(e.width, 1.8);
+}
+
+TEST(SeeThrough, RangeImageRejectsBadInput) {
+  RangeImageParams p;
+  p.bin_width_deg = 0.0;
+  std::string error;
+  EXPECT_FALSE(p.Validate(&error));
+  EXPECT_NE(error.find("bin_width_deg"), std::string::npos) << error;
+  EXPECT_THROW(BuildRangeImage({{1, 1, 1}}, {}, {0, 0}, RangeImageParams{}), std::invalid_argument);
+  EstimatorParams e;
+  e.see_through.step = 0;
+  EXPECT_FALSE(e.Validate(&error));
+  EXPECT_NE(error.find("SeeThroughParams::step"), std::string::npos) << error;
+}
+
+}  // namespace
+}  // namespace velopose::estimator
