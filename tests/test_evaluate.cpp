@@ -176,6 +176,35 @@ TEST_F(Evaluate, ExecPythonExampleGivesTheSameSummaryAsTheBuiltInPca) {
   EXPECT_GT(compared, 50);  // every metric of every bucket (84 on these 80 frames)
 }
 
+// An exec: method gets the size an oracle recognition gives (the request's length and width):
+// this one answers it as its position, so objects.csv shows what it was given.
+TEST_F(Evaluate, ExecMethodsGetTheRecognisedSize) {
+  const fs::path p = dir_ / "size.py";
+  std::ofstream(p) << "#!/usr/bin/env python3\nimport json, sys\n"
+                      "for line in sys.stdin:\n"
+                      "    r = json.loads(line)\n"
+                      "    print(json.dumps({'status': 'ok', 'x': r['length'], 'y': r['width'], 'yaw': 0}), flush=True)\n";
+  fs::permissions(p, fs::perms::owner_all);
+  const fs::path out = dir_ / "size";
+  const Result r = Velopose("evaluate " + Scenario("crossroads") + " --frames 60 --min-points 40 --out " + out.string() +
+                            " --methods exec:" + p.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::istringstream csv(Slurp(out / "objects.csv"));
+  std::string line;
+  std::getline(csv, line);
+  int rows = 0;
+  while (std::getline(csv, line)) {
+    std::vector<std::string> f;
+    std::istringstream l(line);
+    for (std::string v; std::getline(l, v, ',');) f.push_back(v);
+    ASSERT_GE(f.size(), 18u) << line;
+    EXPECT_NEAR(std::stod(f[16]), std::stod(f[14]), 1e-6) << line;  // est_x = true_length
+    EXPECT_NEAR(std::stod(f[17]), std::stod(f[15]), 1e-6) << line;  // est_y = true_width
+    ++rows;
+  }
+  EXPECT_GT(rows, 5);
+}
+
 TEST_F(Evaluate, ExecProgramsThatCrashHangOrBabbleCannotBreakARun) {
   auto script = [&](const std::string& name, const std::string& body) {
     const fs::path p = dir_ / name;

@@ -93,6 +93,8 @@ nlohmann::json ExecRequest(const estimator::Cluster& cluster, std::uint64_t seed
                         {"seed", seed},
                         {"sensor_origin", {cluster.sensor_origin.x(), cluster.sensor_origin.y()}},
                         {"ground_z", Number(cluster.ground_z)},
+                        {"length", Number(cluster.length)},
+                        {"width", Number(cluster.width)},
                         {"points", points}};
   if (cluster.virtual_scan) {
     const estimator::VirtualScan& vs = *cluster.virtual_scan;
