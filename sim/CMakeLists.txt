@@ -8,6 +8,7 @@ add_library(velopose_sim
   src/calibration.cpp
   src/hdl64e_model.cpp
   src/hdl64e_scanner.cpp
+  src/return_model.cpp
   src/sumo_backend_libsumo.cpp
   src/sumo_backend_libtraci.cpp
   src/sumo_traffic.cpp

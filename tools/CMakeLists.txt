@@ -27,7 +27,8 @@ add_executable(velopose
   cli/scenario_runner.cpp
   cli/evaluate_command.cpp
   cli/evaluation.cpp
-  cli/render_command.cpp)
+  cli/render_command.cpp
+  cli/replay_command.cpp)
 # Plugins (velopose --plugin LIB) resolve velopose's symbols, its estimator registry among them,
 # against the executable itself.
 set_target_properties(velopose PROPERTIES ENABLE_EXPORTS ON)

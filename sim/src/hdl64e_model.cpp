@@ -32,7 +32,8 @@ bool Hdl64eParams::Validate(std::string* error) const {
          check(finite(range_noise_sigma) && range_noise_sigma >= 0 && range_noise_sigma < 1, "range_noise_sigma",
                "in [0, 1)", range_noise_sigma) &&
          check(finite(dropout_probability) && dropout_probability >= 0 && dropout_probability <= 1,
-               "dropout_probability", "in [0, 1]", dropout_probability);
+               "dropout_probability", "in [0, 1]", dropout_probability) &&
+         returns.Validate(error);
 }
 
 Hdl64eModel::Hdl64eModel(const Hdl64eCalibration& calibration, const Hdl64eParams& params)

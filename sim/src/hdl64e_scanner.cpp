@@ -535,6 +535,9 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
     float reflectivity = -1;  // < 0: the static mesh's, per triangle
     float cos0 = 1, sin0 = 0, turn = 0;
     int vehicle = -1;         // index into `vehicles`, -1 for the static world
+    // Calibrated return model: the heights [m] of the side faces' bands (trim below trim_z,
+    // glass from glass_z0 to glass_z1); the static world has none.
+    float trim_z = -1, glass_z0 = 1e30f, glass_z1 = 1e30f;
   };
   std::vector<Surface> surface_of;
   for (unsigned id : scene_->instance_ids()) surface_of.resize(std::max<std::size_t>(surface_of.size(), id + 1));
@@ -542,9 +545,15 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
   for (std::size_t k = 0; k < vehicles.size(); ++k) {
     const SpinVehicle& v = vehicles[k];
     const double yaw = v.box.pose.yaw, turn = motion ? WrapAngle(v.end.yaw - yaw) : 0.0;
-    surface_of[scene_->instance_ids()[k]] = {v.box.id, static_cast<float>(v.box.reflectivity),
-                                             static_cast<float>(std::cos(yaw)), static_cast<float>(std::sin(yaw)),
-                                             static_cast<float>(turn), static_cast<int>(k)};
+    surface_of[scene_->instance_ids()[k]] = {v.box.id,
+                                             static_cast<float>(v.box.reflectivity),
+                                             static_cast<float>(std::cos(yaw)),
+                                             static_cast<float>(std::sin(yaw)),
+                                             static_cast<float>(turn),
+                                             static_cast<int>(k),
+                                             static_cast<float>(v.box.trim_to * v.box.height),
+                                             static_cast<float>(v.box.glass_from * v.box.height),
+                                             static_cast<float>(v.box.glass_to * v.box.height)};
   }
   surface_of[scene_->static_instance()] = Surface{};
   const PlanarPose ego_end = motion ? end.ego : start.ego;
@@ -572,6 +581,18 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
   const __m128 vmin = _mm_set1_ps(static_cast<float>(p.min_range)), vmax = _mm_set1_ps(static_cast<float>(p.max_range));
   const __m128 vfloor = _mm_set1_ps(static_cast<float>(floor)), vsigma = _mm_set1_ps(static_cast<float>(p.range_noise_sigma));
   const __m128 vdrop = _mm_set1_ps(static_cast<float>(p.dropout_probability));
+  // The calibrated return model (return_model.h): per-ray fading factor from a quantile table.
+  const ReturnModelParams& rm = p.returns;
+  const bool calibrated = rm.kind == ReturnModelKind::kCalibrated;
+  constexpr int kFadingBits = 12;
+  if (calibrated && fading_table_.size() != (1u << kFadingBits)) fading_table_ = FadingQuantiles(rm, 1 << kFadingBits);
+  const float* fading = fading_table_.data();
+  const float floor_ref = static_cast<float>(1.0 / (rm.range_ref * rm.range_ref / rm.reflectivity_ref));
+  const float gain_lower = static_cast<float>(rm.lower_block_gain), gain_upper = static_cast<float>(rm.upper_block_gain);
+  const float glass_p = static_cast<float>(rm.glass_return_probability);
+  const float m_glass = static_cast<float>(rm.materials.glass), m_trim = static_cast<float>(rm.materials.trim);
+  const float e_body = static_cast<float>(rm.incidence_exponent), e_ground = static_cast<float>(rm.ground_incidence_exponent);
+  auto cos_pow = [](float c, float e) { return e == 1.f ? c : e == 0.5f ? std::sqrt(c) : e == 0.f ? 1.f : std::pow(c, e); };
 
   auto trace_chunk = [&](int chunk) {
     const FlushDenormals ftz;
@@ -673,10 +694,45 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
                                       _mm_mul_ps(wz, _mm_loadu_ps(&rh.ray.dir_z[L])));
         const __m128 cos_incidence = _mm_andnot_ps(_mm_set1_ps(-0.f), dot);  // |dot|
         // Detection: received signal ~ reflectivity cos(incidence) / range^2.
-        const __m128 signal = _mm_mul_ps(_mm_load_ps(refl), cos_incidence);
+        __m128 signal = _mm_mul_ps(_mm_load_ps(refl), cos_incidence);
         const __m128 r2 = _mm_mul_ps(tfar, tfar);
         __m128 ok = _mm_and_ps(_mm_cmpgt_ps(_mm_load_ps(refl), _mm_setzero_ps()), _mm_cmpge_ps(tfar, vmin));
-        if (p.detection_threshold) ok = _mm_and_ps(ok, _mm_cmpge_ps(signal, _mm_mul_ps(vfloor, r2)));
+        if (calibrated) {
+          // return_model.h, lane by lane: the material from the hit (a vehicle's side bands by
+          // the hit's height), the block's gain, cos^exponent, and the ray's fading and glass draws.
+          alignas(16) float ci[4], hz[4], nzw[4], rr[4], sig[4], pass[4];
+          _mm_store_ps(ci, cos_incidence);
+          _mm_store_ps(nzw, wz);
+          _mm_store_ps(rr, r2);
+          _mm_store_ps(hz, _mm_add_ps(_mm_loadu_ps(&rh.ray.org_z[L]), _mm_mul_ps(tfar, _mm_loadu_ps(&rh.ray.dir_z[L]))));
+          for (int j = 0; j < 4; ++j) {
+            const int lane = L + j;
+            const Surface& s = *sf[j];
+            float rho = refl[j], e = e_body, prob = 1.f;
+            if (s.vehicle >= 0) {
+              if (std::abs(nzw[j]) < 0.5f) {  // a side face; the roof and the floor are paint
+                if (hz[j] >= s.glass_z0 && hz[j] < s.glass_z1) {
+                  rho = m_glass;
+                  prob = glass_p;
+                } else if (hz[j] < s.trim_z) {
+                  rho = m_trim;
+                }
+              }
+            } else if (rh.hit.primID[lane] < 2) {
+              e = e_ground;  // the ground's two triangles come first in the static mesh
+            }
+            const float gain = b0 + j < 32 ? gain_lower : gain_upper;
+            sig[j] = gain * rho * cos_pow(ci[j], e);
+            const std::uint64_t more = SplitMix64(seed_key ^ (0xC2B2AE3D27D4EB4Full + static_cast<std::uint64_t>(column) * 64 + b0 + j));
+            const float f = fading[more >> (64 - kFadingBits)];
+            const float u = static_cast<float>(more & 0xFFFFFu) * 0x1.0p-20f;
+            pass[j] = rho > 0.f && sig[j] * f >= floor_ref * rr[j] && u < prob ? -1.f : 0.f;
+          }
+          signal = _mm_load_ps(sig);
+          ok = _mm_and_ps(ok, _mm_cmpneq_ps(_mm_load_ps(pass), _mm_setzero_ps()));
+        } else if (p.detection_threshold) {
+          ok = _mm_and_ps(ok, _mm_cmpge_ps(signal, _mm_mul_ps(vfloor, r2)));
+        }
         if (p.dropout) ok = _mm_and_ps(ok, _mm_cmpge_ps(_mm_load_ps(drop), vdrop));
         const __m128 measured = _mm_add_ps(tfar, _mm_mul_ps(vsigma, _mm_load_ps(z)));
         ok = _mm_and_ps(ok, _mm_and_ps(_mm_cmpge_ps(measured, vmin), _mm_cmple_ps(measured, vmax)));

@@ -32,5 +32,6 @@ void AddSimulateCommand(CLI::App& app, Runner* run);
 void AddEvaluateCommand(CLI::App& app, Runner* run);
 void AddEvaluateKittiCommand(CLI::App& app, Runner* run);
 void AddRenderCommand(CLI::App& app, Runner* run);
+void AddReplayKittiCommand(CLI::App& app, Runner* run);
 
 }  // namespace velopose::cli

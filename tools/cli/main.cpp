@@ -62,6 +62,7 @@ int main(int argc, char** argv) {
   velopose::cli::AddEvaluateCommand(app, &run);
   velopose::cli::AddEvaluateKittiCommand(app, &run);
   velopose::cli::AddRenderCommand(app, &run);
+  velopose::cli::AddReplayKittiCommand(app, &run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -214,6 +214,26 @@ std::vector<KittiCarCluster> KittiFrameCars(const std::string& root, const std::
   return cars;
 }
 
+std::vector<int> KittiRings(const std::vector<Eigen::Vector3f>& xyz, int* rings, int min_points) {
+  std::vector<int> from_top(xyz.size(), 0);
+  int ring = 0, count = 0;
+  double previous = 0;
+  for (std::size_t i = 0; i < xyz.size(); ++i) {
+    const double az = std::atan2(static_cast<double>(xyz[i].y()), static_cast<double>(xyz[i].x()));
+    if (i > 0 && previous < 0 && previous > -1.0 && az >= 0 && count > min_points) {
+      ++ring;
+      count = 0;
+    }
+    from_top[i] = ring;
+    ++count;
+    previous = az;
+  }
+  const int n = xyz.empty() ? 0 : ring + 1;
+  if (rings != nullptr) *rings = n;
+  for (int& r : from_top) r = n - 1 - r;
+  return from_top;
+}
+
 std::vector<std::string> KittiFrames(const std::string& root) {
   const fs::path r(root);
   if (!IsDirectory(r)) throw InputError(root + ": not a directory (expected a KITTI object folder)");

@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 
 #include "velopose/sim/calibration.h"
+#include "velopose/sim/return_model.h"
 #include "velopose/sim/types.h"
 
 namespace velopose::sim {
@@ -33,6 +34,10 @@ struct Hdl64eParams {
   bool dropout = true;
   bool detection_threshold = true;    // apply the reflectivity/range limit above
   bool motion = true;                 // objects and ego move during the spin (false: frozen at start)
+  // Which returns are reported (return_model.h): kIdeal applies detection_threshold and the
+  // reflectivity_ref / range_ref rule above; kCalibrated replaces that rule by the received-
+  // signal model with materials, fading and the glass band (detection_threshold then unused).
+  ReturnModelParams returns;
 
   bool Validate(std::string* error) const;
 };

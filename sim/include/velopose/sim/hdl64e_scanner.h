@@ -50,6 +50,7 @@ class Hdl64eScanner {
   std::vector<std::vector<ScanPoint>> chunk_points_;  // per work unit, reused across spins
   // The beams' origins and directions in the sensor frame, [column][ox oy oz dx dy dz][beam].
   std::vector<float> ray_table_;
+  std::vector<float> fading_table_;  // the calibrated model's fading quantiles (return_model.h)
   struct BarePackets;
   std::unique_ptr<BarePackets> bare_;
 };

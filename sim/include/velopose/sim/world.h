@@ -22,7 +22,11 @@ struct VehicleBox {
   double width = 1.8;       // [m]
   double height = 1.5;      // [m]
   PlanarPose pose;          // world frame: box centre and heading
-  double reflectivity = 0.5;  // diffuse reflectivity of its body in (0, 1]
+  double reflectivity = 0.5;  // diffuse reflectivity of its body (paint) in (0, 1]
+  // Its appearance under the calibrated return model (return_model.h, VehicleAppearance), as
+  // fractions of the height, on the side faces: glass from glass_from to glass_to, tyres and
+  // bumpers (trim) below trim_to. The ideal model ignores them.
+  double glass_from = 0.60, glass_to = 0.95, trim_to = 0.30;
 };
 
 // A box of static scenery (label 0): walls, kiosks, parked containers.

@@ -76,6 +76,13 @@ std::vector<KittiCarCluster> KittiFrameCars(const std::string& root, const std::
                                             const std::vector<std::string>& types = {"Car"}, double grow = 0.3,
                                             double above_bottom = 0.2);
 
+// The ring of every point of a KITTI velodyne scan, which has no ring field: the scan is stored laser
+// by laser from the highest elevation down, each laser's points in increasing azimuth from the
+// sensor's +x, so a ring ends where the azimuth wraps from just below 0 to 0 or above (after at least
+// `min_points` points of the ring). Returns 0 = the lowest ring, like velopose's scans, and writes
+// the number of rings found to `rings` (64 for a whole HDL-64E scan).
+std::vector<int> KittiRings(const std::vector<Eigen::Vector3f>& xyz, int* rings, int min_points = 50);
+
 // The frame ids of ROOT (the stems of ROOT/velodyne/*.bin, sorted). Throws InputError naming ROOT when it is not
 // a directory or lacks velodyne/, label_2/ or calib/.
 std::vector<std::string> KittiFrames(const std::string& root);

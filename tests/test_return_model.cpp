@@ -1,0 +1,248 @@
+// The calibrated return model (issue 9): the received signal's monotonicity, the glass band's
+// return rate, determinism with the seed, the ideal model left as it was, and the replay of the
+// real KITTI frames in ../shared/data/kitti against the targets (docs/sensor.md).
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "support/run_velopose.h"
+#include "velopose/io/calibration_yaml.h"
+#include "velopose/sim/hdl64e_scanner.h"
+#include "velopose/sim/return_model.h"
+
+namespace velopose::sim {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(ReturnModel, ReceivedSignalRisesWithReflectivityAndIncidenceAndFallsWithRange) {
+  const ReturnModelParams p;
+  double last = 0;
+  for (double rho = 0.02; rho <= 1.0; rho += 0.02) {
+    const double s = ReceivedSignal(p, rho, 0.7, 30.0, 1.0, 1.0);
+    EXPECT_GT(s, last) << rho;
+    last = s;
+  }
+  for (double e : {0.5, 1.0, 2.0}) {
+    last = 0;
+    for (double c = 0.01; c <= 1.0; c += 0.01) {
+      const double s = ReceivedSignal(p, 0.3, c, 30.0, 1.0, e);
+      EXPECT_GT(s, last) << c << " exponent " << e;
+      last = s;
+    }
+  }
+  last = INFINITY;
+  for (double r = 1.0; r <= 120.0; r += 0.5) {
+    const double s = ReceivedSignal(p, 0.3, 0.7, r, 1.0, 1.0);
+    EXPECT_LT(s, last) << r;
+    last = s;
+  }
+  // The gain scales it; the floor is 1 at the reference target.
+  EXPECT_DOUBLE_EQ(ReceivedSignal(p, 0.3, 0.7, 30.0, 2.0, 1.0), 2 * ReceivedSignal(p, 0.3, 0.7, 30.0, 1.0, 1.0));
+  EXPECT_NEAR(ReceivedSignal(p, p.reflectivity_ref, 1.0, p.range_ref, 1.0, 1.0), 1.0, 1e-12);
+}
+
+TEST(ReturnModel, DetectionProbabilityIsMonotonicAndHalfAtTheFloor) {
+  ReturnModelParams p;
+  EXPECT_NEAR(DetectionProbability(p, 1.0), 0.5, 1e-12);
+  double last = 0;
+  for (double s = 0.01; s < 100; s *= 1.1) {
+    const double d = DetectionProbability(p, s);
+    EXPECT_GE(d, last);
+    last = d;
+  }
+  EXPECT_GT(DetectionProbability(p, 100), 0.999);
+  EXPECT_LT(DetectionProbability(p, 0.01), 0.001);
+  // Far, dark, grazing: detection falls with each of range, reflectivity and incidence.
+  auto pd = [&](double rho, double c, double r) { return DetectionProbability(p, ReceivedSignal(p, rho, c, r, 1, 1)); };
+  EXPECT_GT(pd(0.3, 0.2, 200), pd(0.3, 0.2, 300));
+  EXPECT_GT(pd(0.3, 0.2, 250), pd(0.1, 0.2, 250));
+  EXPECT_GT(pd(0.3, 0.2, 250), pd(0.3, 0.05, 250));
+  p.fading_sigma = 0;  // a hard threshold
+  EXPECT_EQ(DetectionProbability(p, 0.999), 0.0);
+  EXPECT_EQ(DetectionProbability(p, 1.0), 1.0);
+}
+
+TEST(ReturnModel, FadingTableHasTheLogNormalsQuantiles) {
+  ReturnModelParams p;
+  p.fading_sigma = 0.8;
+  const std::vector<float> t = FadingQuantiles(p, 4096);
+  ASSERT_EQ(t.size(), 4096u);
+  for (std::size_t i = 1; i < t.size(); ++i) EXPECT_GT(t[i], t[i - 1]);
+  EXPECT_NEAR(std::log(t[2048]), 0.8 * 0.000306, 1e-3);     // the median is 1
+  EXPECT_NEAR(std::log(t[3444]), 0.8 * 1.0, 0.01);          // Phi(1) = 0.8413: 3444.6 / 4096
+}
+
+TEST(ReturnModel, ValidateNamesTheField) {
+  ReturnModelParams p;
+  std::string error;
+  EXPECT_TRUE(p.Validate(&error));
+  p.materials.glass = 0;
+  EXPECT_FALSE(p.Validate(&error));
+  EXPECT_NE(error.find("ReturnModelParams::materials.glass"), std::string::npos) << error;
+  p = {};
+  p.fading_sigma = -1;
+  EXPECT_FALSE(p.Validate(&error));
+  EXPECT_NE(error.find("fading_sigma"), std::string::npos) << error;
+  VehicleAppearance a;
+  EXPECT_TRUE(a.Validate(&error));
+  a.glass_from = 0.2;  // below trim_to
+  EXPECT_FALSE(a.Validate(&error));
+  EXPECT_NE(error.find("VehicleAppearance::glass_from"), std::string::npos) << error;
+  Hdl64eParams hp;
+  hp.returns.glass_return_probability = 2;
+  EXPECT_THROW(Hdl64eModel(io::LoadCalibration("64e_s2-nominal"), hp), std::invalid_argument);
+  ReturnModelKind k;
+  EXPECT_TRUE(ParseReturnModelKind("calibrated", &k));
+  EXPECT_EQ(k, ReturnModelKind::kCalibrated);
+  EXPECT_FALSE(ParseReturnModelKind("real", &k));
+}
+
+TEST(ReturnModel, PaintIsDrawnPerVehicleFromTheDistribution) {
+  const VehicleAppearance a;
+  EXPECT_EQ(PaintReflectivity(a, 7, 3), PaintReflectivity(a, 7, 3));
+  // Over many vehicles, each paint's share comes out.
+  std::map<double, int> n;
+  for (std::uint32_t id = 1; id <= 20000; ++id) ++n[PaintReflectivity(a, id, 11)];
+  double total = 0;
+  for (const PaintShare& s : a.paints) total += s.share;
+  std::map<double, double> share;
+  for (const PaintShare& s : a.paints) share[s.reflectivity] += s.share / total;
+  for (const auto& [rho, s] : share) EXPECT_NEAR(n[rho] / 20000.0, s, 0.015) << rho;
+  EXPECT_DOUBLE_EQ(MedianPaintReflectivity(a), 0.35);
+}
+
+Hdl64eParams Quiet(ReturnModelKind kind) {
+  Hdl64eParams p;
+  p.range_noise = false;
+  p.dropout = false;
+  p.motion = false;
+  p.returns.kind = kind;
+  return p;
+}
+
+// A tall van broadside 8 m ahead: its side face spans many rings in each band.
+WorldState Van() {
+  WorldState s;
+  VehicleBox v;
+  v.id = 1;
+  v.length = 8.0;
+  v.width = 2.0;
+  v.height = 3.0;
+  v.pose = {9.0, 0.0, M_PI / 2};  // the 8 m side faces the sensor at x = 8
+  v.reflectivity = 0.5;
+  v.trim_to = 0.1;
+  v.glass_from = 0.4;
+  v.glass_to = 0.9;
+  s.vehicles.push_back(v);
+  return s;
+}
+
+TEST(ReturnModel, TheGlassBandReturnsAtTheDocumentedRate) {
+  const Hdl64eCalibration cal = io::LoadCalibration("64e_s2-nominal");
+  Hdl64eParams calibrated = Quiet(ReturnModelKind::kCalibrated), ideal = Quiet(ReturnModelKind::kIdeal);
+  ideal.detection_threshold = false;
+  Hdl64eScanner a(Hdl64eModel(cal, calibrated), StaticWorld{}), b(Hdl64eModel(cal, ideal), StaticWorld{});
+  const WorldState s = Van();
+  const Scan with = a.Spin(s, s, 5), without = b.Spin(s, s, 5);
+  // Points on the side face by band: z in the world = z in the sensor frame + 1.73.
+  auto count = [](const Scan& scan, double lo, double hi) {
+    int n = 0;
+    for (const ScanPoint& p : scan.points) {
+      const double z = p.z + 1.73;
+      n += p.label == 1 && std::abs(p.x - 8.0f) < 0.01f && z >= lo && z < hi;
+    }
+    return n;
+  };
+  const int glass = count(with, 1.25, 2.65), glass_all = count(without, 1.25, 2.65);
+  const int paint = count(with, 0.35, 1.15), paint_all = count(without, 0.35, 1.15);
+  ASSERT_GT(glass_all, 2000);
+  ASSERT_GT(paint_all, 1000);
+  const double rate = static_cast<double>(glass) / glass_all, q = calibrated.returns.glass_return_probability;
+  EXPECT_NEAR(rate, q, 4 * std::sqrt(q * (1 - q) / glass_all)) << glass << " of " << glass_all;
+  // At 8 m the paint (0.5) and the trim are far above the floor: all of them return.
+  EXPECT_EQ(paint, paint_all);
+  EXPECT_EQ(count(with, 0.0, 0.28), count(without, 0.0, 0.28));
+}
+
+// The fields' bytes (not the struct's padding).
+std::string Bytes(const Scan& scan) {
+  std::string s;
+  for (const ScanPoint& p : scan.points) {
+    for (const void* f : {static_cast<const void*>(&p.x), static_cast<const void*>(&p.y), static_cast<const void*>(&p.z),
+                          static_cast<const void*>(&p.intensity), static_cast<const void*>(&p.time),
+                          static_cast<const void*>(&p.label)}) {
+      s.append(static_cast<const char*>(f), 4);
+    }
+    s.append(reinterpret_cast<const char*>(&p.ring), 2);
+  }
+  return s;
+}
+bool SameBytes(const Scan& x, const Scan& y) { return !x.points.empty() && Bytes(x) == Bytes(y); }
+
+TEST(ReturnModel, SameSeedSameBytesOnOneThreadAndTwoAndAnotherSeedDiffers) {
+  Hdl64eParams p;  // noise and drop-out on
+  p.returns.kind = ReturnModelKind::kCalibrated;
+  const Hdl64eCalibration cal = io::LoadCalibration("64e_s2-nominal");
+  StaticWorld world;
+  world.ground_reflectivity = p.returns.materials.asphalt;
+  Hdl64eScanner scanner(Hdl64eModel(cal, p), world);
+  WorldState s = Van();
+  s.vehicles[0].pose.x = 40;  // far enough that fading decides some returns
+  const Scan one = scanner.Spin(s, s, 9, 0, 1), two = scanner.Spin(s, s, 9, 0, 2), again = scanner.Spin(s, s, 9, 0, 2);
+  EXPECT_TRUE(SameBytes(one, two));
+  EXPECT_TRUE(SameBytes(two, again));
+  EXPECT_FALSE(SameBytes(one, scanner.Spin(s, s, 10, 0, 1)));
+}
+
+TEST(ReturnModel, TheIdealModelIgnoresTheBands) {
+  const Hdl64eCalibration cal = io::LoadCalibration("64e_s2-nominal");
+  Hdl64eScanner scanner(Hdl64eModel(cal, Hdl64eParams{}), StaticWorld{});
+  WorldState s = Van(), t = Van();
+  t.vehicles[0].glass_from = 0.2;
+  t.vehicles[0].trim_to = 0.0;
+  EXPECT_TRUE(SameBytes(scanner.Spin(s, s, 3), scanner.Spin(t, t, 3)));
+}
+
+// The replay of the two real frames (issue 9's targets): every labelled car with at least 20 real
+// points within 0.75-1.33 of them, and every ring that meets the ground within 60 m within
+// 0.8-1.25 of the real ground returns.
+TEST(ReturnModel, ReplayOfTheKittiFramesMeetsTheTargets) {
+  const fs::path root = fs::path(VELOPOSE_SOURCE_DIR) / ".." / "shared" / "data" / "kitti" / "training";
+  if (!fs::exists(root / "velodyne" / "000002.bin")) {
+    GTEST_SKIP() << root << " is absent: the replay of the real KITTI frames is not checked";
+  }
+  for (const std::string frame : {"000002", "000003"}) {
+    const fs::path out = fs::temp_directory_path() / ("velopose_replay_" + std::to_string(::getpid()) + "_" + frame);
+    fs::remove_all(out);
+    const testing::Result r = testing::Velopose("replay-kitti " + root.string() + " " + frame + " --out " + out.string());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    std::ifstream in(out / "run.json");
+    const nlohmann::json j = nlohmann::json::parse(in);
+    int cars = 0, rings = 0;
+    for (const auto& c : j.at("cars")) {
+      if (c.at("real").get<int>() < 20) continue;
+      ++cars;
+      EXPECT_GE(c.at("ratio").get<double>(), 0.75) << frame << " car " << c.dump();
+      EXPECT_LE(c.at("ratio").get<double>(), 1.33) << frame << " car " << c.dump();
+    }
+    for (const auto& g : j.at("rings")) {
+      if (!g.at("compared").get<bool>()) continue;
+      ++rings;
+      EXPECT_GE(g.at("ratio").get<double>(), 0.8) << frame << " ring " << g.dump();
+      EXPECT_LE(g.at("ratio").get<double>(), 1.25) << frame << " ring " << g.dump();
+    }
+    EXPECT_EQ(cars, 1) << frame;  // the README: one car each
+    EXPECT_GE(rings, 40) << frame;
+    fs::remove_all(out);
+  }
+}
+
+}  // namespace
+}  // namespace velopose::sim
