@@ -148,6 +148,7 @@ TEST(ReturnModel, TheGlassBandReturnsAtTheDocumentedRate) {
   const Hdl64eCalibration cal = io::LoadCalibration("64e_s2-nominal");
   Hdl64eParams calibrated = Quiet(ReturnModelKind::kCalibrated), ideal = Quiet(ReturnModelKind::kIdeal);
   ideal.detection_threshold = false;
+  calibrated.returns.fading_sigma = 0;  // a hard threshold: at 8 m every surface's signal is above it
   Hdl64eScanner a(Hdl64eModel(cal, calibrated), StaticWorld{}), b(Hdl64eModel(cal, ideal), StaticWorld{});
   const WorldState s = Van();
   const Scan with = a.Spin(s, s, 5), without = b.Spin(s, s, 5);
@@ -166,7 +167,7 @@ TEST(ReturnModel, TheGlassBandReturnsAtTheDocumentedRate) {
   ASSERT_GT(paint_all, 1000);
   const double rate = static_cast<double>(glass) / glass_all, q = calibrated.returns.glass_return_probability;
   EXPECT_NEAR(rate, q, 4 * std::sqrt(q * (1 - q) / glass_all)) << glass << " of " << glass_all;
-  // At 8 m the paint (0.5) and the trim are far above the floor: all of them return.
+  // At 8 m the paint (0.5), the trim and the glass are above the floor: paint and trim always return.
   EXPECT_EQ(paint, paint_all);
   EXPECT_EQ(count(with, 0.0, 0.28), count(without, 0.0, 0.28));
 }

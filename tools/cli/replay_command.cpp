@@ -35,7 +35,7 @@ struct ReplayOptions {
   std::string root, frame, out;
   std::string return_model = "calibrated";
   std::string calibration = "64e_s2-nominal";
-  std::string paint = "auto";  // auto | median | palette | a reflectivity
+  std::string paint = "auto";  // auto | median | intensity | palette | a reflectivity
   std::vector<std::string> types{"Car", "Van"};
   double grow = 0.3, above_bottom = 0.2;
   double max_ground_range = 60.0;  // [m]: rings whose beam meets the ground nearer than this are compared
@@ -165,6 +165,7 @@ int RunReplay(const ReplayOptions& o) {
     const sim::Hdl64eModel model(io::LoadCalibration(o.calibration), params);
     sim::StaticWorld world;
     if (kind == sim::ReturnModelKind::kCalibrated) world.ground_reflectivity = params.returns.materials.asphalt;
+    const std::vector<double>* intensity = cloud.Field("intensity");
     sim::WorldState state;
     std::vector<double> paints;
     for (std::size_t k = 0; k < cars.size(); ++k) {
@@ -183,13 +184,32 @@ int RunReplay(const ReplayOptions& o) {
         v.reflectivity = sim::VehicleBox{}.reflectivity;  // the ideal model's vehicle
       } else if (o.paint == "auto" || o.paint == "median") {
         v.reflectivity = sim::MedianPaintReflectivity(appearance);  // a typical car of the type
+      } else if (o.paint == "intensity") {
+        // The car's colour from the real scan: the median intensity of its points against that of
+        // the ground around it (the same range, so the unit's range compensation cancels), times
+        // the asphalt's reflectivity; the type's median paint when either is missing.
+        std::vector<double> on_car, on_ground;
+        const double reach = 0.5 * std::max(c.box.length, c.box.width) + 3.0;
+        for (std::size_t i = 0; intensity != nullptr && i < cloud.xyz.size(); ++i) {
+          const Eigen::Vector3f& q = cloud.xyz[i];
+          if (io::InKittiBox(c.box, q, o.grow, o.above_bottom)) {
+            on_car.push_back((*intensity)[i]);
+          } else if (OnGround(plane, q) && std::hypot(q.x() - c.box.x, q.y() - c.box.y) <= reach) {
+            on_ground.push_back((*intensity)[i]);
+          }
+        }
+        const double g = Median(on_ground), m = Median(on_car);
+        v.reflectivity = g > 0 && on_car.size() >= 5
+                             ? std::clamp(params.returns.materials.asphalt * m / g, 0.03, 0.9)
+                             : sim::MedianPaintReflectivity(appearance);
       } else if (o.paint == "palette") {
         v.reflectivity = sim::PaintReflectivity(appearance, v.id, o.seed);
       } else {
         char* end = nullptr;
         v.reflectivity = std::strtod(o.paint.c_str(), &end);
         if (end == o.paint.c_str() || *end != '\0' || !(v.reflectivity > 0 && v.reflectivity <= 1)) {
-          throw std::invalid_argument("--paint must be auto, median, palette or a reflectivity in (0, 1] (got " + o.paint + ")");
+          throw std::invalid_argument("--paint must be auto, intensity, median, palette or a reflectivity in (0, 1] (got " +
+                                      o.paint + ")");
         }
       }
       paints.push_back(v.reflectivity);
@@ -320,8 +340,9 @@ void AddReplayKittiCommand(CLI::App& app, Runner* run) {
   cmd->add_option("--calibration", o->calibration, "HDL-64E calibration: a bundled name or a YAML path")
       ->capture_default_str();
   cmd->add_option("--paint", o->paint,
-                  "Each car's paint reflectivity: intensity (from the real scan's intensities against the ground's), "
-                  "palette (drawn from the car type's colours), or a number")
+                  "Each car's paint reflectivity: auto (ideal: the ideal model's 0.5; calibrated: median), intensity (from "
+                  "the real scan's intensity on the car against the ground's), median or palette (the car type's colours: "
+                  "their median, or drawn per car), or a number")
       ->capture_default_str();
   cmd->add_option("--types", o->types, "KITTI label types to place, comma-separated")->delimiter(',')->capture_default_str();
   cmd->add_option("--grow", o->grow, "Count points in each box grown by this much on every side [m]")

@@ -26,11 +26,11 @@ bool ParseReturnModelKind(const std::string& text, ReturnModelKind* kind);
 
 // Diffuse reflectivities at 905 nm in (0, 1] (a fraction of a white Lambertian target).
 struct MaterialReflectivities {
-  double asphalt = 0.12;     // road surface
+  double asphalt = 0.30;     // road surface: its backscatter at grazing incidence (fitted, see docs)
   double lane_paint = 0.45;  // white road marking (not retro-reflective)
   double facade = 0.35;      // building walls: concrete, brick, plaster
   double trim = 0.06;        // tyres, black plastic bumpers and sills
-  double glass = 0.08;       // a glass return when one happens (see glass_return_probability)
+  double glass = 0.03;       // effective, of what returns through or from a pane (see glass_return_probability)
 };
 
 struct ReturnModelParams {
@@ -41,16 +41,16 @@ struct ReturnModelParams {
   double reflectivity_ref = 0.10;
   double range_ref = 50.0;  // [m]
   // Log-normal fading of the received power [ln units]: 0 is a hard threshold.
-  double fading_sigma = 0.6;
+  double fading_sigma = 1.0;
   // Power of cos(incidence): 1 is Lambertian; rough surfaces (asphalt) fall off less at grazing.
   double incidence_exponent = 1.0;          // vehicle paint, trim, facades
-  double ground_incidence_exponent = 0.5;   // the ground (asphalt)
+  double ground_incidence_exponent = 0.0;   // the ground: asphalt's rough-surface backscatter (fitted)
   // Relative gain of the two laser blocks (the S2's lower block fires the near field).
   double upper_block_gain = 1.0;  // rings 32-63 (elevation above about -8.7 degrees)
   double lower_block_gain = 1.0;  // rings 0-31
   // Glass (a vehicle's glasshouse): most of the 905 nm beam passes through; a return from the
   // pane (or from behind it) happens with this probability, if the signal is detectable.
-  double glass_return_probability = 0.15;
+  double glass_return_probability = 0.40;
   MaterialReflectivities materials;
 
   // False with a message naming the field ("ReturnModelParams::fading_sigma must be ...").
