@@ -39,6 +39,7 @@ namespace fs = std::filesystem;
 
 struct EvaluateOptions {
   std::string scenario;
+  std::string return_model;  // empty: the scenario's sensor.return_model
   EvaluationOptions eval;
   int frames = 0;  // 0 = the scenario's
   std::optional<std::uint64_t> seed;
@@ -110,7 +111,10 @@ std::string RenderWorst(const fs::path& out, const eval::Evaluator& evaluator, i
 int RunEvaluate(const EvaluateOptions& o) {
   const auto t_begin = std::chrono::steady_clock::now();
   try {
-    const io::ScenarioConfig sc = io::LoadScenario(o.scenario);
+    io::ScenarioConfig sc = io::LoadScenario(o.scenario);
+    if (!o.return_model.empty() && !sim::ParseReturnModelKind(o.return_model, &sc.return_model)) {
+      throw io::InputError("--return-model: expected ideal or calibrated, got '" + o.return_model + "'");
+    }
     const int frames = o.frames > 0 ? o.frames : sc.frames;
     const std::uint64_t seed = o.seed.value_or(sc.seed);
     if (seed > 2147483647ull) throw io::InputError("--seed: must be in [0, 2147483647] (SUMO's)");
@@ -310,6 +314,9 @@ void AddEvaluateCommand(CLI::App& app, Runner* run) {
   AddEvaluationOptions(cmd, &o->eval);
   cmd->add_option("--frames", o->frames, "Number of scans (default: the scenario's)")->check(CLI::Range(1, 10000000));
   cmd->add_option("--seed", o->seed, "Seed of SUMO, the sensor and the estimators (default: the scenario's)");
+  cmd->add_option("--return-model", o->return_model,
+                  "ideal or calibrated: the sensor's return model (default: the scenario's sensor.return_model, else ideal)")
+      ->check(CLI::IsMember({"ideal", "calibrated"}));
   cmd->add_option("--segmentation", o->segmentation,
                   "oracle: each vehicle's own points; clusters: ground removal + Euclidean clustering, clusters "
                   "matched to the vehicle most of their points hit")

@@ -40,6 +40,7 @@ ScenarioRunner::ScenarioRunner(const io::ScenarioConfig& sc, std::uint64_t seed,
   sim::Hdl64eParams params;
   params.mount_height = sc.sensor_height;
   params.rate_hz = sc.rate_hz;
+  params.returns.kind = sc.return_model;
   model_ = std::make_unique<sim::Hdl64eModel>(io::LoadCalibration(calibration), params);
 
   sim::StaticWorld world;
@@ -56,6 +57,10 @@ ScenarioRunner::ScenarioRunner(const io::ScenarioConfig& sc, std::uint64_t seed,
   }
   if (!sc.buildings.empty()) {
     for (sim::Building& b : io::ReadSumoBuildings(sc.buildings)) world.buildings.push_back(std::move(b));
+  }
+  if (sc.return_model == sim::ReturnModelKind::kCalibrated) {  // the materials of return_model.h
+    world.ground_reflectivity = params.returns.materials.asphalt;
+    for (sim::Building& b : world.buildings) b.reflectivity = params.returns.materials.facade;
   }
   scanner_ = std::make_unique<sim::Hdl64eScanner>(*model_, world);
   // Scans start at start_time, and not before the ego is in the network.
@@ -98,6 +103,19 @@ bool ScenarioRunner::Frame(int k, sim::Scan* scan, int threads) {
     v.id = static_cast<std::uint32_t>(i + 1);
     start.vehicles.push_back(v);
     end.vehicles.push_back(v);
+  }
+  if (sc_.return_model == sim::ReturnModelKind::kCalibrated) {
+    // Each vehicle's paint, drawn once from its type's colours by its id and the run's seed (the
+    // same in every frame), and its type's glass and trim bands.
+    for (std::vector<sim::VehicleBox>* list : {&start.vehicles, &end.vehicles}) {
+      for (sim::VehicleBox& v : *list) {
+        const sim::VehicleAppearance& a = sc_.AppearanceOf(v.type);
+        v.reflectivity = sim::PaintReflectivity(a, v.id, seed_);
+        v.glass_from = a.glass_from;
+        v.glass_to = a.glass_to;
+        v.trim_to = a.trim_to;
+      }
+    }
   }
   scanner_->Spin(start, end, seed_ * 0x9E3779B97F4A7C15ull + static_cast<std::uint64_t>(k), scan, k, threads);
   return true;

@@ -32,6 +32,7 @@ namespace fs = std::filesystem;
 
 struct SimulateOptions {
   std::string scenario;
+  std::string return_model;  // empty: the scenario's sensor.return_model
   std::string out;
   int frames = 0;  // 0 = the scenario's
   std::optional<std::uint64_t> seed;
@@ -135,7 +136,10 @@ bool ParseSeeds(const std::string& text, std::uint64_t* a, std::uint64_t* b) {
 
 int RunSimulate(const SimulateOptions& o) {
   try {
-    const io::ScenarioConfig sc = io::LoadScenario(o.scenario);
+    io::ScenarioConfig sc = io::LoadScenario(o.scenario);
+    if (!o.return_model.empty() && !sim::ParseReturnModelKind(o.return_model, &sc.return_model)) {
+      throw io::InputError("--return-model: expected ideal or calibrated, got '" + o.return_model + "'");
+    }
     const int frames = o.frames > 0 ? o.frames : sc.frames;
     // Seeds: one run into DIR, or with --seeds A..B one into DIR/seed_S per seed, of which
     // --shard i/n takes every n-th from the i-th: disjoint shards whose union is the whole.
@@ -208,6 +212,9 @@ void AddSimulateCommand(CLI::App& app, Runner* run) {
   cmd->add_option("--out", o->out, "Output folder")->required();
   cmd->add_option("--frames", o->frames, "Number of scans (default: the scenario's)")->check(CLI::Range(1, 10000000));
   cmd->add_option("--seed", o->seed, "Seed of SUMO and of the sensor's noise, 0-2147483647 (default: the scenario's)");
+  cmd->add_option("--return-model", o->return_model,
+                  "ideal or calibrated: the sensor's return model (default: the scenario's sensor.return_model, else ideal)")
+      ->check(CLI::IsMember({"ideal", "calibrated"}));
   cmd->add_option("--format", o->formats, "Scan formats: pcd, kitti (comma-separated), or none for labels only")
       ->delimiter(',')
       ->check(CLI::IsMember({"pcd", "kitti", "none"}))

@@ -55,6 +55,13 @@ struct Reader {
 
 }  // namespace
 
+const sim::VehicleAppearance& ScenarioConfig::AppearanceOf(const std::string& type) const {
+  static const sim::VehicleAppearance kDefault;
+  auto it = appearance.find(type);
+  if (it == appearance.end()) it = appearance.find("default");
+  return it == appearance.end() ? kDefault : it->second;
+}
+
 ScenarioConfig LoadScenario(const std::string& dir) {
   ScenarioConfig c;
   std::error_code ec;
@@ -74,7 +81,7 @@ ScenarioConfig LoadScenario(const std::string& dir) {
     throw InputError(r.path + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
   }
   if (!root.IsMap()) throw InputError(r.path + ": expected a mapping");
-  r.OnlyKeys(root, "", {"sumo", "sensor", "ego", "static_vehicles", "start_time", "frames", "seed", "buildings"});
+  r.OnlyKeys(root, "", {"sumo", "sensor", "ego", "static_vehicles", "start_time", "frames", "seed", "buildings", "appearance"});
   if (const YAML::Node s = root["sumo"]) {
     r.OnlyKeys(s, "sumo", {"config", "nodes", "edges"});
     if (!s["config"]) throw InputError(r.At(s, "sumo.config") + ": missing");
@@ -86,10 +93,39 @@ ScenarioConfig LoadScenario(const std::string& dir) {
     }
   }
   if (const YAML::Node s = root["sensor"]) {
-    r.OnlyKeys(s, "sensor", {"calibration", "height", "rate_hz"});
+    r.OnlyKeys(s, "sensor", {"calibration", "height", "rate_hz", "return_model"});
+    if (s["return_model"]) {
+      const std::string m = r.Get<std::string>(s["return_model"], "sensor.return_model");
+      if (!sim::ParseReturnModelKind(m, &c.return_model)) {
+        throw InputError(r.At(s["return_model"], "sensor.return_model") + ": expected ideal or calibrated, got '" + m + "'");
+      }
+    }
     if (s["calibration"]) c.calibration = r.Get<std::string>(s["calibration"], "sensor.calibration");
     if (s["height"]) c.sensor_height = r.Get<double>(s["height"], "sensor.height");
     if (s["rate_hz"]) c.rate_hz = r.Get<double>(s["rate_hz"], "sensor.rate_hz");
+  }
+  if (const YAML::Node a = root["appearance"]) {
+    if (!a.IsMap()) throw InputError(r.At(a, "appearance") + ": expected a mapping of vehicle types");
+    for (const auto& kv : a) {
+      const std::string type = kv.first.Scalar(), w = "appearance." + type;
+      const YAML::Node t = kv.second;
+      r.OnlyKeys(t, w, {"paints", "glass_from", "glass_to", "trim_to"});
+      sim::VehicleAppearance app;
+      if (const YAML::Node p = t["paints"]) {
+        if (!p.IsSequence() || p.size() == 0) throw InputError(r.At(p, w + ".paints") + ": expected a list of [reflectivity, share]");
+        app.paints.clear();
+        for (const YAML::Node& e : p) {
+          if (!e.IsSequence() || e.size() != 2) throw InputError(r.At(e, w + ".paints") + ": expected [reflectivity, share]");
+          app.paints.push_back({r.Get<double>(e[0], w + ".paints"), r.Get<double>(e[1], w + ".paints")});
+        }
+      }
+      if (t["glass_from"]) app.glass_from = r.Get<double>(t["glass_from"], w + ".glass_from");
+      if (t["glass_to"]) app.glass_to = r.Get<double>(t["glass_to"], w + ".glass_to");
+      if (t["trim_to"]) app.trim_to = r.Get<double>(t["trim_to"], w + ".trim_to");
+      std::string error;
+      if (!app.Validate(&error)) throw InputError(r.At(t, w) + ": " + error);
+      c.appearance[type] = app;
+    }
   }
   if (const YAML::Node e = root["ego"]) {
     r.OnlyKeys(e, "ego", {"vehicle", "pose", "trajectory"});
