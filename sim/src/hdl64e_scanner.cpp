@@ -654,6 +654,7 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
         if (column >= columns) break;
         const int L = 4 * k;
         alignas(16) float refl[4], cos0[4], sin0[4], turn[4], drop[4], unoise[4], z[4] = {0.f, 0.f, 0.f, 0.f};
+        std::uint64_t ray_bits[4];
         const Surface* sf[4];
         for (int j = 0; j < 4; ++j) {
           const int lane = L + j;
@@ -669,6 +670,7 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
           // One counter-based draw per ray (beams are in ring order: ring = b0 + j): 24 bits
           // decide the drop-out, 24 the noise.
           const std::uint64_t bits = SplitMix64(seed_key + static_cast<std::uint64_t>(column) * 64 + b0 + j);
+          ray_bits[j] = bits;  // bits 24-35: the calibrated model's fading
           drop[j] = static_cast<float>(bits >> 40) * 0x1.0p-24f;
           unoise[j] = (static_cast<float>(bits & 0xFFFFFFu) + 0.5f) * 0x1.0p-24f;  // (0, 1)
         }
@@ -723,10 +725,15 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
             }
             const float gain = b0 + j < 32 ? gain_lower : gain_upper;
             sig[j] = gain * rho * cos_pow(ci[j], e);
-            const std::uint64_t more = SplitMix64(seed_key ^ (0xC2B2AE3D27D4EB4Full + static_cast<std::uint64_t>(column) * 64 + b0 + j));
-            const float f = fading[more >> (64 - kFadingBits)];
-            const float u = static_cast<float>(more & 0xFFFFFu) * 0x1.0p-20f;
-            pass[j] = rho > 0.f && sig[j] * f >= floor_ref * rr[j] && u < prob ? -1.f : 0.f;
+            // The fading factor from the ray's hash bits 24-35 (the drop-out has 40-63, the noise
+            // 0-23); a glass hit draws its own uniform from a second hash.
+            const float f = fading[(ray_bits[j] >> 24) & ((1u << kFadingBits) - 1)];
+            bool pass_j = rho > 0.f && sig[j] * f >= floor_ref * rr[j];
+            if (pass_j && prob < 1.f) {
+              const std::uint64_t more = SplitMix64(ray_bits[j] ^ 0xC2B2AE3D27D4EB4Full);
+              pass_j = static_cast<float>(more >> 40) * 0x1.0p-24f < prob;
+            }
+            pass[j] = pass_j ? -1.f : 0.f;
           }
           signal = _mm_load_ps(sig);
           ok = _mm_and_ps(ok, _mm_cmpneq_ps(_mm_load_ps(pass), _mm_setzero_ps()));

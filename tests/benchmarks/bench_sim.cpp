@@ -46,11 +46,13 @@ struct Crossroads {
   }
 };
 
-// range(0): threads; range(1): 1 = noise, drop-out and the detection limit on (the default), 0 = off.
+// range(0): threads; range(1): 1 = noise, drop-out and the detection limit on (the default), 0 = off,
+// 2 = noise and drop-out on with the calibrated return model (return_model.h).
 void BM_FullSpin(benchmark::State& state) {
   const Crossroads c;
   Hdl64eParams params;
   params.range_noise = params.dropout = params.detection_threshold = state.range(1) != 0;
+  if (state.range(1) == 2) params.returns.kind = ReturnModelKind::kCalibrated;
   Hdl64eScanner scanner(Hdl64eModel(io::LoadCalibration("64e_s2-nominal"), params), c.world);
   std::uint64_t seed = 0;
   std::size_t points = 0;
@@ -74,7 +76,7 @@ void BM_BareEmbreeLoop(benchmark::State& state) {
   state.counters["spins_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
-BENCHMARK(BM_FullSpin)->Args({2, 1})->Args({1, 1})->Args({2, 0})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_FullSpin)->Args({2, 1})->Args({1, 1})->Args({2, 0})->Args({2, 2})->Args({1, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_BareEmbreeLoop)->Arg(2)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace

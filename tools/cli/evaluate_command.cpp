@@ -132,7 +132,7 @@ int RunEvaluate(const EvaluateOptions& o) {
     }
     eval::SegmentationParams seg;
     seg.mode = o.segmentation == "clusters" ? eval::Segmentation::kClusters : eval::Segmentation::kOracle;
-    nlohmann::json run = {{"command", "evaluate"},  {"scenario", sc.dir},         {"seed", seed},
+    nlohmann::json run = {{"command", "evaluate"},  {"scenario", sc.dir},         {"seed", seed}, {"return_model", sim::ToString(sc.return_model)},
                           {"frames_asked", frames}, {"segmentation", o.segmentation}, {"methods", o.eval.methods},
                           {"min_points", o.eval.min_points}, {"status", "running"}};
     io::WriteFileAtomically((out / "run.json").string(), run.dump(1) + "\n");

@@ -67,7 +67,8 @@ void RunOne(const io::ScenarioConfig& sc, const SimulateOptions& o, std::uint64_
   fs::create_directories(out / "labels");
   if (kitti) fs::create_directories(out / "kitti" / "velodyne");
   // What the run is; a resumed run must be the same run.
-  const nlohmann::json what = {{"scenario", sc.dir}, {"seed", seed}, {"frames_asked", frames}, {"formats", o.formats}};
+  const nlohmann::json what = {{"scenario", sc.dir}, {"seed", seed}, {"frames_asked", frames}, {"formats", o.formats},
+                               {"return_model", sim::ToString(sc.return_model)}};
   const fs::path run_file = out / "run.json";
   if (fs::exists(run_file)) {  // only when resuming: otherwise the folder was empty
     std::ifstream in(run_file);
