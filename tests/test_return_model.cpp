@@ -13,6 +13,7 @@
 
 #include "support/run_velopose.h"
 #include "velopose/io/calibration_yaml.h"
+#include "velopose/io/scenario_yaml.h"
 #include "velopose/sim/hdl64e_scanner.h"
 #include "velopose/sim/return_model.h"
 
@@ -209,6 +210,40 @@ TEST(ReturnModel, TheIdealModelIgnoresTheBands) {
   t.vehicles[0].glass_from = 0.2;
   t.vehicles[0].trim_to = 0.0;
   EXPECT_TRUE(SameBytes(scanner.Spin(s, s, 3), scanner.Spin(t, t, 3)));
+}
+
+// scenario.yaml: sensor.return_model and the per-type appearance.
+TEST(ReturnModel, ScenarioSelectsTheModelAndTheAppearanceByType) {
+  const fs::path dir = fs::temp_directory_path() / ("velopose_appearance_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  auto write = [&](const std::string& yaml) { std::ofstream(dir / "scenario.yaml") << yaml; };
+  write("static_vehicles: [{id: a, pose: [5, 0, 0]}]\n");
+  EXPECT_EQ(io::LoadScenario(dir.string()).return_model, ReturnModelKind::kIdeal);  // the default
+  write("sensor: {return_model: calibrated}\n"
+        "appearance:\n"
+        "  default: {paints: [[0.6, 1], [0.1, 3]]}\n"
+        "  bus: {glass_from: 0.45, glass_to: 0.9, trim_to: 0.15}\n");
+  const io::ScenarioConfig c = io::LoadScenario(dir.string());
+  EXPECT_EQ(c.return_model, ReturnModelKind::kCalibrated);
+  EXPECT_EQ(c.AppearanceOf("car").paints.size(), 2u);  // "default"
+  EXPECT_DOUBLE_EQ(c.AppearanceOf("car").paints[1].share, 3);
+  EXPECT_DOUBLE_EQ(c.AppearanceOf("bus").glass_from, 0.45);
+  EXPECT_DOUBLE_EQ(c.AppearanceOf("bus").paints[0].reflectivity, VehicleAppearance{}.paints[0].reflectivity);
+  write("sensor: {return_model: real}\n");
+  try {
+    io::LoadScenario(dir.string());
+    ADD_FAILURE() << "no error";
+  } catch (const io::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("sensor.return_model"), std::string::npos) << e.what();
+  }
+  write("appearance: {van: {glass_from: 0.1}}\n");  // below trim_to
+  try {
+    io::LoadScenario(dir.string());
+    ADD_FAILURE() << "no error";
+  } catch (const io::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("glass_from"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
 }
 
 // The replay of the two real frames (issue 9's targets): every labelled car with at least 20 real
