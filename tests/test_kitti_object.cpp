@@ -363,5 +363,23 @@ TEST(KittiData, RealFramesCars) {
   }
 }
 
+TEST(KittiRings, RingsFromTheAzimuthWrapsLowestFirst) {
+  // Three lasers stored as KITTI stores them: the highest first, each from azimuth 0 round to 360.
+  std::vector<Eigen::Vector3f> xyz;
+  const float z[3] = {0.5f, 0.0f, -1.0f};
+  for (int laser = 0; laser < 3; ++laser) {
+    for (int k = 0; k < 200; ++k) {
+      const double a = 2 * M_PI * (k + 0.5) / 200;
+      xyz.emplace_back(10 * std::cos(a), 10 * std::sin(a), z[laser]);
+    }
+  }
+  int rings = 0;
+  const std::vector<int> r = KittiRings(xyz, &rings);
+  EXPECT_EQ(rings, 3);
+  for (std::size_t i = 0; i < xyz.size(); ++i) EXPECT_EQ(r[i], 2 - static_cast<int>(i / 200)) << i;
+  EXPECT_TRUE(KittiRings({}, &rings).empty());
+  EXPECT_EQ(rings, 0);
+}
+
 }  // namespace
 }  // namespace velopose::io
