@@ -135,7 +135,6 @@ int RunReplay(const ReplayOptions& o) {
       throw std::invalid_argument("--return-model must be ideal or calibrated (got " + o.return_model + ")");
     }
     const fs::path out(o.out);
-    PrepareOutput(out, o.overwrite);
     const io::PointCloud cloud = io::ReadKittiBin((fs::path(o.root) / "velodyne" / (o.frame + ".bin")).string());
     const std::vector<io::KittiCarCluster> cars = io::KittiFrameCars(o.root, o.frame, o.types, o.grow, o.above_bottom);
     int real_rings = 0;
@@ -226,6 +225,7 @@ int RunReplay(const ReplayOptions& o) {
       sim_xyz[i] = {scan.points[i].x, scan.points[i].y, scan.points[i].z};
       sim_ring[i] = scan.points[i].ring;
     }
+    PrepareOutput(out, o.overwrite);  // after the input has been read and checked
     {
       io::PointCloud simulated;
       simulated.xyz = sim_xyz;
