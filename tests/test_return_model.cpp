@@ -246,6 +246,17 @@ TEST(ReturnModel, ScenarioSelectsTheModelAndTheAppearanceByType) {
   fs::remove_all(dir);
 }
 
+TEST(ReturnModel, ReplayBadInputIsAOneLineErrorWithExitCode2) {
+  const fs::path out = fs::temp_directory_path() / ("velopose_replay_bad_" + std::to_string(::getpid()));
+  testing::Result r = testing::Velopose("replay-kitti /nonexistent/kitti 000002 --out " + out.string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("/nonexistent/kitti/velodyne/000002.bin"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));  // nothing written
+  r = testing::Velopose("replay-kitti /nonexistent/kitti 000002 --out " + out.string() + " --set glass=2");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("materials.glass"), std::string::npos) << r.err;
+}
+
 // The replay of the two real frames (issue 9's targets): every labelled car with at least 20 real
 // points within 0.75-1.33 of them, and every ring that meets the ground within 60 m within
 // 0.8-1.25 of the real ground returns.

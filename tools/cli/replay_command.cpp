@@ -134,6 +134,11 @@ int RunReplay(const ReplayOptions& o) {
     if (!sim::ParseReturnModelKind(o.return_model, &kind)) {
       throw std::invalid_argument("--return-model must be ideal or calibrated (got " + o.return_model + ")");
     }
+    {  // bad --set values fail before any file is read
+      sim::ReturnModelParams p;
+      sim::VehicleAppearance a;
+      ApplySet(o.set, &p, &a);
+    }
     const fs::path out(o.out);
     const io::PointCloud cloud = io::ReadKittiBin((fs::path(o.root) / "velodyne" / (o.frame + ".bin")).string());
     const std::vector<io::KittiCarCluster> cars = io::KittiFrameCars(o.root, o.frame, o.types, o.grow, o.above_bottom);
