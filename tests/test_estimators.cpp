@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <random>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -11,6 +12,7 @@
 #include "support/stats.h"
 #include "support/synthetic_cluster.h"
 #include "velopose/estimator/petrovskaya_estimator.h"
+#include "velopose/estimator/point_preparation.h"
 #include "velopose/estimator/pose_estimator.h"
 #include "velopose/estimator/virtual_scan.h"
 
@@ -350,6 +352,56 @@ TEST(Estimators, EveryMethodIsDeterministicForAGivenSeed) {
     EXPECT_EQ(ea.pose.y, eb.pose.y) << m;
     EXPECT_EQ(ea.pose.yaw, eb.pose.yaw) << m;
   }
+}
+
+// Resource limits (issue 8): a cluster of 10 million points. Each method scores at most
+// EstimatorParams::max_points of them (every k-th valid point), so memory and time stay bounded,
+// and the pose is the one the method finds on the car's own points: the thinned points are the
+// same points.
+TEST(Estimators, TenMillionPointsAreThinnedToMaxPoints) {
+  const BoxTarget car{{12.0, 4.0, 0.3}, 4.8, 1.8, 1.5};
+  Rng rng(5);
+  Cluster seen = SyntheticCluster(car, SyntheticScanParams{}, rng);
+  ASSERT_GT(seen.points.size(), 500u);
+  seen.ground_z = -1.73;
+  seen.virtual_scan = std::make_shared<VirtualScan>(BuildVirtualScan(seen.points, {0, 0}, VirtualScanParams{}));
+  // 10 million points: each of the synthetic scan's repeated, with sub-millimetre jitter.
+  Cluster big = seen;
+  big.points.clear();
+  big.points.reserve(10000000);
+  const std::size_t repeats = (10000000 + seen.points.size() - 1) / seen.points.size();
+  std::uniform_real_distribution<float> jitter(-5e-4f, 5e-4f);
+  while (big.points.size() < 10000000) {
+    const Eigen::Vector3f& p = seen.points[big.points.size() / repeats];
+    big.points.push_back(p + Eigen::Vector3f(jitter(rng), jitter(rng), 0.0f));
+  }
+  EstimatorParams params;
+  for (const std::string& m : BuiltIns()) {
+    const std::unique_ptr<PoseEstimator> est = Make(m);
+    Rng r(1), r_seen(1);
+    const PoseEstimate e = est->Estimate(big, r);
+    const PoseEstimate own = est->Estimate(seen, r_seen);
+    ASSERT_TRUE(e.ok() && own.ok()) << m << ": " << e.reason << own.reason;
+    EXPECT_EQ(e.num_points, 10000000u) << m;
+    EXPECT_LE(e.num_used, static_cast<std::size_t>(params.max_points)) << m;
+    // Within lshape's grid tolerance of the estimate on the car's own points (the thinned points
+    // are those points, each about as often as the others).
+    EXPECT_LT(std::hypot(e.pose.x - own.pose.x, e.pose.y - own.pose.y), 0.2) << m;
+    EXPECT_LT(OrientationError(e.pose.yaw, own.pose.yaw), 6 * kDeg) << m;
+    std::printf("%-12s 10M points: %zu used, %.2f s\n", m.c_str(), e.num_used, e.seconds);
+  }
+  // Fewer points than the limit are all kept; more are cut to it, evenly.
+  const PreparedPoints all = PreparePoints(seen, 0.0, 1e4, 1.0, 200000);
+  EXPECT_EQ(all.points.size(), seen.points.size());
+  EXPECT_EQ(all.num_thinned, 0u);
+  const PreparedPoints cut = PreparePoints(big, 0.0, 1e4, 1.0, 200000);
+  EXPECT_EQ(cut.points.size(), 200000u);
+  EXPECT_EQ(cut.num_valid, 10000000u);
+  EXPECT_EQ(cut.num_thinned, 9800000u);
+  params.max_points = 2;
+  std::string error;
+  EXPECT_FALSE(params.Validate(&error));
+  EXPECT_NE(error.find("max_points"), std::string::npos) << error;
 }
 
 }  // namespace

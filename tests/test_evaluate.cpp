@@ -77,27 +77,27 @@ TEST_F(Evaluate, CrossroadsWritesEveryOutput) {
   EXPECT_EQ(Velopose("evaluate " + Scenario("crossroads") + " --out " + out.string() + " --frames 1").exit_code, 2);
 }
 
-TEST_F(Evaluate, SameSummaryOnOneAndTwoThreads) {
+// Determinism (issue 8): the same scenario on 1 and 2 threads, every output file compared byte for
+// byte (--no-timing: wall times are measurements, the rest must not move).
+TEST_F(Evaluate, SameBytesOnOneAndTwoThreads) {
   const fs::path a = dir_ / "a", b = dir_ / "b";
-  const std::string args = "evaluate " + Scenario("crossroads") + " --frames 40 --methods lfm,petrovskaya,lshape";
+  const std::string args = "evaluate " + Scenario("crossroads") +
+                           " --frames 40 --methods lfm,lfm-sized,petrovskaya,lshape --segmentation clusters --no-timing";
   ASSERT_EQ(Velopose(args + " --out " + a.string() + " --threads 1").exit_code, 0);
   ASSERT_EQ(Velopose(args + " --out " + b.string() + " --threads 2").exit_code, 0);
-  nlohmann::json sa = Summary(a), sb = Summary(b);
-  // Everything but the timings and the run's duration.
-  for (nlohmann::json* s : {&sa, &sb}) {
-    s->at("run").erase("seconds");
-    for (auto& [m, v] : s->at("methods").items()) {
-      std::vector<nlohmann::json*> sets{&v};
-      for (const char* bucket : {"by_range", "by_occlusion", "by_type"}) {
-        for (auto& [k, w] : v[bucket].items()) sets.push_back(&w);
-      }
-      for (nlohmann::json* w : sets) {
-        w->erase("time_median_ms");
-        w->erase("time_p95_ms");
-      }
-    }
+  int compared = 0;
+  for (const auto& e : fs::recursive_directory_iterator(a)) {
+    const fs::path rel = fs::relative(e.path(), a);
+    if (!e.is_regular_file() || rel.begin()->string() == "net" || e.path().extension() == ".log") continue;
+    EXPECT_TRUE(Slurp(e.path()) == Slurp(b / rel)) << rel << " differs between 1 and 2 threads";
+    ++compared;
   }
-  EXPECT_EQ(sa.dump(), sb.dump());
+  EXPECT_GT(compared, 45);  // summary, objects, report, run, 40 records and the manifest, plots
+  // No time measured: none written, rather than a zero.
+  const nlohmann::json s = Summary(a);
+  EXPECT_TRUE(s["methods"]["lfm"]["time_median_ms"].is_null());
+  EXPECT_FALSE(s["run"].contains("seconds"));
+  EXPECT_NE(Slurp(a / "objects.csv").find(",\n"), std::string::npos);  // time_ms, the last column, empty
 }
 
 TEST_F(Evaluate, BaselineGatePassesAgainstItselfAndFailsAgainstABetterOne) {

@@ -88,7 +88,8 @@ PoseEstimate LikelihoodFieldEstimator::DoEstimate(const Cluster& cluster, Rng& r
 PoseEstimate LikelihoodFieldEstimator::EstimateWith(const Cluster& cluster, Rng& rng, bool flip_check) const {
   PoseEstimate e;
   e.num_points = cluster.points.size();
-  const PreparedPoints prep = PreparePoints(cluster, params_.voxel_size, params_.max_abs_coordinate, params_.voxel_weight_exponent);
+  const PreparedPoints prep = PreparePoints(cluster, params_.voxel_size, params_.max_abs_coordinate, params_.voxel_weight_exponent,
+                                             static_cast<std::size_t>(params_.max_points));
   e.num_dropped = prep.num_dropped;
   e.num_used = prep.points.size();
   if (prep.num_valid < static_cast<std::size_t>(params_.min_points)) {

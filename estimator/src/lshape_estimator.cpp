@@ -15,7 +15,7 @@ namespace {
 // The valid points both methods fit: not voxelised, since the criteria count returns (a face
 // seen edge-on should weigh by its points, as in the paper's laser scans).
 PreparedPoints ValidPoints(const Cluster& cluster, const EstimatorParams& params) {
-  return PreparePoints(cluster, 0.0, params.max_abs_coordinate, 1.0);
+  return PreparePoints(cluster, 0.0, params.max_abs_coordinate, 1.0, static_cast<std::size_t>(params.max_points));
 }
 
 // Fewer valid points than min_points (and never fewer than 3: two points fix no rectangle's

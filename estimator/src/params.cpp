@@ -183,6 +183,8 @@ bool EstimatorParams::Validate(std::string* error) const {
   if (!Check(min_points >= 1, p + "min_points", ">= 1", min_points, error)) return false;
   if (!Check(Finite(max_abs_coordinate) && max_abs_coordinate > 0 && max_abs_coordinate <= 1e5,
              p + "max_abs_coordinate", "in (0, 1e5]", max_abs_coordinate, error)) return false;
+  if (!Check(max_points >= min_points && max_points <= 100000000, p + "max_points", "in [min_points, 1e8]", max_points,
+             error)) return false;
   return true;
 }
 

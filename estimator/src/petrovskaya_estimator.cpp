@@ -125,7 +125,8 @@ std::vector<int> PetrovskayaEstimator::RaysOnVehicle(const VirtualScan& scan, co
 
 PoseEstimate PetrovskayaEstimator::DoEstimate(const Cluster& cluster, Rng& rng) const {
   PoseEstimate e;
-  const PreparedPoints prep = PreparePoints(cluster, 0.0, params_.max_abs_coordinate);
+  const PreparedPoints prep = PreparePoints(cluster, 0.0, params_.max_abs_coordinate, 1.0,
+                                             static_cast<std::size_t>(params_.max_points));
   e.num_dropped = prep.num_dropped;
   if (prep.num_valid < static_cast<std::size_t>(params_.min_points)) {
     e.status = Status::kTooFewPoints;

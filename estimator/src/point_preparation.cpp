@@ -8,22 +8,30 @@
 namespace velopose::estimator {
 
 PreparedPoints PreparePoints(const Cluster& cluster, double voxel_size, double max_abs_coordinate,
-                             double weight_exponent) {
+                             double weight_exponent, std::size_t max_points) {
   PreparedPoints out;
   const double ox = cluster.sensor_origin.x(), oy = cluster.sensor_origin.y();
-  std::vector<double> xs, ys;
-  xs.reserve(cluster.points.size());
-  ys.reserve(cluster.points.size());
-  for (const Eigen::Vector3f& p : cluster.points) {
+  auto valid = [&](const Eigen::Vector3f& p) {
     const bool finite = std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z());
-    if (!finite || std::abs(p.x() - ox) > max_abs_coordinate || std::abs(p.y() - oy) > max_abs_coordinate) {
-      ++out.num_dropped;
-      continue;
-    }
+    return finite && std::abs(p.x() - ox) <= max_abs_coordinate && std::abs(p.y() - oy) <= max_abs_coordinate;
+  };
+  // A first pass counts the valid points, so that the copies below never hold more than
+  // max_points of them, however large the cluster.
+  for (const Eigen::Vector3f& p : cluster.points) out.num_valid += valid(p);
+  out.num_dropped = cluster.points.size() - out.num_valid;
+  max_points = std::max<std::size_t>(max_points, 1);
+  const std::size_t stride = (out.num_valid + max_points - 1) / max_points;
+  std::vector<double> xs, ys;
+  xs.reserve(std::min(out.num_valid, max_points));
+  ys.reserve(std::min(out.num_valid, max_points));
+  std::size_t seen = 0;
+  for (const Eigen::Vector3f& p : cluster.points) {
+    if (!valid(p)) continue;
+    if (seen++ % std::max<std::size_t>(stride, 1) != 0) continue;
     xs.push_back(p.x());
     ys.push_back(p.y());
   }
-  out.num_valid = xs.size();
+  out.num_thinned = out.num_valid - xs.size();
   if (voxel_size <= 0) {
     out.points.x.assign(xs.begin(), xs.end());
     out.points.y.assign(ys.begin(), ys.end());

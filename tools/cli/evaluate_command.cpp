@@ -11,6 +11,7 @@
 #include <functional>
 #include <sstream>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -27,6 +28,7 @@
 #include "velopose/eval/report.h"
 #include "velopose/eval/segmentation.h"
 #include "velopose/io/atomic_file.h"
+#include "velopose/io/estimator_params_yaml.h"
 #include "velopose/io/kitti_object.h"
 #include "velopose/io/point_cloud.h"
 #include "velopose/io/scan_io.h"
@@ -46,6 +48,8 @@ struct EvaluateOptions {
   int threads = 0;
   bool keep_scans = false;
   bool overwrite = false;
+  bool resume = false;     // finish an interrupted run from its per-frame records
+  bool no_timing = false;  // no wall times: outputs that depend on the inputs alone
   std::string render;  // "worst=K"
 };
 
@@ -107,6 +111,53 @@ std::string RenderWorst(const fs::path& out, const eval::Evaluator& evaluator, i
 #endif
 }
 
+// evaluate --resume: every frame's records go to DIR/records/NNNNNN.json (through a rename)
+// once the frame is done, after its scans and labels; DIR/records/manifest.json holds what
+// determines them. A resumed run checks the manifest, reads the records of the leading complete
+// frames back instead of estimating them again (replaying the traffic to reach the rest) and
+// writes the same outputs as one uninterrupted run would from the same records.
+fs::path RecordsFile(const fs::path& out, int k) { return out / "records" / (FrameName(k) + ".json"); }
+
+// The folder for a resumed run: created if absent; else it must hold an evaluate run with the
+// same manifest. Returns how many leading frames are complete. Throws io::InputError.
+int PrepareResume(const fs::path& out, const nlohmann::json& manifest, int frames) {
+  if (fs::exists(out) && !fs::is_directory(out)) throw io::InputError(out.string() + ": exists and is not a folder");
+  if (!fs::exists(out) || fs::is_empty(out)) return 0;  // killed before it wrote anything: start afresh
+  const fs::path file = out / "records" / "manifest.json";
+  if (!fs::exists(file)) {
+    throw io::InputError(out.string() + ": not an evaluate run that can be resumed (no records/manifest.json)");
+  }
+  std::ifstream in(file);
+  const nlohmann::json before = nlohmann::json::parse(in, nullptr, false);
+  for (const auto& [key, value] : manifest.items()) {
+    if (before.is_object() && before.contains(key) && before[key] == value) continue;
+    const std::string was = before.is_object() && before.contains(key) ? before[key].dump() : "absent";
+    throw io::InputError(file.string() + ": --resume of a different run (" + key + " " +
+                         (key == "params" ? "differ: compare with velopose estimate --print-params"
+                                          : "was " + was + ", now " + value.dump()) +
+                         ")");
+  }
+  io::RemoveTemporaries(out.string());
+  int k = 0;
+  while (k < frames && fs::exists(RecordsFile(out, k))) ++k;
+  return k;
+}
+
+std::vector<eval::EstimateRecord> ReadRecords(const fs::path& file) {
+  std::ifstream in(file);
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  if (j.is_discarded() || !j.is_object() || !j.contains("records") || !j["records"].is_array()) {
+    throw io::InputError(file.string() + ": not a records file (expected a JSON object with \"records\")");
+  }
+  std::vector<eval::EstimateRecord> records;
+  try {
+    for (const nlohmann::json& r : j["records"]) records.push_back(eval::RecordFromJson(r));
+  } catch (const std::runtime_error& e) {
+    throw io::InputError(file.string() + ": " + e.what());
+  }
+  return records;
+}
+
 int RunEvaluate(const EvaluateOptions& o) {
   const auto t_begin = std::chrono::steady_clock::now();
   try {
@@ -117,21 +168,42 @@ int RunEvaluate(const EvaluateOptions& o) {
     const int worst = o.render.empty() ? 0 : WorstK(o.render);
     if (worst < 0) throw io::InputError("--render: expected worst=K with K in [1, 1000], got '" + o.render + "'");
     const bool keep_scans = o.keep_scans || worst > 0;  // the pictures are drawn from the kept scans
-    eval::Evaluator evaluator(MakeEvaluatorParams(o.eval));  // bad methods or parameters fail first
+    eval::EvaluatorParams ep = MakeEvaluatorParams(o.eval);
+    ep.measure_time = !o.no_timing;
+    eval::Evaluator evaluator(ep);  // bad methods or parameters fail first
     const Gate gate = LoadGate(o.eval);
     const fs::path out(o.eval.out);
-    PrepareOutput(out, o.overwrite);
-    ScenarioRunner runner(sc, seed, out / "net", 0);
-    if (keep_scans) {
-      fs::create_directories(out / "scans");
-      fs::create_directories(out / "labels");
+    // Everything the per-frame records depend on: a resumed run must be the same run.
+    const nlohmann::json manifest = {{"command", "evaluate"},
+                                     {"scenario", sc.dir},
+                                     {"seed", seed},
+                                     {"frames_asked", frames},
+                                     {"methods", o.eval.methods},
+                                     {"segmentation", o.segmentation},
+                                     {"min_points", o.eval.min_points},
+                                     {"exec_timeout", o.eval.exec_timeout},
+                                     {"params", io::EstimatorParamsToYaml(ep.estimator)},
+                                     {"keep_scans", keep_scans},
+                                     {"timing", !o.no_timing}};
+    int resume_from = 0;
+    if (o.resume) {
+      resume_from = PrepareResume(out, manifest, frames);
+    } else {
+      PrepareOutput(out, o.overwrite);
     }
-    eval::SegmentationParams seg;
-    seg.mode = o.segmentation == "clusters" ? eval::Segmentation::kClusters : eval::Segmentation::kOracle;
+    io::CreateOutputFolder((out / "records").string());
+    io::WriteFileAtomically((out / "records" / "manifest.json").string(), manifest.dump(1) + "\n");
     nlohmann::json run = {{"command", "evaluate"},  {"scenario", sc.dir},         {"seed", seed},
                           {"frames_asked", frames}, {"segmentation", o.segmentation}, {"methods", o.eval.methods},
                           {"min_points", o.eval.min_points}, {"status", "running"}};
     io::WriteFileAtomically((out / "run.json").string(), run.dump(1) + "\n");
+    ScenarioRunner runner(sc, seed, out / "net", 0);
+    if (keep_scans) {
+      io::CreateOutputFolder((out / "scans").string());
+      io::CreateOutputFolder((out / "labels").string());
+    }
+    eval::SegmentationParams seg;
+    seg.mode = o.segmentation == "clusters" ? eval::Segmentation::kClusters : eval::Segmentation::kOracle;
 
     std::optional<tbb::global_control> limit;
     if (o.threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, o.threads);
@@ -139,15 +211,28 @@ int RunEvaluate(const EvaluateOptions& o) {
     sim::Scan scan;
     int done = 0;
     for (int k = 0; k < frames; ++k) {
-      if (!runner.Frame(k, &scan, o.threads)) {
+      const bool stored = k < resume_from;
+      if (!runner.Frame(k, stored ? nullptr : &scan, o.threads)) {
         std::cerr << "velopose evaluate: the ego left the network after " << k << " frames\n";
         break;
       }
-      if (keep_scans) {
-        io::WriteScanPcd((out / "scans" / (FrameName(k) + ".pcd")).string(), scan);
-        io::WriteLabelsJson((out / "labels" / (FrameName(k) + ".json")).string(), scan.truth);
+      if (stored) {
+        evaluator.AddRecords(ReadRecords(RecordsFile(out, k)));
+      } else {
+        if (keep_scans) {
+          io::WriteScanPcd((out / "scans" / (FrameName(k) + ".pcd")).string(), scan);
+          io::WriteLabelsJson((out / "labels" / (FrameName(k) + ".json")).string(), scan.truth);
+        }
+        const std::size_t before = evaluator.records().size();
+        evaluator.AddScan(scan, seg, seed, k);
+        nlohmann::json records = nlohmann::json::array();
+        for (std::size_t i = before; i < evaluator.records().size(); ++i) {
+          records.push_back(eval::RecordToJson(evaluator.records()[i]));
+        }
+        // Last: marks the frame complete.
+        io::WriteFileAtomically(RecordsFile(out, k).string(),
+                                nlohmann::json{{"frame", k}, {"records", records}}.dump() + "\n");
       }
-      evaluator.AddScan(scan, seg, seed, k);
       ++done;
       if (progress) {
         std::fprintf(stderr, "\r%s: frame %d/%d, %zu estimates   ", sc.name.c_str(), k + 1, frames,
@@ -157,7 +242,9 @@ int RunEvaluate(const EvaluateOptions& o) {
     if (progress) std::fprintf(stderr, "\n");
     run["frames"] = done;
     run["status"] = "complete";
-    run["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
+    if (!o.no_timing) {
+      run["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
+    }
     // The run's own run.json first: the renderer reads the scenario from it.
     io::WriteFileAtomically((out / "run.json").string(), run.dump(1) + "\n");
     return FinishEvaluation(out, evaluator, "velopose evaluate " + sc.name, run, "velopose evaluate", gate,
@@ -318,7 +405,14 @@ void AddEvaluateCommand(CLI::App& app, Runner* run) {
   cmd->add_option("--threads", o->threads, "Threads (0 = all cores; the output does not depend on it)")
       ->capture_default_str();
   cmd->add_flag("--keep-scans", o->keep_scans, "Also write DIR/scans/*.pcd and DIR/labels/*.json (for render)");
-  cmd->add_flag("--overwrite", o->overwrite, "Replace an earlier evaluation's output folder");
+  CLI::Option* overwrite = cmd->add_flag("--overwrite", o->overwrite, "Replace an earlier evaluation's output folder");
+  cmd->add_flag("--resume", o->resume,
+                "Finish an interrupted run: reuse its complete frames (DIR/records/), estimate the rest; the same "
+                "outputs as one whole run")
+      ->excludes(overwrite);
+  cmd->add_flag("--no-timing", o->no_timing,
+                "Do not measure wall times (time_ms empty, time_* null): every output then depends on the inputs "
+                "alone, byte for byte");
   cmd->add_option("--render", o->render,
                   "worst=K: render the K worst estimates of each method into DIR/worst/ and link them from report.md "
                   "(implies --keep-scans)");

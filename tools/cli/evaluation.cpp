@@ -86,7 +86,7 @@ void PrepareOutput(const fs::path& out, bool overwrite) {
     }
     fs::remove_all(out);
   }
-  fs::create_directories(out);
+  io::CreateOutputFolder(out.string());
 }
 
 int FinishEvaluation(const fs::path& out, const eval::Evaluator& evaluator, const std::string& title,

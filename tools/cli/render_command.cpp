@@ -380,7 +380,7 @@ int RunRender(const RenderOptions& o) {
     std::vector<std::string> captions;
 
     const fs::path out(o.out);
-    fs::create_directories(out);
+    io::CreateOutputFolder(out.string());
     const bool progress = ::isatty(STDERR_FILENO);
     double read_seconds = 0, draw_seconds = 0;
     for (std::size_t i = 0; i < frames.size(); ++i) {

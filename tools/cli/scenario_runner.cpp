@@ -2,6 +2,7 @@
 
 #include <cstdlib>
 
+#include "velopose/io/atomic_file.h"
 #include "velopose/io/calibration_yaml.h"
 #include "velopose/io/sumo_polygons.h"
 
@@ -19,16 +20,24 @@ std::string Quote(const std::string& s) {
 }  // namespace
 
 std::string BuildNetwork(const io::ScenarioConfig& c, const fs::path& dir) {
-  fs::create_directories(dir);
+  io::CreateOutputFolder(dir.string());
   const fs::path net = dir / (c.name + ".net.xml");
   const fs::path log = dir / "netconvert.log";
+  // netconvert writes to temporary names, renamed once it succeeded: a run killed meanwhile
+  // leaves no half-written network under the final name.
+  const std::string tmp_net = io::TemporaryName(net.string()), tmp_log = io::TemporaryName(log.string());
   const std::string cmd = "SUMO_HOME=${SUMO_HOME:-/usr/share/sumo} netconvert --node-files " + Quote(c.sumo_nodes) +
                           " --edge-files " + Quote(c.sumo_edges) +
                           " --offset.disable-normalization true --no-turnarounds true --xml-validation never"
-                          " --no-warnings true --output-file " + Quote(net.string()) + " > " + Quote(log.string()) + " 2>&1";
-  if (std::system(cmd.c_str()) != 0) {
+                          " --no-warnings true --output-file " + Quote(tmp_net) + " > " + Quote(tmp_log) + " 2>&1";
+  const bool ok = std::system(cmd.c_str()) == 0;
+  std::error_code ec;
+  fs::rename(tmp_log, log, ec);
+  if (!ok) {
+    fs::remove(tmp_net, ec);
     throw io::InputError(c.sumo_nodes + ", " + c.sumo_edges + ": netconvert failed (see " + log.string() + ")");
   }
+  fs::rename(tmp_net, net);
   return net.string();
 }
 

@@ -62,9 +62,9 @@ void RunOne(const io::ScenarioConfig& sc, const SimulateOptions& o, std::uint64_
   // The sensor and the traffic first: a bad calibration, sensor key or SUMO file fails before
   // anything is written.
   ScenarioRunner runner(sc, seed, out / "net", o.traci_port);
-  fs::create_directories(out / "scans");
-  fs::create_directories(out / "labels");
-  if (kitti) fs::create_directories(out / "kitti" / "velodyne");
+  io::CreateOutputFolder((out / "scans").string());
+  io::CreateOutputFolder((out / "labels").string());
+  if (kitti) io::CreateOutputFolder((out / "kitti" / "velodyne").string());
   // What the run is; a resumed run must be the same run.
   const nlohmann::json what = {{"scenario", sc.dir}, {"seed", seed}, {"frames_asked", frames}, {"formats", o.formats}};
   const fs::path run_file = out / "run.json";
@@ -162,6 +162,7 @@ int RunSimulate(const SimulateOptions& o) {
       int resume_from = 0;
       if (fs::exists(out) && !fs::is_empty(out)) {
         if (o.resume) {
+          io::RemoveTemporaries(out.string());  // what a killed run was writing
           resume_from = CompleteFrames(out, frames);
         } else if (!o.overwrite) {
           std::cerr << "velopose simulate: " << out.string()

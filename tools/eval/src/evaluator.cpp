@@ -115,9 +115,14 @@ void Evaluator::AddClusters(const std::vector<LabelledCluster>& clusters,
     r.true_length = c.truth.length;
     r.true_width = c.truth.width;
     r.estimate = estimators_[m]->Estimate(cluster, rng);
+    if (!params_.measure_time) r.estimate.seconds = std::nan("");
     ScoreRecord(&r);
   });
   for (EstimateRecord& r : out) records_.push_back(std::move(r));
+}
+
+void Evaluator::AddRecords(std::vector<EstimateRecord> records) {
+  for (EstimateRecord& r : records) records_.push_back(std::move(r));
 }
 
 }  // namespace velopose::eval

@@ -49,7 +49,7 @@ MetricSet Compute(const std::vector<const EstimateRecord*>& records) {
   std::size_t under5 = 0, within = 0;
   for (const EstimateRecord* r : records) {
     ++m.count;
-    ms.push_back(1e3 * r->estimate.seconds);
+    if (std::isfinite(r->estimate.seconds)) ms.push_back(1e3 * r->estimate.seconds);  // NaN: not measured
     if (!r->estimate.ok()) {
       ++m.failures;
       if (r->estimate.status == estimator::Status::kNotVisible) ++m.not_visible;
@@ -69,8 +69,9 @@ MetricSet Compute(const std::vector<const EstimateRecord*>& records) {
   m.orientation_error_p95 = Quantile(ori, 0.95);
   m.orientation_under_5deg = m.ok > 0 ? static_cast<double>(under5) / static_cast<double>(m.ok) : 0.0;
   m.within_0p5m_10deg = m.count > 0 ? static_cast<double>(within) / static_cast<double>(m.count) : 0.0;
-  m.time_median_ms = Quantile(ms, 0.5);
-  m.time_p95_ms = Quantile(ms, 0.95);
+  // No measured time (evaluate --no-timing): NaN, written as null, never as a zero.
+  m.time_median_ms = ms.empty() ? std::numeric_limits<double>::quiet_NaN() : Quantile(ms, 0.5);
+  m.time_p95_ms = ms.empty() ? std::numeric_limits<double>::quiet_NaN() : Quantile(ms, 0.95);
   return m;
 }
 

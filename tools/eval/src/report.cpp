@@ -1,5 +1,7 @@
 #include "velopose/eval/report.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -7,6 +9,7 @@
 #include <filesystem>
 #include <iomanip>
 #include <sstream>
+#include <stdexcept>
 
 #include "velopose/io/atomic_file.h"
 
@@ -19,6 +22,7 @@ namespace fs = std::filesystem;
 nlohmann::json Number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
 std::string Fixed(double v, int digits) {
+  if (!std::isfinite(v)) return "-";  // e.g. a time not measured (--no-timing)
   std::ostringstream o;
   o << std::fixed << std::setprecision(digits) << v;
   return o.str();
@@ -92,6 +96,98 @@ nlohmann::json SummaryJson(const std::map<std::string, MethodSummary>& summary, 
   nlohmann::json methods = nlohmann::json::object();
   for (const auto& [name, s] : summary) methods[name] = ToJson(s);
   return {{"methods", methods}, {"run", run}};
+}
+
+nlohmann::json RecordToJson(const EstimateRecord& r) {
+  const estimator::PoseEstimate& e = r.estimate;
+  return {{"frame", r.frame},
+          {"object_id", r.object_id},
+          {"sumo_id", r.sumo_id},
+          {"type", r.type},
+          {"method", r.method},
+          {"range", Number(r.range)},
+          {"xy_occluded", r.xy_occluded},
+          {"num_points", r.num_points},
+          {"num_segments", r.num_segments},
+          {"truth", {Number(r.truth.x), Number(r.truth.y), Number(r.truth.yaw)}},
+          {"true_size", {Number(r.true_length), Number(r.true_width)}},
+          {"status", static_cast<int>(e.status)},
+          {"reason", e.reason},
+          {"pose", {Number(e.pose.x), Number(e.pose.y), Number(e.pose.yaw)}},
+          {"score", Number(e.score)},
+          {"counts", {e.num_points, e.num_dropped, e.num_used, e.poses_evaluated}},
+          {"has_size", e.has_size},
+          {"size", {Number(e.length), Number(e.width)}},
+          {"seconds", Number(e.seconds)}};
+}
+
+namespace {
+
+bool WholeNumber(const nlohmann::json& v) {
+  return v.is_number_unsigned() || (v.is_number_integer() && v.get<std::int64_t>() >= 0);
+}
+
+const nlohmann::json& Key(const nlohmann::json& j, const char* key, nlohmann::json::value_t type, std::size_t n = 0) {
+  if (!j.is_object() || !j.contains(key)) throw std::runtime_error(std::string("record: no key '") + key + "'");
+  const nlohmann::json& v = j[key];
+  const bool number = type == nlohmann::json::value_t::number_float;
+  const bool ok = number ? (v.is_number() || v.is_null())
+                         : type == nlohmann::json::value_t::number_unsigned ? WholeNumber(v)
+                                                                            : v.type() == type;
+  if (!ok || (type == nlohmann::json::value_t::array && v.size() != n)) {
+    throw std::runtime_error(std::string("record: key '") + key + "' has the wrong type or length");
+  }
+  return v;
+}
+
+double Real(const nlohmann::json& v) {
+  if (v.is_null()) return std::nan("");
+  if (!v.is_number()) throw std::runtime_error("record: expected a number, got " + v.dump());
+  return v.get<double>();
+}
+
+}  // namespace
+
+EstimateRecord RecordFromJson(const nlohmann::json& j) {
+  using T = nlohmann::json::value_t;
+  EstimateRecord r;
+  r.frame = Key(j, "frame", T::number_unsigned).get<int>();
+  r.object_id = Key(j, "object_id", T::number_unsigned).get<std::uint32_t>();
+  r.sumo_id = Key(j, "sumo_id", T::string).get<std::string>();
+  r.type = Key(j, "type", T::string).get<std::string>();
+  r.method = Key(j, "method", T::string).get<std::string>();
+  r.range = Real(Key(j, "range", T::number_float));
+  r.xy_occluded = Key(j, "xy_occluded", T::boolean).get<bool>();
+  r.num_points = Key(j, "num_points", T::number_unsigned).get<std::size_t>();
+  r.num_segments = Key(j, "num_segments", T::number_unsigned).get<int>();
+  const nlohmann::json& t = Key(j, "truth", T::array, 3);
+  r.truth = {Real(t[0]), Real(t[1]), Real(t[2])};
+  const nlohmann::json& ts = Key(j, "true_size", T::array, 2);
+  r.true_length = Real(ts[0]);
+  r.true_width = Real(ts[1]);
+  estimator::PoseEstimate& e = r.estimate;
+  const int status = Key(j, "status", T::number_unsigned).get<int>();
+  if (status > static_cast<int>(estimator::Status::kError)) throw std::runtime_error("record: unknown status");
+  e.status = static_cast<estimator::Status>(status);
+  e.reason = Key(j, "reason", T::string).get<std::string>();
+  const nlohmann::json& p = Key(j, "pose", T::array, 3);
+  e.pose = {Real(p[0]), Real(p[1]), Real(p[2])};
+  e.score = Real(Key(j, "score", T::number_float));
+  const nlohmann::json& c = Key(j, "counts", T::array, 4);
+  for (const nlohmann::json& v : c) {
+    if (!WholeNumber(v)) throw std::runtime_error("record: counts must be whole numbers");
+  }
+  e.num_points = c[0].get<std::size_t>();
+  e.num_dropped = c[1].get<std::size_t>();
+  e.num_used = c[2].get<std::size_t>();
+  e.poses_evaluated = c[3].get<std::size_t>();
+  e.has_size = Key(j, "has_size", T::boolean).get<bool>();
+  const nlohmann::json& sz = Key(j, "size", T::array, 2);
+  e.length = Real(sz[0]);
+  e.width = Real(sz[1]);
+  e.seconds = Real(Key(j, "seconds", T::number_float));
+  ScoreRecord(&r);
+  return r;
 }
 
 void WriteObjectsCsv(const std::string& path, const std::vector<EstimateRecord>& records) {
@@ -229,7 +325,7 @@ bool WritePlots(const std::string& dir, const std::vector<EstimateRecord>& recor
     return "#17becf";
   };
   std::ostringstream gp;
-  gp << "# Written by velopose evaluate; rerun with: cd " << dir << " && gnuplot plots.gp\n"
+  gp << "# Written by velopose evaluate; to restyle, edit and rerun in this folder: gnuplot plots.gp\n"
      << "set terminal pngcairo size 1200,800 font 'DejaVu Sans,11'\nset grid\nset key outside right top\n";
   auto plot_all = [&](const std::string& file, int col, const std::string& style, int xcol) {
     std::string s = "plot ";
@@ -257,8 +353,29 @@ bool WritePlots(const std::string& dir, const std::vector<EstimateRecord>& recor
     if (why != nullptr) *why = "gnuplot not found (Debian: gnuplot-nox); data and script are in " + dir;
     return false;
   }
-  const std::string cmd = "cd " + Quote(dir) + " && gnuplot plots.gp > gnuplot.log 2>&1";
-  if (std::system(cmd.c_str()) != 0) {
+  // gnuplot writes its PNGs as it draws: it is given the script with temporary names (on its
+  // stdin), which are renamed into place once it succeeded, so a run killed while it draws
+  // leaves no half-written picture under a final name.
+  const std::string suffix = ".tmp." + std::to_string(::getpid());
+  std::string script = gp.str();
+  const std::vector<std::string> pngs = {"errors_by_frame.png", "error_cdf.png", "errors_by_range.png"};
+  for (const std::string& png : pngs) {
+    const std::string from = "set output '" + png + "'", to = "set output '" + png + suffix + "'";
+    script.replace(script.find(from), from.size(), to);
+  }
+  const std::string log = "gnuplot.log" + suffix;
+  const std::string cmd = "cd " + Quote(dir) + " && gnuplot > " + log + " 2>&1";
+  std::FILE* pipe = ::popen(cmd.c_str(), "w");
+  bool ok = pipe != nullptr && std::fwrite(script.data(), 1, script.size(), pipe) == script.size();
+  ok = pipe != nullptr && ::pclose(pipe) == 0 && ok;
+  std::error_code ec;
+  fs::rename(fs::path(dir) / log, fs::path(dir) / "gnuplot.log", ec);
+  for (const std::string& png : pngs) {
+    const fs::path tmp = fs::path(dir) / (png + suffix);
+    if (ok && fs::exists(tmp)) fs::rename(tmp, fs::path(dir) / png, ec);
+    fs::remove(tmp, ec);
+  }
+  if (!ok) {
     if (why != nullptr) *why = "gnuplot failed (see " + (fs::path(dir) / "gnuplot.log").string() + ")";
     return false;
   }

@@ -5,12 +5,15 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <stdexcept>
+
+#include "velopose/io/errors.h"
 
 namespace velopose::io {
 
 void WriteFileAtomically(const std::string& path, const std::string& bytes) {
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  const std::string tmp = TemporaryName(path);
   std::FILE* f = std::fopen(tmp.c_str(), "wb");
   if (f == nullptr) throw std::runtime_error(path + ": cannot write: " + std::strerror(errno));
   const bool written = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
@@ -28,6 +31,40 @@ void WriteFileAtomically(const std::string& path, const std::string& bytes) {
     std::remove(tmp.c_str());
     throw std::runtime_error(path + ": cannot rename into place: " + std::strerror(e));
   }
+}
+
+void CreateOutputFolder(const std::string& dir) {
+  std::error_code ec;
+  try {  // libstdc++ 12 throws for a parent that is a file even with an error_code
+    std::filesystem::create_directories(dir, ec);
+  } catch (const std::filesystem::filesystem_error& e) {
+    ec = e.code();
+  }
+  if (ec) throw InputError(dir + ": cannot create the output folder: " + ec.message());
+  if (!std::filesystem::is_directory(dir)) throw InputError(dir + ": exists and is not a folder");
+  if (::access(dir.c_str(), W_OK | X_OK) != 0) {
+    throw InputError(dir + ": cannot write into the output folder: " + std::strerror(errno));
+  }
+}
+
+std::string TemporaryName(const std::string& path) { return path + ".tmp." + std::to_string(::getpid()); }
+
+int RemoveTemporaries(const std::string& dir) {
+  namespace fs = std::filesystem;
+  int removed = 0;
+  std::error_code ec;
+  for (auto it = fs::recursive_directory_iterator(dir, ec); !ec && it != fs::recursive_directory_iterator();
+       it.increment(ec)) {
+    if (!it->is_regular_file(ec)) continue;
+    const std::string name = it->path().filename().string();
+    const std::size_t at = name.rfind(".tmp.");
+    if (at == std::string::npos || at + 5 == name.size() ||
+        name.find_first_not_of("0123456789", at + 5) != std::string::npos) {
+      continue;
+    }
+    removed += fs::remove(it->path(), ec) ? 1 : 0;
+  }
+  return removed;
 }
 
 }  // namespace velopose::io

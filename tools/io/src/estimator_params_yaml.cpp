@@ -177,6 +177,7 @@ std::vector<Binding> Bindings(EstimatorParams& p) {
       Bind("", "field_resolution", &p.field_resolution),
       Bind("", "min_points", &p.min_points),
       Bind("", "max_abs_coordinate", &p.max_abs_coordinate),
+      Bind("", "max_points", &p.max_points),
       Bind("petrovskaya", "length", &pt.length),
       Bind("petrovskaya", "width", &pt.width),
       Bind("petrovskaya", "surface_band", &pt.surface_band),

@@ -201,6 +201,11 @@ struct EstimatorParams {
   // Points farther than this from the sensor origin in x or y [m] are dropped as invalid
   // (at most 1e5: keeps voxel indices within 32 bits).
   double max_abs_coordinate = 1.0e4;
+  // At most this many valid points are scored: a larger cluster is thinned to every k-th valid
+  // point (k the smallest that fits, no randomness) before anything else, which bounds every
+  // method's memory and time whatever the input (a vehicle in one HDL-64E spin has < 50 000;
+  // the whole spin ~130 000). PoseEstimate::num_used tells how many were kept. In [1, 1e8].
+  int max_points = 200000;
 
   // The rivals (the voxel grid, min_points, max_abs_coordinate and the search above apply to
   // every method that uses them).

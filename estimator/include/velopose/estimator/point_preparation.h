@@ -19,11 +19,13 @@ struct PointsXY {
 struct PreparedPoints {
   PointsXY points;
   std::size_t num_dropped = 0;  // non-finite or beyond max_abs_coordinate
-  std::size_t num_valid = 0;    // points kept (input less dropped), before downsampling
+  std::size_t num_valid = 0;    // points kept (input less dropped), before thinning and downsampling
+  std::size_t num_thinned = 0;  // of those, left out to keep at most max_points
 };
 
 // Drops points with a non-finite coordinate or |x - origin.x|, |y - origin.y| > max_abs_coordinate,
-// then, when voxel_size > 0, replaces the points of each voxel_size x voxel_size cell by their
+// keeps every k-th of the valid points when there are more than max_points (k = ceil(valid /
+// max_points): memory and time stay bounded, deterministically), then, when voxel_size > 0, replaces the points of each voxel_size x voxel_size cell by their
 // centroid. Cells come out in a fixed order (sorted by cell index), so the result does not depend
 // on the input order's accidents beyond floating-point summation order within a cell.
 // Each merged point weighs count^weight_exponent, scaled so the weights average 1: exponent 1
@@ -31,6 +33,6 @@ struct PreparedPoints {
 // counts every cell once; the mean of 1 keeps the log-likelihood's scale (the temperature of
 // the search) that of the number of occupied cells either way.
 PreparedPoints PreparePoints(const Cluster& cluster, double voxel_size, double max_abs_coordinate,
-                             double weight_exponent = 1.0);
+                             double weight_exponent = 1.0, std::size_t max_points = 200000);
 
 }  // namespace velopose::estimator

@@ -23,6 +23,9 @@ struct EvaluatorParams {
   int min_points = 10;  // vehicles with fewer points in their cluster are not estimated
   double exec_timeout = 10.0;  // [s], per answer of an exec:PROGRAM method (exec_estimator.h)
   estimator::EstimatorParams estimator;
+  // Measure each estimate's wall time (PoseEstimate::seconds). false: NaN, so that every output
+  // is a function of the inputs alone (evaluate --no-timing: byte-identical reruns).
+  bool measure_time = true;
   // The virtual scan (Petrovskaya's input) is built from the obstacle points in the slice
   // z_min..z_max above the ground: z_min here is the height above the ground [m], converted
   // to the sensor frame with the scan's sensor height.
@@ -53,6 +56,10 @@ class Evaluator {
   // virtual scan, `sensor_height` [m] places its slice.
   void AddClusters(const std::vector<LabelledCluster>& clusters, const std::vector<Eigen::Vector3f>& obstacles,
                    double sensor_height, std::uint64_t seed, int frame);
+
+  // Records computed earlier (evaluate --resume reads them back from its per-frame files),
+  // appended as if their frame had been added again.
+  void AddRecords(std::vector<EstimateRecord> records);
 
   const std::vector<EstimateRecord>& records() const { return records_; }
   const std::vector<std::string>& methods() const { return params_.methods; }

@@ -45,6 +45,7 @@ struct MetricSet {
   double orientation_under_5deg = 0;  // share of ok estimates with orientation error < 5 degrees
   // Share of all estimates asked for (failures count against it) within 0.5 m and 10 degrees.
   double within_0p5m_10deg = 0;
+  // [ms] over the estimates whose time was measured; NaN when none was (evaluate --no-timing).
   double time_median_ms = 0, time_p95_ms = 0;
 };
 

@@ -27,6 +27,13 @@ nlohmann::json ToJson(const MethodSummary& s);
 //  "run": run}. `methods` gives the order of the keys' appearance in the text.
 nlohmann::json SummaryJson(const std::map<std::string, MethodSummary>& summary, const nlohmann::json& run);
 
+// One record as JSON and back: the per-frame files `evaluate --resume` reuses. Numbers round-trip
+// bit for bit (NaN and infinities as null, read back as NaN, which every output writes alike);
+// the errors are recomputed by ScoreRecord. RecordFromJson throws std::runtime_error naming the
+// key that is missing or of the wrong type.
+nlohmann::json RecordToJson(const EstimateRecord& r);
+EstimateRecord RecordFromJson(const nlohmann::json& j);
+
 // One row per frame, vehicle and method.
 void WriteObjectsCsv(const std::string& path, const std::vector<EstimateRecord>& records);
 

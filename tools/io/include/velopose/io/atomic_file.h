@@ -8,4 +8,16 @@ namespace velopose::io {
 // std::runtime_error naming the file on failure.
 void WriteFileAtomically(const std::string& path, const std::string& bytes);
 
+// Creates the output folder `dir` and its parents, if need be, and checks it can be written.
+// Throws InputError naming the folder and the reason (a parent that is a file, no permission).
+void CreateOutputFolder(const std::string& dir);
+
+// The temporary name WriteFileAtomically (and the other writers that rename into place) use
+// for `path` in this process: path + ".tmp." + pid.
+std::string TemporaryName(const std::string& path);
+
+// Removes the temporaries a killed run left under `dir` (files named *.tmp.<digits>, recursively;
+// a resumed run starts by it). Returns how many were removed.
+int RemoveTemporaries(const std::string& dir);
+
 }  // namespace velopose::io
