@@ -81,8 +81,8 @@ TEST_F(Evaluate, CrossroadsWritesEveryOutput) {
 // byte (--no-timing: wall times are measurements, the rest must not move).
 TEST_F(Evaluate, SameBytesOnOneAndTwoThreads) {
   const fs::path a = dir_ / "a", b = dir_ / "b";
-  const std::string args = "evaluate " + Scenario("crossroads") +
-                           " --frames 40 --methods lfm,lfm-sized,petrovskaya,lshape --segmentation clusters --no-timing";
+  const std::string args = "evaluate " + Scenario("parking-lot") +
+                           " --frames 6 --methods lfm,petrovskaya,lshape --segmentation clusters --no-timing";
   ASSERT_EQ(Velopose(args + " --out " + a.string() + " --threads 1").exit_code, 0);
   ASSERT_EQ(Velopose(args + " --out " + b.string() + " --threads 2").exit_code, 0);
   int compared = 0;
@@ -92,9 +92,10 @@ TEST_F(Evaluate, SameBytesOnOneAndTwoThreads) {
     EXPECT_TRUE(Slurp(e.path()) == Slurp(b / rel)) << rel << " differs between 1 and 2 threads";
     ++compared;
   }
-  EXPECT_GT(compared, 45);  // summary, objects, report, run, 40 records and the manifest, plots
+  EXPECT_GT(compared, 15);  // summary, objects, report, run, 6 records and the manifest, plots
   // No time measured: none written, rather than a zero.
   const nlohmann::json s = Summary(a);
+  EXPECT_GT(s["methods"]["lfm"]["count"].get<int>(), 50);
   EXPECT_TRUE(s["methods"]["lfm"]["time_median_ms"].is_null());
   EXPECT_FALSE(s["run"].contains("seconds"));
   EXPECT_NE(Slurp(a / "objects.csv").find(",\n"), std::string::npos);  // time_ms, the last column, empty

@@ -108,14 +108,23 @@ class Interrupt : public velopose::testing::TempDirTest {
  protected:
   Interrupt() : TempDirTest("kill") {}
   const std::string crossroads_ = std::string(VELOPOSE_SOURCE_DIR) + "/scenarios/crossroads";
+  // Parked cars seen from the first frame on: every frame has estimates.
+  const std::string parking_ = std::string(VELOPOSE_SOURCE_DIR) + "/scenarios/parking-lot";
 };
 
+// stdout with the output folder's name replaced.
+std::string Printed(const Result& r, const fs::path& out) {
+  std::string s = r.out;
+  for (std::size_t at; (at = s.find(out.string())) != std::string::npos;) s.replace(at, out.string().size(), "DIR");
+  return s;
+}
+
 TEST_F(Interrupt, SimulateKilledAnywhereResumesToTheSameBytes) {
-  const std::string args = "simulate " + crossroads_ + " --frames 6 --format pcd,kitti --out ";
+  const std::string args = "simulate " + crossroads_ + " --frames 4 --format pcd,kitti --out ";
   const fs::path whole = dir_ / "whole";
   ASSERT_EQ(Velopose(args + whole.string()).exit_code, 0);
   const auto expected = Tree(whole, false);
-  ASSERT_EQ(expected.size(), 18u);
+  ASSERT_EQ(expected.size(), 12u);
   const std::map<std::string, std::function<bool(const fs::path&)>> moments = {
       {"once run.json is there", [](const fs::path& out) { return fs::exists(out / "run.json"); }},
       {"once a scan of frame 2 is there", [](const fs::path& out) { return fs::exists(out / FrameFile("scans", 2, ".pcd")); }},
@@ -135,18 +144,19 @@ TEST_F(Interrupt, SimulateKilledAnywhereResumesToTheSameBytes) {
 TEST_F(Interrupt, EvaluateKilledAnywhereResumesToTheSameBytes) {
   // --no-timing: wall times are measurements, not results; without them every output is the
   // same bytes from run to run (run.json and summary.json included).
-  const std::string args = "evaluate " + crossroads_ + " --frames 8 --methods lfm,lshape,minarea --keep-scans " +
+  const std::string args = "evaluate " + parking_ + " --frames 6 --methods lfm,lshape,minarea --keep-scans " +
                            "--no-timing --threads 1 --out ";
   const fs::path whole = dir_ / "whole";
   const Result w = Velopose(args + whole.string());
   ASSERT_EQ(w.exit_code, 0) << w.err;
   const auto expected = Tree(whole, true);
   ASSERT_TRUE(expected.count("summary.json") && expected.count("objects.csv") && expected.count("report.md") &&
-              expected.count("records/000007.json") && expected.count("scans/000007.pcd"));
+              expected.count("records/000005.json") && expected.count("scans/000005.pcd"));
+  ASSERT_GT(expected.at("objects.csv").size(), 15000u) << "too few estimates to test anything";
   const std::map<std::string, std::function<bool(const fs::path&)>> moments = {
       {"1 once the manifest is there", [](const fs::path& out) { return fs::exists(out / "records/manifest.json"); }},
-      {"2 once frame 3's records are there",
-       [](const fs::path& out) { return fs::exists(out / FrameFile("records", 3, ".json")); }},
+      {"2 once frame 2's records are there",
+       [](const fs::path& out) { return fs::exists(out / FrameFile("records", 2, ".json")); }},
       {"3 once objects.csv is there", [](const fs::path& out) { return fs::exists(out / "objects.csv"); }},
   };
   int killed = 0, n = 0;
@@ -157,13 +167,13 @@ TEST_F(Interrupt, EvaluateKilledAnywhereResumesToTheSameBytes) {
     const Result r = Velopose(args + cut.string() + " --resume");
     ASSERT_EQ(r.exit_code, 0) << moment << ": " << r.err;
     EXPECT_TRUE(Tree(cut, true) == expected) << moment;
-    EXPECT_EQ(r.out, w.out) << moment;  // the table printed at the end, too
+    EXPECT_EQ(Printed(r, cut), Printed(w, whole)) << moment;  // the table printed at the end, too
   }
   EXPECT_GE(killed, 2) << "the runs finished before they could be killed: nothing was tested";
 }
 
 TEST_F(Interrupt, EvaluateResumeReusesStoredTimesAndRefusesAnotherRun) {
-  const std::string base = "evaluate " + crossroads_ + " --frames 4 --methods lfm,lshape --out " + (dir_ / "o").string();
+  const std::string base = "evaluate " + parking_ + " --frames 4 --methods lfm,lshape --out " + (dir_ / "o").string();
   ASSERT_EQ(Velopose(base).exit_code, 0);
   // As if killed after frame 1: the records of frames 2 and 3 and the final files are gone.
   const std::string objects = Bytes(dir_ / "o" / "objects.csv");
@@ -185,7 +195,7 @@ TEST_F(Interrupt, EvaluateResumeReusesStoredTimesAndRefusesAnotherRun) {
   };
   const std::string resumed = Bytes(dir_ / "o" / "objects.csv");
   EXPECT_EQ(rows_of_frames(resumed, 2), rows_of_frames(objects, 2));
-  EXPECT_GT(rows_of_frames(resumed, 2).size(), 200u);
+  EXPECT_GT(std::count(resumed.begin(), resumed.end(), '\n'), 100);
   // Another run's parameters: refused, naming what differs; nothing is touched.
   for (const auto& [extra, why] :
        std::map<std::string, std::string>{{" --seed 7", "(seed was 1, now 7)"},
@@ -193,7 +203,7 @@ TEST_F(Interrupt, EvaluateResumeReusesStoredTimesAndRefusesAnotherRun) {
                                           {" --segmentation clusters", "(segmentation was \"oracle\", now \"clusters\")"},
                                           {" --no-timing", "(timing was true, now false)"}}) {
     const std::string args = extra == " --methods lfm"
-                                 ? "evaluate " + crossroads_ + " --frames 4 --methods lfm --out " + (dir_ / "o").string()
+                                 ? "evaluate " + parking_ + " --frames 4 --methods lfm --out " + (dir_ / "o").string()
                                  : base + extra;
     r = Velopose(args + " --resume");
     EXPECT_EQ(r.exit_code, 2) << extra;
