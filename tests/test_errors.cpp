@@ -153,4 +153,14 @@ TEST_F(Errors, AScenarioOfTwoThousandVehicles) {
   EXPECT_LT(ChildrenPeakMb(), 2000.0);
 }
 
+// No silent zero output: a run in which nothing could be estimated says so.
+TEST_F(Errors, NothingEstimatedIsAWarningNotASilentEmptyTable) {
+  Write("far/scenario.yaml", "ego: {pose: [0, 0, 0]}\nstatic_vehicles: [{id: a, pose: [300, 0, 0]}]\nframes: 1\n");
+  const Result r = Velopose("evaluate " + (dir_ / "far").string() + " --out " + (dir_ / "o").string() + " --methods lshape");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("velopose evaluate: warning: nothing was estimated: no vehicle had --min-points points"),
+            std::string::npos) << r.err;
+  EXPECT_NE(r.out.find(": 0 estimates"), std::string::npos) << r.out;
+}
+
 }  // namespace

@@ -92,6 +92,10 @@ void PrepareOutput(const fs::path& out, bool overwrite) {
 int FinishEvaluation(const fs::path& out, const eval::Evaluator& evaluator, const std::string& title,
                      const nlohmann::json& run, const std::string& who, const Gate& gate,
                      const std::function<std::string()>& extra) {
+  if (evaluator.records().empty()) {  // not an error, but never a silent table of nothing
+    std::cerr << who << ": warning: nothing was estimated: no vehicle had --min-points points in any frame "
+              << "(more --frames, a lower --min-points, or a scenario with vehicles in view)\n";
+  }
   const auto summary = eval::Summarize(evaluator.records());
   eval::WriteObjectsCsv((out / "objects.csv").string(), evaluator.records());
   std::string why;
