@@ -124,6 +124,12 @@ int PrepareResume(const fs::path& out, const nlohmann::json& manifest, int frame
   if (fs::exists(out) && !fs::is_directory(out)) throw io::InputError(out.string() + ": exists and is not a folder");
   if (!fs::exists(out) || fs::is_empty(out)) return 0;  // killed before it wrote anything: start afresh
   const fs::path file = out / "records" / "manifest.json";
+  bool any_file = false;  // but temporaries
+  for (const auto& e : fs::recursive_directory_iterator(out)) {
+    const std::string name = e.path().filename().string();
+    any_file = any_file || (e.is_regular_file() && name.find(".tmp.") == std::string::npos);
+  }
+  if (!any_file) return 0;  // killed before the manifest was written: nothing to keep
   if (!fs::exists(file)) {
     throw io::InputError(out.string() + ": not an evaluate run that can be resumed (no records/manifest.json)");
   }
@@ -137,7 +143,7 @@ int PrepareResume(const fs::path& out, const nlohmann::json& manifest, int frame
                                           : "was " + was + ", now " + value.dump()) +
                          ")");
   }
-  io::RemoveTemporaries(out.string());
+  io::RemoveTemporaries(out.string());  // what the killed run was writing
   int k = 0;
   while (k < frames && fs::exists(RecordsFile(out, k))) ++k;
   return k;

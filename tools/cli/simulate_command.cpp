@@ -78,6 +78,7 @@ void RunOne(const io::ScenarioConfig& sc, const SimulateOptions& o, std::uint64_
       }
     }
   }
+  if (o.resume) io::RemoveTemporaries(out.string());  // what a killed run was writing
   nlohmann::json run = what;
   run["status"] = "running";
   io::WriteFileAtomically(run_file.string(), run.dump(1) + "\n");
@@ -162,7 +163,6 @@ int RunSimulate(const SimulateOptions& o) {
       int resume_from = 0;
       if (fs::exists(out) && !fs::is_empty(out)) {
         if (o.resume) {
-          io::RemoveTemporaries(out.string());  // what a killed run was writing
           resume_from = CompleteFrames(out, frames);
         } else if (!o.overwrite) {
           std::cerr << "velopose simulate: " << out.string()
