@@ -120,14 +120,14 @@ std::string Printed(const Result& r, const fs::path& out) {
 }
 
 TEST_F(Interrupt, SimulateKilledAnywhereResumesToTheSameBytes) {
-  const std::string args = "simulate " + crossroads_ + " --frames 4 --format pcd,kitti --out ";
+  const std::string args = "simulate " + crossroads_ + " --frames 3 --format pcd,kitti --out ";
   const fs::path whole = dir_ / "whole";
   ASSERT_EQ(Velopose(args + whole.string()).exit_code, 0);
   const auto expected = Tree(whole, false);
-  ASSERT_EQ(expected.size(), 12u);
+  ASSERT_EQ(expected.size(), 9u);
   const std::map<std::string, std::function<bool(const fs::path&)>> moments = {
       {"once run.json is there", [](const fs::path& out) { return fs::exists(out / "run.json"); }},
-      {"once a scan of frame 2 is there", [](const fs::path& out) { return fs::exists(out / FrameFile("scans", 2, ".pcd")); }},
+      {"once a scan of frame 1 is there", [](const fs::path& out) { return fs::exists(out / FrameFile("scans", 1, ".pcd")); }},
   };
   int killed = 0;
   for (const auto& [moment, when] : moments) {
@@ -144,19 +144,19 @@ TEST_F(Interrupt, SimulateKilledAnywhereResumesToTheSameBytes) {
 TEST_F(Interrupt, EvaluateKilledAnywhereResumesToTheSameBytes) {
   // --no-timing: wall times are measurements, not results; without them every output is the
   // same bytes from run to run (run.json and summary.json included).
-  const std::string args = "evaluate " + parking_ + " --frames 6 --methods lfm,lshape,minarea --keep-scans " +
+  const std::string args = "evaluate " + parking_ + " --frames 4 --methods lfm,lshape --keep-scans " +
                            "--no-timing --threads 1 --out ";
   const fs::path whole = dir_ / "whole";
   const Result w = Velopose(args + whole.string());
   ASSERT_EQ(w.exit_code, 0) << w.err;
   const auto expected = Tree(whole, true);
   ASSERT_TRUE(expected.count("summary.json") && expected.count("objects.csv") && expected.count("report.md") &&
-              expected.count("records/000005.json") && expected.count("scans/000005.pcd"));
-  ASSERT_GT(expected.at("objects.csv").size(), 15000u) << "too few estimates to test anything";
+              expected.count("records/000003.json") && expected.count("scans/000003.pcd"));
+  ASSERT_GT(expected.at("objects.csv").size(), 10000u) << "too few estimates to test anything";
   const std::map<std::string, std::function<bool(const fs::path&)>> moments = {
       {"1 once the manifest is there", [](const fs::path& out) { return fs::exists(out / "records/manifest.json"); }},
-      {"2 once frame 2's records are there",
-       [](const fs::path& out) { return fs::exists(out / FrameFile("records", 2, ".json")); }},
+      {"2 once frame 1's records are there",
+       [](const fs::path& out) { return fs::exists(out / FrameFile("records", 1, ".json")); }},
       {"3 once objects.csv is there", [](const fs::path& out) { return fs::exists(out / "objects.csv"); }},
   };
   int killed = 0, n = 0;

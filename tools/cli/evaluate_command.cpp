@@ -1,6 +1,7 @@
 // velopose evaluate SCENARIO --out DIR: the closed loop. The scenario is simulated, every
 // labelled vehicle with enough points is segmented and estimated by each method, and the
-// estimates are scored against the exact truth: DIR/summary.json, objects.csv, report.md, plots/.
+// estimates are scored against the exact truth: DIR/summary.json, objects.csv, report.md, plots/,
+// and per frame DIR/records/NNNNNN.json, from which --resume finishes an interrupted run.
 #include <unistd.h>
 
 #include <algorithm>
