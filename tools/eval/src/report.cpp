@@ -356,7 +356,7 @@ bool WritePlots(const std::string& dir, const std::vector<EstimateRecord>& recor
   // gnuplot writes its PNGs as it draws: it is given the script with temporary names (on its
   // stdin), which are renamed into place once it succeeded, so a run killed while it draws
   // leaves no half-written picture under a final name.
-  const std::string suffix = ".tmp." + std::to_string(::getpid());
+  const std::string suffix = io::TemporaryName("");  // ".tmp.PID", as every other writer
   std::string script = gp.str();
   const std::vector<std::string> pngs = {"errors_by_frame.png", "error_cdf.png", "errors_by_range.png"};
   for (const std::string& png : pngs) {
