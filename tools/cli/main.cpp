@@ -73,5 +73,8 @@ int main(int argc, char** argv) {
   } catch (const std::exception& e) {
     std::cerr << "velopose: internal error: " << e.what() << "\n";
     return velopose::cli::kExitInternal;
+  } catch (...) {  // one line, never std::terminate's abort and core dump
+    std::cerr << "velopose: internal error: an exception that is not a std::exception\n";
+    return velopose::cli::kExitInternal;
   }
 }
