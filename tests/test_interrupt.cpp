@@ -53,14 +53,17 @@ std::map<std::string, std::string> Tree(const fs::path& root, bool with_run_json
 }
 
 // Starts `velopose args` (stdout and stderr to /dev/null), waits until `moment` holds (polled
-// every millisecond) and kills it with SIGKILL. Returns false if it had finished before.
+// every millisecond) and kills it and its children with SIGKILL. Returns false if it had
+// finished before.
 bool KillWhen(const std::string& args, const std::function<bool()>& moment) {
   const pid_t pid = ::fork();
   if (pid == 0) {
+    ::setpgid(0, 0);  // its own group, killed with its children (netconvert, gnuplot) as a scheduler does
     const std::string cmd = std::string("exec ") + VELOPOSE_BINARY + " " + args + " > /dev/null 2>&1";
     ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
     ::_exit(127);
   }
+  ::setpgid(pid, pid);  // also here: whichever of the two runs first
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(300);
   int status = 0;
   while (!moment() && std::chrono::steady_clock::now() < deadline) {
@@ -68,7 +71,7 @@ bool KillWhen(const std::string& args, const std::function<bool()>& moment) {
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
   const bool running = ::waitpid(pid, &status, WNOHANG) == 0;
-  ::kill(pid, SIGKILL);
+  ::kill(-pid, SIGKILL);
   ::waitpid(pid, &status, 0);
   return running;
 }
