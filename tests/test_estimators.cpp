@@ -4,7 +4,6 @@
 #include <cmath>
 #include <limits>
 #include <memory>
-#include <random>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -370,10 +369,11 @@ TEST(Estimators, TenMillionPointsAreThinnedToMaxPoints) {
   big.points.clear();
   big.points.reserve(10000000);
   const std::size_t repeats = (10000000 + seen.points.size() - 1) / seen.points.size();
-  std::uniform_real_distribution<float> jitter(-5e-4f, 5e-4f);
   while (big.points.size() < 10000000) {
-    const Eigen::Vector3f& p = seen.points[big.points.size() / repeats];
-    big.points.push_back(p + Eigen::Vector3f(jitter(rng), jitter(rng), 0.0f));
+    const std::size_t i = big.points.size();
+    const float jx = 1e-6f * static_cast<float>(i * 7919 % 1000) - 5e-4f;  // a cheap deterministic jitter
+    const float jy = 1e-6f * static_cast<float>(i * 104729 % 1000) - 5e-4f;
+    big.points.push_back(seen.points[i / repeats] + Eigen::Vector3f(jx, jy, 0.0f));
   }
   EstimatorParams params;
   for (const std::string& m : BuiltIns()) {
