@@ -63,9 +63,9 @@ void RunOne(const io::ScenarioConfig& sc, const SimulateOptions& o, std::uint64_
   // The sensor and the traffic first: a bad calibration, sensor key or SUMO file fails before
   // anything is written.
   ScenarioRunner runner(sc, seed, out / "net", o.traci_port);
-  fs::create_directories(out / "scans");
-  fs::create_directories(out / "labels");
-  if (kitti) fs::create_directories(out / "kitti" / "velodyne");
+  io::CreateOutputFolder((out / "scans").string());
+  io::CreateOutputFolder((out / "labels").string());
+  if (kitti) io::CreateOutputFolder((out / "kitti" / "velodyne").string());
   // What the run is; a resumed run must be the same run.
   const nlohmann::json what = {{"scenario", sc.dir}, {"seed", seed}, {"frames_asked", frames}, {"formats", o.formats},
                                {"return_model", sim::ToString(sc.return_model)}};
@@ -80,6 +80,7 @@ void RunOne(const io::ScenarioConfig& sc, const SimulateOptions& o, std::uint64_
       }
     }
   }
+  if (o.resume) io::RemoveTemporaries(out.string());  // what a killed run was writing
   nlohmann::json run = what;
   run["status"] = "running";
   io::WriteFileAtomically(run_file.string(), run.dump(1) + "\n");
