@@ -53,6 +53,29 @@ TEST(Cli, EstimatesTheBundledExamplesNearTheirTruth) {
   }
 }
 
+// lfm-given-size takes the size on the command line, as a recognition step would give it; without
+// one the run is refused before any file is read.
+TEST(Cli, GivenSizeNeedsSizeAndUsesIt) {
+  const std::string file = kExamples + "/car_corner_15m.pcd";
+  Result r = Velopose("estimate " + file + " --method lfm-given-size");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--size"), std::string::npos) << r.err;
+  EXPECT_TRUE(r.out.empty()) << r.out;
+  const Result a = Velopose("estimate " + file + " --method lfm-given-size --size 4.8 1.8");
+  const Result b = Velopose("estimate " + file + " --method lfm");
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  const nlohmann::json la = Lines(a.out).at(0), lb = Lines(b.out).at(0);
+  // The paper's own 4.8 x 1.8 m: the same answer as lfm, bit for bit.
+  EXPECT_EQ(la["x"], lb["x"]);
+  EXPECT_EQ(la["yaw"], lb["yaw"]);
+  // A size that does not fit the points (a 12 m bus) moves the centre along the length.
+  const Result c = Velopose("estimate " + file + " --method lfm-given-size --size 12 2.55");
+  ASSERT_EQ(c.exit_code, 0) << c.err;
+  const nlohmann::json lc = Lines(c.out).at(0);
+  EXPECT_GT(std::hypot(lc["x"].get<double>() - la["x"].get<double>(), lc["y"].get<double>() - la["y"].get<double>()), 1.0);
+}
+
 TEST(Cli, ExamplesAreReproducibleFromTheirGenerator) {
   const fs::path dir = fs::temp_directory_path() / ("velopose_examples_" + std::to_string(::getpid()));
   fs::create_directories(dir);

@@ -23,6 +23,7 @@ struct EstimateOptions {
   std::uint64_t seed = 1;
   std::string params_file;
   bool print_params = false;
+  std::vector<double> size;  // --size L W: the vehicle's length and width (lfm-given-size)
 };
 
 // JSON has no NaN or Inf: write null for them.
@@ -44,6 +45,10 @@ int RunEstimate(const EstimateOptions& o) {
   }
   if (o.clouds.empty()) {
     std::cerr << "velopose estimate: no CLOUD given (see --help)\n";
+    return kExitBadInput;
+  }
+  if (o.method == "lfm-given-size" && o.size.size() != 2) {
+    std::cerr << "velopose estimate: --method lfm-given-size needs the vehicle's size: --size LENGTH WIDTH (m)\n";
     return kExitBadInput;
   }
   std::string error;
@@ -72,6 +77,10 @@ int RunEstimate(const EstimateOptions& o) {
     cluster.virtual_scan = std::make_shared<estimator::VirtualScan>(
         estimator::BuildVirtualScan(cluster.points, cluster.sensor_origin, estimator::VirtualScanParams{}));
     // Each file gets a generator seeded alike: its estimate does not depend on the other files.
+    if (o.size.size() == 2) {
+      cluster.length = o.size[0];
+      cluster.width = o.size[1];
+    }
     estimator::Rng rng(o.seed);
     const auto t0 = std::chrono::steady_clock::now();
     const estimator::PoseEstimate e = est->Estimate(cluster, rng);
@@ -113,6 +122,10 @@ void AddEstimateCommand(CLI::App& app, Runner* run) {
       ->capture_default_str();
   cmd->add_option("--params", o->params_file,
                   "YAML file of estimator parameters (see --print-params for every key and its default)");
+  cmd->add_option("--size", o->size,
+                  "The vehicle's length and width [m], as a recognition step would give them (method lfm-given-size)")
+      ->expected(2)
+      ->check(CLI::Range(0.1, 50.0));
   cmd->add_flag("--print-params", o->print_params, "Print the parameters in effect as YAML and exit if no CLOUD");
   // Runs only when this subcommand was the one given.
   cmd->callback([o, run]() { *run = [o]() { return RunEstimate(*o); }; });
