@@ -24,10 +24,7 @@ namespace fs = std::filesystem;
 using velopose::testing::Result;
 using velopose::testing::Velopose;
 
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string((std::istreambuf_iterator<char>(in)), {});
-}
+std::string Slurp(const fs::path& p) { return velopose::testing::FileBytes(p); }
 
 nlohmann::json Summary(const fs::path& dir) { return nlohmann::json::parse(Slurp(dir / "summary.json")); }
 

@@ -27,10 +27,7 @@ namespace fs = std::filesystem;
 using velopose::testing::Result;
 using velopose::testing::Velopose;
 
-std::string Bytes(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string((std::istreambuf_iterator<char>(in)), {});
-}
+std::string Bytes(const fs::path& p) { return velopose::testing::FileBytes(p); }
 
 bool IsTemporary(const fs::path& p) {
   const std::string name = p.filename().string();

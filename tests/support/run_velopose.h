@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <string>
 
@@ -33,6 +34,12 @@ inline Result Velopose(const std::string& args) {
   e << in.rdbuf();
   std::filesystem::remove(err);
   return {status != -1 && WIFEXITED(status) ? WEXITSTATUS(status) : -1, out, e.str()};
+}
+
+// A file's whole contents, bytes as they are ("" when it cannot be read).
+inline std::string FileBytes(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), {});
 }
 
 }  // namespace velopose::testing
