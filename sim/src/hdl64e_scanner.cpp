@@ -67,13 +67,9 @@ inline double NormalQuantile(double p) {
 // usual case), the tails lane by lane in double.
 inline void NormalQuantile4(const float u[4], float z[4]) {
   constexpr float low = 0.02425f;
-  alignas(16) float q[4];
-  bool tail = false;
-  for (int j = 0; j < 4; ++j) {
-    q[j] = u[j] - 0.5f;
-    tail |= u[j] < low || u[j] > 1 - low;
-  }
-  const __m128 vq = _mm_load_ps(q), r = _mm_mul_ps(vq, vq);
+  const __m128 vu = _mm_loadu_ps(u);
+  const bool tail = _mm_movemask_ps(_mm_or_ps(_mm_cmplt_ps(vu, _mm_set1_ps(low)), _mm_cmpgt_ps(vu, _mm_set1_ps(1 - low)))) != 0;
+  const __m128 vq = _mm_sub_ps(vu, _mm_set1_ps(0.5f)), r = _mm_mul_ps(vq, vq);
   auto horner = [&](const float* c, int n, __m128 x) {
     __m128 acc = _mm_set1_ps(c[0]);
     for (int i = 1; i < n; ++i) acc = _mm_add_ps(_mm_mul_ps(acc, x), _mm_set1_ps(c[i]));
@@ -653,6 +649,12 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
         const int column = c0 + k;
         if (column >= columns) break;
         const int L = 4 * k;
+        // Four lanes that all missed (sky, or nothing within range) return nothing: skip their
+        // lookups, draws and arithmetic. (All-ones is RTC_INVALID_GEOMETRY_ID.)
+        if ((rh.hit.geomID[L] & rh.hit.geomID[L + 1] & rh.hit.geomID[L + 2] & rh.hit.geomID[L + 3]) ==
+            RTC_INVALID_GEOMETRY_ID) {
+          continue;
+        }
         alignas(16) float refl[4], cos0[4], sin0[4], turn[4], drop[4], unoise[4], z[4] = {0.f, 0.f, 0.f, 0.f};
         std::uint64_t ray_bits[4];
         const Surface* sf[4];
@@ -671,8 +673,9 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
           // decide the drop-out, 24 the noise.
           const std::uint64_t bits = SplitMix64(seed_key + static_cast<std::uint64_t>(column) * 64 + b0 + j);
           ray_bits[j] = bits;  // bits 24-35: the calibrated model's fading
-          drop[j] = static_cast<float>(bits >> 40) * 0x1.0p-24f;
-          unoise[j] = (static_cast<float>(bits & 0xFFFFFFu) + 0.5f) * 0x1.0p-24f;  // (0, 1)
+          // (24-bit values: converted through int32, exactly, without the unsigned 64-bit path.)
+          drop[j] = static_cast<float>(static_cast<std::int32_t>(bits >> 40)) * 0x1.0p-24f;
+          unoise[j] = (static_cast<float>(static_cast<std::int32_t>(bits & 0xFFFFFFu)) + 0.5f) * 0x1.0p-24f;  // (0, 1)
         }
         if (p.range_noise) NormalQuantile4(unoise, z);
         const __m128 tfar = _mm_loadu_ps(&rh.ray.tfar[L]);
@@ -754,12 +757,14 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
         _mm_store_ps(px, _mm_add_ps(_mm_loadu_ps(t), _mm_mul_ps(measured, _mm_loadu_ps(t + 192))));
         _mm_store_ps(py, _mm_add_ps(_mm_loadu_ps(t + 64), _mm_mul_ps(measured, _mm_loadu_ps(t + 256))));
         _mm_store_ps(pz, _mm_add_ps(_mm_loadu_ps(t + 128), _mm_mul_ps(measured, _mm_loadu_ps(t + 320))));
-        _mm_store_ps(pi, intensity);
+        // Rounded to the nearest integer, floor(i + 0.5): the intensity of a passing lane is >= 0,
+        // so the floor is the truncation (SSE2 has no floor; std::floor here is a libm sequence).
+        _mm_store_ps(pi, _mm_cvtepi32_ps(_mm_cvttps_epi32(_mm_add_ps(intensity, _mm_set1_ps(0.5f)))));
         const float time = static_cast<float>(model_.firing_time(column));
         for (int j = 0; j < 4; ++j) {
           if (!(mask & (1 << j))) continue;
           const std::size_t ring = b0 + static_cast<std::size_t>(j);
-          found[k][ring] = {px[j], py[j], pz[j], std::floor(pi[j] + 0.5f), static_cast<std::uint16_t>(ring), time,
+          found[k][ring] = {px[j], py[j], pz[j], pi[j], static_cast<std::uint16_t>(ring), time,
                             sf[j]->label};
           has[k] |= std::uint64_t{1} << ring;
           if (sf[j]->vehicle >= 0) {  // points and the sum of their firing columns, per vehicle
