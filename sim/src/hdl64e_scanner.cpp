@@ -21,6 +21,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstddef>
 #include <limits>
 #include <map>
 #include <unordered_map>
@@ -535,6 +536,8 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
     // glass from glass_z0 to glass_z1); the static world has none.
     float trim_z = -1, glass_z0 = 1e30f, glass_z1 = 1e30f;
   };
+  // reflectivity, cos0, sin0 and turn are loaded as one row of four floats.
+  static_assert(offsetof(Surface, turn) == offsetof(Surface, reflectivity) + 3 * sizeof(float), "Surface layout");
   std::vector<Surface> surface_of;
   for (unsigned id : scene_->instance_ids()) surface_of.resize(std::max<std::size_t>(surface_of.size(), id + 1));
   surface_of.resize(std::max<std::size_t>(surface_of.size(), scene_->static_instance() + 1));
@@ -655,7 +658,7 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
             RTC_INVALID_GEOMETRY_ID) {
           continue;
         }
-        alignas(16) float refl[4], cos0[4], sin0[4], turn[4], drop[4], unoise[4], z[4] = {0.f, 0.f, 0.f, 0.f};
+        alignas(16) float refl[4], drop[4], unoise[4], z[4] = {0.f, 0.f, 0.f, 0.f};
         std::uint64_t ray_bits[4];
         const Surface* sf[4];
         for (int j = 0; j < 4; ++j) {
@@ -666,9 +669,6 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
           // firing time (the scale keeps a box face's normal).
           sf[j] = &surface_of[hit ? rh.hit.instID[0][lane] : static_instance];
           refl[j] = !hit ? 0.f : sf[j]->reflectivity >= 0 ? sf[j]->reflectivity : static_reflectivity[rh.hit.primID[lane]];
-          cos0[j] = sf[j]->cos0;
-          sin0[j] = sf[j]->sin0;
-          turn[j] = sf[j]->turn;
           // One counter-based draw per ray (beams are in ring order: ring = b0 + j): 24 bits
           // decide the drop-out, 24 the noise.
           const std::uint64_t bits = SplitMix64(seed_key + static_cast<std::uint64_t>(column) * 64 + b0 + j);
@@ -678,17 +678,22 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
           unoise[j] = (static_cast<float>(static_cast<std::int32_t>(bits & 0xFFFFFFu)) + 0.5f) * 0x1.0p-24f;  // (0, 1)
         }
         if (p.range_noise) NormalQuantile4(unoise, z);
+        // The surfaces' yaw at the spin's start and turn over it, one lane each: rows of four
+        // floats (reflectivity, cos0, sin0, turn) of the surface table, transposed.
+        __m128 vrefl0 = _mm_loadu_ps(&sf[0]->reflectivity), vc0 = _mm_loadu_ps(&sf[1]->reflectivity);
+        __m128 vs0 = _mm_loadu_ps(&sf[2]->reflectivity), vturn = _mm_loadu_ps(&sf[3]->reflectivity);
+        _MM_TRANSPOSE4_PS(vrefl0, vc0, vs0, vturn);
+        (void)vrefl0;  // the reflectivity is taken lane by lane above (the static mesh's per triangle)
         const __m128 tfar = _mm_loadu_ps(&rh.ray.tfar[L]);
         const __m128 nx = _mm_loadu_ps(&rh.hit.Ng_x[L]), ny = _mm_loadu_ps(&rh.hit.Ng_y[L]), nz = _mm_loadu_ps(&rh.hit.Ng_z[L]);
         const __m128 norm2 = _mm_max_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(nx, nx), _mm_mul_ps(ny, ny)), _mm_mul_ps(nz, nz)),
                                         _mm_set1_ps(1e-30f));
         const __m128 inv = _mm_div_ps(_mm_set1_ps(1.f), _mm_sqrt_ps(norm2));
         // The yaw change since the spin's start, by its series (a few degrees at most).
-        const __m128 a = _mm_mul_ps(_mm_set1_ps(static_cast<float>(s_col[k])), _mm_load_ps(turn));
+        const __m128 a = _mm_mul_ps(_mm_set1_ps(static_cast<float>(s_col[k])), vturn);
         const __m128 a2 = _mm_mul_ps(a, a);
         const __m128 ca = _mm_sub_ps(_mm_set1_ps(1.f), _mm_mul_ps(_mm_set1_ps(0.5f), a2));
         const __m128 sa = _mm_sub_ps(a, _mm_mul_ps(_mm_mul_ps(a2, a), _mm_set1_ps(1.f / 6)));
-        const __m128 vc0 = _mm_load_ps(cos0), vs0 = _mm_load_ps(sin0);
         const __m128 c = _mm_sub_ps(_mm_mul_ps(vc0, ca), _mm_mul_ps(vs0, sa));
         const __m128 sn = _mm_add_ps(_mm_mul_ps(vs0, ca), _mm_mul_ps(vc0, sa));
         const __m128 wx = _mm_mul_ps(inv, _mm_sub_ps(_mm_mul_ps(c, nx), _mm_mul_ps(sn, ny)));
