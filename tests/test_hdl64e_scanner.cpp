@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 #include <xmmintrin.h>
 
+#include "support/scan_bytes.h"
 #include "velopose/io/calibration_yaml.h"
 #include "velopose/sim/hdl64e_scanner.h"
 
@@ -229,19 +230,8 @@ std::vector<ScanPoint> Busy(std::uint64_t seed, int threads) {
   return scanner.Spin(s, e, seed, 0, threads).points;
 }
 
-// The bytes a scan file holds: every field of every point (not the struct's padding).
-std::string Bytes(const std::vector<ScanPoint>& points) {
-  std::string s;
-  for (const ScanPoint& p : points) {
-    for (const void* f : {static_cast<const void*>(&p.x), static_cast<const void*>(&p.y), static_cast<const void*>(&p.z),
-                          static_cast<const void*>(&p.intensity), static_cast<const void*>(&p.time),
-                          static_cast<const void*>(&p.label)}) {
-      s.append(static_cast<const char*>(f), 4);
-    }
-    s.append(reinterpret_cast<const char*>(&p.ring), 2);
-  }
-  return s;
-}
+// The bytes a scan file holds (support/scan_bytes.h).
+std::string Bytes(const std::vector<ScanPoint>& points) { return velopose::testing::ScanBytes(points); }
 
 TEST(Hdl64eScanner, SameSeedSameBytesOnOneThreadAndTwo) {
   const std::string a = Bytes(Busy(5, 1)), b = Bytes(Busy(5, 2)), c = Bytes(Busy(6, 2));

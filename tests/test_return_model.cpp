@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "support/run_velopose.h"
+#include "support/scan_bytes.h"
 #include "velopose/io/calibration_yaml.h"
 #include "velopose/io/scenario_yaml.h"
 #include "velopose/sim/hdl64e_scanner.h"
@@ -173,20 +174,9 @@ TEST(ReturnModel, TheGlassBandReturnsAtTheDocumentedRate) {
   EXPECT_EQ(count(with, 0.0, 0.28), count(without, 0.0, 0.28));
 }
 
-// The fields' bytes (not the struct's padding).
-std::string Bytes(const Scan& scan) {
-  std::string s;
-  for (const ScanPoint& p : scan.points) {
-    for (const void* f : {static_cast<const void*>(&p.x), static_cast<const void*>(&p.y), static_cast<const void*>(&p.z),
-                          static_cast<const void*>(&p.intensity), static_cast<const void*>(&p.time),
-                          static_cast<const void*>(&p.label)}) {
-      s.append(static_cast<const char*>(f), 4);
-    }
-    s.append(reinterpret_cast<const char*>(&p.ring), 2);
-  }
-  return s;
+bool SameBytes(const Scan& x, const Scan& y) {
+  return !x.points.empty() && velopose::testing::ScanBytes(x.points) == velopose::testing::ScanBytes(y.points);
 }
-bool SameBytes(const Scan& x, const Scan& y) { return !x.points.empty() && Bytes(x) == Bytes(y); }
 
 TEST(ReturnModel, SameSeedSameBytesOnOneThreadAndTwoAndAnotherSeedDiffers) {
   Hdl64eParams p;  // noise and drop-out on

@@ -32,6 +32,16 @@ bool MinAreaRectPose(const PointsXY& points, Pose2* pose, double* long_side, dou
 
 namespace {
 
+// The highest z of the cluster's valid points (those PreparePoints keeps), -inf when none.
+double HighestValidZ(const Cluster& cluster, double max_abs_coordinate) {
+  double top = -std::numeric_limits<double>::infinity();
+  for (const Eigen::Vector3f& p : cluster.points) {
+    if (p.allFinite() && std::abs(p.x()) <= max_abs_coordinate && std::abs(p.y()) <= max_abs_coordinate)
+      top = std::max(top, static_cast<double>(p.z()));
+  }
+  return top;
+}
+
 ScalingSeriesParams FlipSearchParams(const EstimatorParams& p) {
   ScalingSeriesParams s = p.search;
   s.initial_yaw_radius = std::min(p.flip_check.yaw_radius, s.initial_yaw_radius);
@@ -146,13 +156,8 @@ PoseEstimate LikelihoodFieldEstimator::EstimateWith(const Cluster& cluster, Rng&
 std::size_t LikelihoodFieldEstimator::SeeThroughShift(const Cluster& cluster, const PointsXY& points,
                                                        const PoseScorer& score, ScalingSeriesResult* result) const {
   const SeeThroughParams& st = params_.see_through;
-  double z_top = -std::numeric_limits<double>::infinity();
-  for (const Eigen::Vector3f& p : cluster.points) {
-    if (p.allFinite() && std::abs(p.x()) <= params_.max_abs_coordinate && std::abs(p.y()) <= params_.max_abs_coordinate)
-      z_top = std::max(z_top, static_cast<double>(p.z()));
-  }
   const double z_low = cluster.ground_z + st.height_margin;
-  z_top -= st.height_margin;
+  const double z_top = HighestValidZ(cluster, params_.max_abs_coordinate) - st.height_margin;
   if (!(z_top > z_low)) return 0;
   const RangeImage& image = *cluster.range_image;
   const double length = params_.model.length, width = params_.model.width;
@@ -219,13 +224,9 @@ PoseEstimate SizedLikelihoodFieldEstimator::DoEstimate(const Cluster& cluster, R
   double best = -std::numeric_limits<double>::infinity();
   std::size_t evaluated = 0;
   // The vehicle's height, when the ground is known: the highest valid point above it.
-  double top = -std::numeric_limits<double>::infinity();
-  if (std::isfinite(cluster.ground_z)) {
-    for (const Eigen::Vector3f& p : cluster.points) {
-      if (p.allFinite() && std::abs(p.x()) <= params_.max_abs_coordinate && std::abs(p.y()) <= params_.max_abs_coordinate)
-        top = std::max(top, static_cast<double>(p.z()) - cluster.ground_z);
-    }
-  }
+  const double top = std::isfinite(cluster.ground_z)
+                         ? HighestValidZ(cluster, params_.max_abs_coordinate) - cluster.ground_z
+                         : -std::numeric_limits<double>::infinity();
   // The extremes, for a height no class admits.
   std::size_t tallest = 0;
   for (std::size_t k = 0; k < classes_.size(); ++k) {

@@ -12,6 +12,17 @@
 namespace velopose::estimator {
 namespace {
 
+// The points' mean, in double.
+Eigen::Vector2d Centroid(const PointsXY& points) {
+  double mx = 0, my = 0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    mx += points.x[i];
+    my += points.y[i];
+  }
+  const double n = static_cast<double>(points.size());
+  return {mx / n, my / n};
+}
+
 // The valid points both methods fit: not voxelised, since the criteria count returns (a face
 // seen edge-on should weigh by its points, as in the paper's laser scans).
 PreparedPoints ValidPoints(const Cluster& cluster, const EstimatorParams& params) {
@@ -193,13 +204,8 @@ LShapeFit FitLShape(const PointsXY& points, const LShapeParams& params) {
   // Centre the points (in double) first: the projections then stay within the cluster's extent,
   // so float keeps them to a micrometre at any range, and mean(C1) = mean(C2) = 0 at every
   // heading, which the edge choice below relies on.
-  double mx = 0, my = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    mx += points.x[i];
-    my += points.y[i];
-  }
-  mx /= static_cast<double>(n);
-  my /= static_cast<double>(n);
+  const Eigen::Vector2d mean = Centroid(points);
+  const double mx = mean.x(), my = mean.y();
   std::vector<float> xs(n), ys(n);
   for (std::size_t i = 0; i < n; ++i) {
     xs[i] = static_cast<float>(points.x[i] - mx);
@@ -306,13 +312,8 @@ PoseEstimate PcaBoxEstimator::DoEstimate(const Cluster& cluster, Rng& /*rng: clo
   if (TooFewPoints(prep, params_, &e)) return e;
   const PointsXY& p = prep.points;
   const std::size_t n = p.size();
-  double mx = 0, my = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    mx += p.x[i];
-    my += p.y[i];
-  }
-  mx /= static_cast<double>(n);
-  my /= static_cast<double>(n);
+  const Eigen::Vector2d mean = Centroid(p);
+  const double mx = mean.x(), my = mean.y();
   double sxx = 0, syy = 0, sxy = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const double dx = p.x[i] - mx, dy = p.y[i] - my;

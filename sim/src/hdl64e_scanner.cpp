@@ -31,14 +31,8 @@
 namespace velopose::sim {
 namespace {
 
-// Counter-based random numbers: a draw depends only on the seed and the ray's index, never on
-// which thread traced it or in what order.
-inline std::uint64_t SplitMix64(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
+// Counter-based random numbers (SplitMix64, types.h): a draw depends only on the seed and the
+// ray's index, never on which thread traced it or in what order.
 inline double Unit(std::uint64_t bits) { return static_cast<double>(bits >> 11) * 0x1.0p-53; }
 
 // Standard normal quantile, Acklam's rational approximation (relative error < 1.2e-9): a

@@ -4,15 +4,10 @@
 #include <cmath>
 #include <sstream>
 
+#include "velopose/sim/types.h"
+
 namespace velopose::sim {
 namespace {
-
-std::uint64_t Mix(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
 
 // Standard normal quantile by bisection on erfc (only for building tables: not per ray).
 double InverseNormal(double u) {
@@ -92,7 +87,7 @@ bool VehicleAppearance::Validate(std::string* error) const {
 double PaintReflectivity(const VehicleAppearance& a, std::uint32_t id, std::uint64_t seed) {
   double total = 0;
   for (const PaintShare& s : a.paints) total += s.share;
-  const double u = static_cast<double>(Mix(Mix(seed) ^ (0xA5A5A5A5ull + id)) >> 11) * 0x1.0p-53 * total;
+  const double u = static_cast<double>(SplitMix64(SplitMix64(seed) ^ (0xA5A5A5A5ull + id)) >> 11) * 0x1.0p-53 * total;
   double acc = 0;
   for (const PaintShare& s : a.paints) {
     acc += s.share;

@@ -7,20 +7,12 @@
 #include <tbb/parallel_for.h>
 
 #include "velopose/eval/exec_estimator.h"
+#include "velopose/sim/types.h"
 
 namespace velopose::eval {
-namespace {
-
-std::uint64_t SplitMix64(std::uint64_t z) {
-  z += 0x9E3779B97F4A7C15ull;
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
-
-}  // namespace
 
 std::uint64_t EstimateSeed(std::uint64_t seed, int frame, std::uint32_t object_id, std::size_t method_index) {
+  using sim::SplitMix64;  // velopose/sim/types.h
   return SplitMix64(SplitMix64(SplitMix64(seed) ^ static_cast<std::uint64_t>(frame)) ^
                     (static_cast<std::uint64_t>(object_id) << 8 | method_index));
 }

@@ -3,6 +3,7 @@
 // y north; sensor x forward, y left, z up; metres, seconds, radians; yaw counter-clockwise).
 
 #include <cmath>
+#include <cstdint>
 
 namespace velopose::sim {
 
@@ -22,5 +23,14 @@ PlanarPose Relative(const PlanarPose& frame, const PlanarPose& p);
 PlanarPose Compose(const PlanarPose& frame, const PlanarPose& p);
 
 double WrapAngle(double a);  // into (-pi, pi]
+
+// SplitMix64's finaliser: counter-based random bits, so a draw depends only on its key (seed,
+// ray, vehicle, ...), never on which thread made it or in what order.
+inline std::uint64_t SplitMix64(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
 
 }  // namespace velopose::sim
