@@ -165,7 +165,8 @@ std::size_t LikelihoodFieldEstimator::SeeThroughShift(const Cluster& cluster, co
   int best_rays = SeeThroughRays(image, start, length, width, z_low, z_top, st.range_tolerance);
   if (best_rays == 0) return 0;
   const int real = num_levels() - 1;
-  const double floor = score(start, real) - st.margin * alpha_ * static_cast<double>(points.size());
+  // result->score is `start`'s score under the real model (ScalingSeriesResult).
+  const double floor = result->score - st.margin * alpha_ * static_cast<double>(points.size());
   const double c = std::cos(start.yaw), s = std::sin(start.yaw);
   Pose2 best = start;
   double best_shift = 0.0;
@@ -194,7 +195,7 @@ std::size_t LikelihoodFieldEstimator::SeeThroughShift(const Cluster& cluster, co
   };
   sweep(start, st.step, length, width);
   if (best_shift > 0.0) sweep(best, 0.2 * st.step, st.step, st.step);
-  if (best.x != start.x || best.y != start.y) {
+  if (best_shift > 0.0) {
     result->best = best;
     result->score = score(best, real);
   }
