@@ -111,6 +111,7 @@ void ExpectRivalsEqual(const estimator::EstimatorParams& a, const estimator::Est
   EXPECT_EQ(a.size_classes.height_tolerance, b.size_classes.height_tolerance);
   EXPECT_EQ(a.size_classes.max_elevation_deg, b.size_classes.max_elevation_deg);
   EXPECT_EQ(a.size_classes.elevation_margin_deg, b.size_classes.elevation_margin_deg);
+  EXPECT_EQ(a.size_classes.range_tolerance, b.size_classes.range_tolerance);
   EXPECT_EQ(a.flip_check.enabled, b.flip_check.enabled);
   EXPECT_EQ(a.flip_check.margin, b.flip_check.margin);
   EXPECT_EQ(a.flip_check.yaw_radius, b.flip_check.yaw_radius);
@@ -143,6 +144,7 @@ TEST(EstimatorParamsYaml, RoundTripsTheRivalsSections) {
   p.size_classes.height_tolerance = 0.2;
   p.size_classes.max_elevation_deg = 2.5;
   p.size_classes.elevation_margin_deg = 0.25;
+  p.size_classes.range_tolerance = 0.4;
   p.flip_check.enabled = false;
   p.flip_check.margin = 0.2;
   p.flip_check.yaw_radius = 0.3;

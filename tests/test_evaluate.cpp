@@ -315,8 +315,9 @@ TEST_F(Evaluate, CrowdedCrossroadsOccludedVehicles) {
                 asked[m], 100.0 * within[m] / asked[m], 100.0 * not_visible[m] / asked[m]);
   }
   EXPECT_GE(not_visible["petrovskaya"], 0.99 * asked["petrovskaya"]);
+  // The contract, with the size given (Algorithm 1 takes L) and with it estimated from the scan.
   EXPECT_GE(within["lfm-given-size"], 0.80 * asked["lfm-given-size"]);
-  EXPECT_GE(within["lfm-sized"], 0.70 * asked["lfm-sized"]);
+  EXPECT_GE(within["lfm-sized"], 0.80 * asked["lfm-sized"]);
   EXPECT_GE(within["lfm"], 0.50 * asked["lfm"]);
 }
 

@@ -13,78 +13,26 @@
 #include "velopose/estimator/pose_estimator.h"
 #include "velopose/estimator/range_image.h"
 #include "velopose/estimator/virtual_scan.h"
+#include "support/box_scan.h"
 
 namespace velopose::estimator {
 namespace {
 
-constexpr double kSensorHeight = 1.73;  // [m] above the ground
+using test::Box;
+using test::kSensorHeight;
 constexpr double kDeg = M_PI / 180.0;
-
-struct Box {
-  Pose2 pose;
-  double length, width, height;  // [m]; from the ground up
-};
-
-// The xy distance along the ray (azimuth a, tan(elevation) te) from the sensor to where it enters
-// `box`, or +infinity.
-double Enter(const Box& box, double a, double te) {
-  const double c = std::cos(box.pose.yaw), s = std::sin(box.pose.yaw);
-  const double ox = -box.pose.x, oy = -box.pose.y;
-  const double o[3] = {c * ox + s * oy, -s * ox + c * oy, kSensorHeight};
-  const double d[3] = {c * std::cos(a) + s * std::sin(a), -s * std::cos(a) + c * std::sin(a), te};
-  const double h[3][2] = {{-box.length / 2, box.length / 2}, {-box.width / 2, box.width / 2}, {0.0, box.height}};
-  double t0 = 0.0, t1 = std::numeric_limits<double>::infinity();
-  for (int k = 0; k < 3; ++k) {
-    if (std::abs(d[k]) < 1e-12) {
-      if (o[k] < h[k][0] || o[k] > h[k][1]) return std::numeric_limits<double>::infinity();
-      continue;
-    }
-    double ta = (h[k][0] - o[k]) / d[k], tb = (h[k][1] - o[k]) / d[k];
-    if (ta > tb) std::swap(ta, tb);
-    t0 = std::max(t0, ta);
-    t1 = std::min(t1, tb);
-  }
-  return t0 <= t1 ? t0 : std::numeric_limits<double>::infinity();
-}
 
 struct Scene {
   Box truck{{20.0, -20.0, M_PI_2}, 10.0, 2.5, 3.6};
   // Between the sensor and the truck's front 6 m (its side from y = -21 on, and its front):
   // hides them at every height the sensor reaches.
   Box wall{{7.74, -6.75, 0.853}, 2.56, 0.4, 4.0};
-  std::vector<Eigen::Vector3f> points;  // every return, sensor frame
-  std::vector<std::uint16_t> rings;
   Cluster truck_points;
 };
 
-// An HDL-64E-like spin: 64 lasers from -24.8 to +2 degrees, 2083 firings, 120 m, no noise.
 Scene Cast() {
   Scene s;
-  for (int ring = 0; ring < 64; ++ring) {
-    const double te = std::tan((-24.8 + 26.8 * ring / 63.0) * kDeg);
-    for (int k = 0; k < 2083; ++k) {
-      const double a = -M_PI + 2.0 * M_PI * k / 2083.0;
-      const double t_truck = Enter(s.truck, a, te), t_wall = Enter(s.wall, a, te);
-      const double t_ground = te < 0 ? kSensorHeight / -te : std::numeric_limits<double>::infinity();
-      const double t = std::min({t_truck, t_wall, t_ground});
-      if (!(t * std::sqrt(1 + te * te) <= 120.0)) continue;  // no return
-      const Eigen::Vector3f p(static_cast<float>(t * std::cos(a)), static_cast<float>(t * std::sin(a)),
-                              static_cast<float>(t * te));
-      s.points.push_back(p);
-      s.rings.push_back(static_cast<std::uint16_t>(ring));
-      if (t == t_truck) s.truck_points.points.push_back(p);
-    }
-  }
-  std::vector<Eigen::Vector3f> obstacles;
-  for (const Eigen::Vector3f& p : s.points) {
-    if (p.z() > -kSensorHeight + 0.1) obstacles.push_back(p);
-  }
-  s.truck_points.virtual_scan = std::make_shared<VirtualScan>(BuildVirtualScan(obstacles, {0, 0}, VirtualScanParams{}));
-  s.truck_points.range_image =
-      std::make_shared<RangeImage>(BuildRangeImage(s.points, s.rings, {0, 0}, RangeImageParams{}));
-  s.truck_points.ground_z = -kSensorHeight;
-  s.truck_points.length = s.truck.length;
-  s.truck_points.width = s.truck.width;
+  s.truck_points = test::CastBoxes({s.truck, s.wall}, 0).target;
   return s;
 }
 

@@ -32,14 +32,83 @@ bool MinAreaRectPose(const PointsXY& points, Pose2* pose, double* long_side, dou
 
 namespace {
 
-// The highest z of the cluster's valid points (those PreparePoints keeps), -inf when none.
-double HighestValidZ(const Cluster& cluster, double max_abs_coordinate) {
-  double top = -std::numeric_limits<double>::infinity();
-  for (const Eigen::Vector3f& p : cluster.points) {
-    if (p.allFinite() && std::abs(p.x()) <= max_abs_coordinate && std::abs(p.y()) <= max_abs_coordinate)
-      top = std::max(top, static_cast<double>(p.z()));
+// The index of the cluster's highest valid point (those PreparePoints keeps), -1 when none.
+std::ptrdiff_t HighestValidPoint(const Cluster& cluster, double max_abs_coordinate) {
+  std::ptrdiff_t top = -1;
+  for (std::size_t i = 0; i < cluster.points.size(); ++i) {
+    const Eigen::Vector3f& p = cluster.points[i];
+    if (p.allFinite() && std::abs(p.x()) <= max_abs_coordinate && std::abs(p.y()) <= max_abs_coordinate &&
+        (top < 0 || p.z() > cluster.points[static_cast<std::size_t>(top)].z()))
+      top = static_cast<std::ptrdiff_t>(i);
   }
   return top;
+}
+
+// The highest z of the cluster's valid points, -inf when none.
+double HighestValidZ(const Cluster& cluster, double max_abs_coordinate) {
+  const std::ptrdiff_t i = HighestValidPoint(cluster, max_abs_coordinate);
+  return i < 0 ? -std::numeric_limits<double>::infinity() : static_cast<double>(cluster.points[i].z());
+}
+
+// What the scan says of a vehicle's height above the ground [m]: at least `low`, at most `high`
+// (+inf when unbounded). Both -inf/+inf without a ground (every class then admitted alike).
+struct HeightEvidence {
+  double low = -std::numeric_limits<double>::infinity();
+  double high = std::numeric_limits<double>::infinity();
+};
+
+// The highest point `top` (sensor frame, xy range `r` from the origin, bearing `a`) came from one
+// ring; the next ring up that got returns anywhere passed the same bearing at range r at height
+// r * tan(elevation), above `top`, and did not hit the vehicle there (or a point higher than top
+// would be in the cluster), so the vehicle is lower than that: unless something nearer than the
+// vehicle stopped that ray (a return more than `tolerance` short of r in the bin or its two
+// neighbours) or no ring lies above (the top of the field of view): then NaN.
+double HeightOfRayAbove(const RangeImage& image, const Eigen::Vector3f& top, double r, double a, double tolerance) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  if (image.num_rings <= 0 || image.num_bins <= 0 || !(r > 0)) return nan;
+  const int bin = image.BinOf(a);
+  const double tan_top = top.z() / r;
+  // The point's ring: of the rings whose cell holds a return at its range and bearing (on a
+  // vertical face every ring of one firing does), the one of nearest elevation; else, when the
+  // point is not its cell's nearest return, the ring of nearest elevation.
+  int ring = -1, held = -1;
+  double nearest = std::numeric_limits<double>::infinity(), nearest_held = nearest;
+  for (int k = 0; k < image.num_rings; ++k) {
+    const double t = image.tan_elevation[k];
+    if (!std::isfinite(t)) continue;
+    const double d = std::abs(t - tan_top);
+    const std::size_t cell = static_cast<std::size_t>(k) * image.num_bins + bin;
+    if (std::abs(image.range[cell] - r) < 1e-3 && std::abs(image.bearing[cell] - a) < 1e-5 && d < nearest_held) {
+      nearest_held = d;
+      held = k;
+    }
+    if (d < nearest) {
+      nearest = d;
+      ring = k;
+    }
+  }
+  if (held >= 0) ring = held;
+  if (ring < 0) return nan;
+  // Rings above with no return at all (NaN) passed too, at an elevation not known: skipped.
+  for (int j = ring + 1; j < image.num_rings; ++j) {
+    const double t = image.tan_elevation[j];
+    if (!std::isfinite(t)) continue;
+    for (int d = -1; d <= 1; ++d) {
+      const int b = (bin + d + image.num_bins) % image.num_bins;
+      if (image.range[static_cast<std::size_t>(j) * image.num_bins + b] < r - tolerance) return nan;
+    }
+    return r * t;
+  }
+  return nan;
+}
+
+// The share of a class's height band [min_height, max_height] within [low, high] (heights
+// uniform in the band; a band of no width counts 1 inside, 0 outside).
+double ShareWithin(const SizeClass& c, const HeightEvidence& h) {
+  const double lo = std::max(c.min_height, h.low), hi = std::min(c.max_height, h.high);
+  if (!(hi >= lo)) return 0.0;
+  if (!(c.max_height > c.min_height)) return 1.0;
+  return (hi - lo) / (c.max_height - c.min_height);
 }
 
 ScalingSeriesParams FlipSearchParams(const EstimatorParams& p) {
@@ -224,32 +293,44 @@ PoseEstimate SizedLikelihoodFieldEstimator::DoEstimate(const Cluster& cluster, R
   std::vector<double> mean_score;
   double best = -std::numeric_limits<double>::infinity();
   std::size_t evaluated = 0;
-  // The vehicle's height, when the ground is known: the highest valid point above it.
-  const double top = std::isfinite(cluster.ground_z)
-                         ? HighestValidZ(cluster, params_.max_abs_coordinate) - cluster.ground_z
-                         : -std::numeric_limits<double>::infinity();
+  // The vehicle's height, when the ground is known: at least its highest valid point's above
+  // it, at most where the next ring up passed over (HeightOfRayAbove); without a range image, or
+  // when that ray was stopped short, the top counts as the height when it lies below the top of
+  // the field of view (occluders hide bottoms, not tops) and as a lower bound when above.
+  const SizeClassParams& sp = params_.size_classes;
+  HeightEvidence height;
+  double top = -std::numeric_limits<double>::infinity();
+  const std::ptrdiff_t top_index = HighestValidPoint(cluster, params_.max_abs_coordinate);
+  if (std::isfinite(cluster.ground_z) && top_index >= 0) {
+    const Eigen::Vector3f& p = cluster.points[static_cast<std::size_t>(top_index)];
+    top = p.z() - cluster.ground_z;
+    height.low = top - sp.height_tolerance;
+    const double dx = p.x() - cluster.sensor_origin.x(), dy = p.y() - cluster.sensor_origin.y();
+    const double r = std::hypot(dx, dy);
+    const double above = cluster.range_image
+                             ? HeightOfRayAbove(*cluster.range_image, p, r, std::atan2(dy, dx), sp.range_tolerance)
+                             : std::numeric_limits<double>::quiet_NaN();
+    if (std::isfinite(above)) {
+      height.high = above - cluster.ground_z + sp.height_tolerance;
+    } else {
+      double top_elevation = -M_PI_2;
+      for (const Eigen::Vector3f& q : cluster.points) {
+        if (!q.allFinite()) continue;
+        const double rq = std::hypot(q.x() - cluster.sensor_origin.x(), q.y() - cluster.sensor_origin.y());
+        top_elevation = std::max(top_elevation, std::atan2(static_cast<double>(q.z()), rq));
+      }
+      if (top_elevation < (sp.max_elevation_deg - sp.elevation_margin_deg) * M_PI / 180.0)
+        height.high = top + sp.height_tolerance;
+    }
+  }
   // The extremes, for a height no class admits.
   std::size_t tallest = 0;
   for (std::size_t k = 0; k < classes_.size(); ++k) {
     if (classes_[k].max_height > classes_[tallest].max_height) tallest = k;
   }
-  // Tops are seen unless above the field of view: a class lower than the top is ruled out, and a
-  // class taller than the top too when the top is within the field of view.
-  const SizeClassParams& sp = params_.size_classes;
-  bool top_in_view = false;
-  if (std::isfinite(top)) {
-    double top_elevation = -M_PI_2;
-    for (const Eigen::Vector3f& p : cluster.points) {
-      if (!p.allFinite()) continue;
-      const double r = std::hypot(p.x() - cluster.sensor_origin.x(), p.y() - cluster.sensor_origin.y());
-      top_elevation = std::max(top_elevation, std::atan2(static_cast<double>(p.z()), r));
-    }
-    top_in_view = top_elevation < (sp.max_elevation_deg - sp.elevation_margin_deg) * M_PI / 180.0;
-  }
   std::vector<std::size_t> candidates;
   for (std::size_t k = 0; k < classes_.size(); ++k) {
-    if (classes_[k].max_height < top - sp.height_tolerance) continue;
-    if (top_in_view && classes_[k].min_height > top + sp.height_tolerance) continue;
+    if (classes_[k].max_height < height.low || classes_[k].min_height > height.high) continue;
     candidates.push_back(k);
   }
   if (candidates.empty()) {
@@ -258,7 +339,7 @@ PoseEstimate SizedLikelihoodFieldEstimator::DoEstimate(const Cluster& cluster, R
     for (std::size_t k = 0; k < classes_.size(); ++k) {
       if (classes_[k].min_height < classes_[lowest].min_height) lowest = k;
     }
-    candidates.push_back(top > classes_[tallest].max_height ? tallest : lowest);
+    candidates.push_back(height.low > classes_[tallest].max_height ? tallest : lowest);
   }
   std::vector<std::size_t> index;
   for (const std::size_t k : candidates) {
@@ -276,8 +357,19 @@ PoseEstimate SizedLikelihoodFieldEstimator::DoEstimate(const Cluster& cluster, R
   }
   rng = start;
   rng.discard(1);  // the caller's generator moves on, as with any other method
+  // Among the classes that explain the points (mean score within the margin of the best), the
+  // one of highest P(height evidence | class) / area (params.h, SizeClassParams).
   std::size_t k = 0;  // candidates are in increasing area
-  while (mean_score[k] < best - params_.size_classes.margin) ++k;
+  double best_weight = -1.0;
+  for (std::size_t i = 0; i < index.size(); ++i) {
+    if (mean_score[i] < best - sp.margin) continue;
+    const SizeClass& c = classes_[index[i]];
+    const double weight = ShareWithin(c, height) / (c.length * c.width);
+    if (weight > best_weight) {
+      best_weight = weight;
+      k = i;
+    }
+  }
   PoseEstimate e = estimates[k];
   if (params_.flip_check.enabled) {
     // The flip check once, for the class kept: the same first search, then the turned one.

@@ -166,6 +166,8 @@ bool SizeClassParams::Validate(std::string* error) const {
              "in (-90, 90)", max_elevation_deg, error)) return false;
   if (!Check(Finite(elevation_margin_deg) && elevation_margin_deg >= 0 && elevation_margin_deg <= 10,
              p + "elevation_margin_deg", "in [0, 10]", elevation_margin_deg, error)) return false;
+  if (!Check(Finite(range_tolerance) && range_tolerance >= 0 && range_tolerance <= 10, p + "range_tolerance",
+             "in [0, 10]", range_tolerance, error)) return false;
   return true;
 }
 

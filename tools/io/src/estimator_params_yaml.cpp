@@ -197,6 +197,7 @@ std::vector<Binding> Bindings(EstimatorParams& p) {
       Bind("size_classes", "height_tolerance", &sz.height_tolerance),
       Bind("size_classes", "max_elevation_deg", &sz.max_elevation_deg),
       Bind("size_classes", "elevation_margin_deg", &sz.elevation_margin_deg),
+      Bind("size_classes", "range_tolerance", &sz.range_tolerance),
       Bind("flip_check", "enabled", &fc.enabled),
       Bind("flip_check", "margin", &fc.margin),
       Bind("flip_check", "yaw_radius", &fc.yaw_radius),

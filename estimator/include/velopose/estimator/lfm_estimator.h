@@ -53,8 +53,9 @@ class LikelihoodFieldEstimator final : public PoseEstimator {
   std::vector<PrecomputedField> fields_;      // one per level when use_precomputed_field
 };
 
-// Method `lfm-sized`: the paper's estimator once per size class (params.h, SizeClassParams), the
-// smallest class that explains the points kept. Reports the class's L x W as the size.
+// Method `lfm-sized`: the paper's estimator once per size class (params.h, SizeClassParams); of
+// the classes that explain the points, the one the height evidence favours most per area (the
+// smallest when heights do not tell). Reports the class's L x W as the size.
 class SizedLikelihoodFieldEstimator final : public PoseEstimator {
  public:
   explicit SizedLikelihoodFieldEstimator(const EstimatorParams& params);

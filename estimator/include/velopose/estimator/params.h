@@ -179,23 +179,36 @@ struct SizeClass {
 // outside region R3: so the smallest box that explains the points is the answer. When the
 // cluster's ground is known (Cluster::ground_z), the height rules out classes first: occluders
 // hide bottoms, not tops (a truck seen over a car shows only part of its length, but all of its
-// height), so classes lower than the highest point go, and, when that point lies below the top of
-// the field of view (so the top was seen), classes taller than it go too.
+// height), so classes lower than the highest point go. Above, the scan bounds the height where it
+// can: with a range image (Cluster::range_image), the next ring up passed over the highest point
+// at a known height (unless something nearer stopped it); without one, the highest point counts
+// as the top when it lies below the top of the field of view. A top above the field of view is
+// only a lower bound. Classes whose height band misses [top - tolerance, bound + tolerance] go;
+// of the rest within `margin`, the one of highest P(height in that interval | class) /
+// (length * width) is kept (heights uniform in each band; the area stands for the likelihood
+// field's preference for the smallest box that explains the points). So a truck whose top the
+// field of view cuts at 2.7 m is not taken for a van (P = 0.25 against 0.97 at 2.3 times the
+// area), a van cut at 2.1 m stays a van, and a bus seen end-on, of which only the front shows,
+// is told from a truck by the front's height (tests/test_size_classes.cpp).
 struct SizeClassParams {
   // Typical European dimensions: small car (VW Polo class), the paper's car, a delivery van
   // (Sprinter class), a rigid truck, a 12 m city bus at the 2.55 m EU width limit; heights are
-  // generous upper bounds of each class (roof boxes aside).
+  // generous bounds of each class (roof boxes aside); 12 m city buses are 2.9-3.4 m tall
+  // (Citaro 3.12 m, 3.37 m with gas tanks on the roof; double-deckers are another class).
   std::vector<SizeClass> classes{{"small_car", 4.0, 1.7, 1.2, 1.65},
                                  {"car", 4.8, 1.8, 1.2, 1.8},
                                  {"van", 5.5, 2.0, 1.8, 2.8},
                                  {"truck", 10.0, 2.5, 2.5, 4.0},
-                                 {"bus", 12.0, 2.55, 2.5, 4.0}};
+                                 {"bus", 12.0, 2.55, 2.8, 3.5}};
   double margin = 0.03;  // mean point score (c units: c0 = 1 on a visible side, c3 = -2 outside)
   double height_tolerance = 0.15;  // [m], range noise and roof racks
   // [deg], the top of the sensor's field of view (HDL-64E S2: +2 degrees) and how close to it a
   // point must be to count as cut off by it.
   double max_elevation_deg = 2.0;
   double elevation_margin_deg = 0.5;
+  // [m], with a range image (Cluster::range_image): the ray of the next ring above the highest
+  // point bounds the height unless it returned more than this short of that point.
+  double range_tolerance = 0.3;
 
   bool Validate(std::string* error) const;
 };

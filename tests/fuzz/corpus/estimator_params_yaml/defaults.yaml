@@ -55,6 +55,7 @@ size_classes:
   height_tolerance: 0.14999999999999999
   max_elevation_deg: 2
   elevation_margin_deg: 0.5
+  range_tolerance: 0.3
 flip_check:
   enabled: true
   margin: 0.10000000000000001

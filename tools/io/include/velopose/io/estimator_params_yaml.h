@@ -14,6 +14,7 @@
 //     height_tolerance: 0.15
 //     max_elevation_deg: 2
 //     elevation_margin_deg: 0.5
+//     range_tolerance: 0.3
 //   flip_check: {enabled: true, margin: 0.1, yaw_radius: 0.39269908169872414}
 //
 // Keys are the field names of velopose::estimator::EstimatorParams; missing keys keep their

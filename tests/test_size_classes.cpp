@@ -1,0 +1,121 @@
+// Method `lfm-sized` (params.h, SizeClassParams): which size class the height evidence of one scan
+// picks when the likelihood field cannot tell the length. Scenes are cast by tests/support/box_scan.h
+// (64 lasers evenly from -24.8 to +2 degrees), the vehicles the scenarios' types.
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "velopose/estimator/pose_estimator.h"
+#include "support/box_scan.h"
+
+namespace velopose::estimator {
+namespace {
+
+using test::Box;
+
+struct Answer {
+  double length = 0.0;
+  double position_error = 0.0;
+};
+
+Answer SizedAnswer(const Cluster& cluster, const Box& truth, const EstimatorParams& params = EstimatorParams{}) {
+  std::string error;
+  const std::unique_ptr<PoseEstimator> est = CreateEstimator("lfm-sized", params, &error);
+  EXPECT_TRUE(est) << error;
+  Rng rng(7);
+  const PoseEstimate e = est->Estimate(cluster, rng);
+  EXPECT_TRUE(e.ok()) << e.reason;
+  EXPECT_TRUE(e.has_size);
+  return {e.length, std::hypot(e.pose.x - truth.pose.x, e.pose.y - truth.pose.y)};
+}
+
+// Facades round a square (half-side 84 m) as in the scenarios: the upper lasers, which point
+// above the horizon, return from them, so the range image knows those rings' elevations.
+std::vector<Box> Square(std::vector<Box> vehicles) {
+  for (const double side : {-1.0, 1.0}) {
+    vehicles.push_back({{84.0 * side, 0.0, M_PI_2}, 170.0, 1.0, 10.0});
+    vehicles.push_back({{0.0, 84.0 * side, 0.0}, 170.0, 1.0, 10.0});
+  }
+  return vehicles;
+}
+
+// A vehicle end-on along the diagonal: its front face `range` m from the sensor.
+Box EndOn(double range, double length, double width, double height) {
+  const double d = range + 0.5 * length;
+  return {{d * M_SQRT1_2, d * M_SQRT1_2, M_PI_4}, length, width, height};
+}
+
+// End-on only the front face shows (3.1 m of bus, 3.6 m of truck, both above the sensor): the
+// likelihood field fits any class at least as wide (a van turned across the face too), and the
+// smallest would win. The ring above the highest point passed over the front, which bounds the
+// height to within one ring's spacing (0.37-0.45 m here): a 3.1 m front is a bus's (2.8-3.5 m),
+// a 3.6 m one a truck's. Without the range image only the highest point is known, which at 50 m
+// lies a ring's spacing below the bus's top: then a van turned across the face is kept.
+TEST(SizeClasses, AFrontSeenEndOnTellsABusFromATruck) {
+  for (const double range : {50.0, 60.0}) {
+    const Box bus = EndOn(range, 12.0, 2.55, 3.1), truck = EndOn(range, 10.0, 2.5, 3.6);
+    Cluster bus_front = test::CastBoxes(Square({bus}), 0, false).target;
+    const Cluster truck_front = test::CastBoxes(Square({truck}), 0, false).target;
+    ASSERT_GT(bus_front.points.size(), 40u);
+    const Answer b = SizedAnswer(bus_front, bus), t = SizedAnswer(truck_front, truck);
+    std::printf("end-on at %.0f m: bus taken for %.1f m (%.2f m off), truck for %.1f m (%.2f m off)\n", range,
+                b.length, b.position_error, t.length, t.position_error);
+    EXPECT_EQ(b.length, 12.0) << range;
+    EXPECT_EQ(t.length, 10.0) << range;
+    EXPECT_LT(b.position_error, 0.3) << range;
+    EXPECT_LT(t.position_error, 0.3) << range;
+    // Without the scan around it (KITTI, `velopose estimate`) only the cluster is known.
+    bus_front.range_image.reset();
+    const Answer alone = SizedAnswer(bus_front, bus);
+    std::printf("  without the range image: bus taken for %.1f m (%.2f m off)\n", alone.length, alone.position_error);
+  }
+}
+
+// A 10 m truck at 28-33 m whose top (3.6 m) lies above the field of view (2.7 m there), of which
+// a wall hides all but the last 4 m of side: a van explains the points, and the highest point
+// (2.7 m) lies in the van's band, but only at its top: P(height >= 2.55 m) is 0.25 for a van
+// (1.8-2.8 m) against 0.97 for a truck, more than the 2.3 times a truck's area makes up.
+TEST(SizeClasses, ATopAboveTheFieldOfViewIsNotAVans) {
+  const Box truck{{20.0, -20.0, M_PI_2}, 10.0, 2.5, 3.6};
+  const Box wall{{7.74, -6.75, 0.853}, 2.56, 0.4, 4.0};
+  const Cluster c = test::CastBoxes({truck, wall}, 0, false).target;
+  const Answer a = SizedAnswer(c, truck);
+  std::printf("truck with its top above the field of view: taken for %.1f m (%.2f m off)\n", a.length,
+              a.position_error);
+  EXPECT_EQ(a.length, 10.0);
+  EXPECT_LT(a.position_error, 0.3);
+}
+
+// A 2.3 m van 7-12 m away: its top is above the field of view too (at most 2.1 m there), but that
+// is low in the van's band: still a van, not a truck and not a car (its points reach 2.0 m).
+TEST(SizeClasses, AVanWhoseTopIsCutOffStaysAVan) {
+  const Box van{{9.5, 3.0, 0.0}, 5.4, 2.0, 2.3};
+  const Cluster c = test::CastBoxes({van}, 0, false).target;
+  const Answer a = SizedAnswer(c, van);
+  EXPECT_EQ(a.length, 5.5);
+  EXPECT_LT(a.position_error, 0.3);
+}
+
+// Cars: their roofs are below the sensor and seen; a 1.45 m roof is a small car's or a car's, and
+// the likelihood field picks the length (a 3.7 m car seen along its side is a small car).
+TEST(SizeClasses, ACarSeenAlongItsSideGetsItsClass) {
+  const Box small{{12.0, 4.0, 0.0}, 3.7, 1.65, 1.45};
+  const Box large{{12.0, 4.0, 0.0}, 4.95, 1.9, 1.6};
+  EXPECT_EQ(SizedAnswer(test::CastBoxes({small}, 0, false).target, small).length, 4.0);
+  EXPECT_EQ(SizedAnswer(test::CastBoxes({large}, 0, false).target, large).length, 4.8);
+}
+
+TEST(SizeClasses, RangeToleranceIsValidated) {
+  EstimatorParams p;
+  p.size_classes.range_tolerance = -1.0;
+  std::string error;
+  EXPECT_FALSE(p.Validate(&error));
+  EXPECT_NE(error.find("SizeClassParams::range_tolerance"), std::string::npos) << error;
+}
+
+}  // namespace
+}  // namespace velopose::estimator
