@@ -4,20 +4,10 @@
 #include <sstream>
 #include <utility>
 
+#include "velopose/estimator/check_field.h"
+
 namespace velopose::estimator {
 namespace {
-
-// Writes "Struct::field must be BOUND (got VALUE)" and returns false when !ok.
-template <typename T>
-bool Check(bool ok, const std::string& field, const char* bound, T value, std::string* error) {
-  if (ok) return true;
-  if (error != nullptr) {
-    std::ostringstream out;
-    out << field << " must be " << bound << " (got " << value << ")";
-    *error = out.str();
-  }
-  return false;
-}
 
 bool Finite(double v) { return std::isfinite(v); }
 
@@ -25,30 +15,30 @@ bool Finite(double v) { return std::isfinite(v); }
 
 bool LikelihoodFieldParams::Validate(std::string* error) const {
   const std::string p = "LikelihoodFieldParams::";
-  if (!Check(Finite(length) && length > 0 && length <= 30, p + "length", "in (0, 30]", length, error)) return false;
-  if (!Check(Finite(width) && width > 0 && width <= 10, p + "width", "in (0, 10]", width, error)) return false;
-  if (!Check(Finite(visible_band) && visible_band > 0 && visible_band <= width,
+  if (!CheckField(Finite(length) && length > 0 && length <= 30, p + "length", "in (0, 30]", length, error)) return false;
+  if (!CheckField(Finite(width) && width > 0 && width <= 10, p + "width", "in (0, 10]", width, error)) return false;
+  if (!CheckField(Finite(visible_band) && visible_band > 0 && visible_band <= width,
              p + "visible_band", "in (0, width]", visible_band, error)) return false;
-  if (!Check(Finite(outside_band) && outside_band > 0 && outside_band <= 5, p + "outside_band", "in (0, 5]",
+  if (!CheckField(Finite(outside_band) && outside_band > 0 && outside_band <= 5, p + "outside_band", "in (0, 5]",
              outside_band, error)) return false;
-  if (!Check(Finite(sigma) && sigma > 0 && sigma <= 1, p + "sigma", "in (0, 1]", sigma, error)) return false;
-  if (!Check(Finite(c_outside) && c_outside < 0, p + "c_outside", "< 0", c_outside, error))
+  if (!CheckField(Finite(sigma) && sigma > 0 && sigma <= 1, p + "sigma", "in (0, 1]", sigma, error)) return false;
+  if (!CheckField(Finite(c_outside) && c_outside < 0, p + "c_outside", "< 0", c_outside, error))
     return false;
-  if (!Check(Finite(hidden_edge_gap) && hidden_edge_gap >= 0 && hidden_edge_gap <= outside_band,
+  if (!CheckField(Finite(hidden_edge_gap) && hidden_edge_gap >= 0 && hidden_edge_gap <= outside_band,
              p + "hidden_edge_gap", "in [0, outside_band]", hidden_edge_gap, error)) return false;
-  if (!Check(Finite(c_inside) && c_inside >= 0, p + "c_inside", ">= 0", c_inside, error))
+  if (!CheckField(Finite(c_inside) && c_inside >= 0, p + "c_inside", ">= 0", c_inside, error))
     return false;
-  if (!Check(Finite(c_length_side) && c_length_side > c_inside, p + "c_length_side",
+  if (!CheckField(Finite(c_length_side) && c_length_side > c_inside, p + "c_length_side",
              "> c_inside", c_length_side, error)) return false;
-  if (!Check(Finite(c_width_side) && c_width_side > c_inside, p + "c_width_side",
+  if (!CheckField(Finite(c_width_side) && c_width_side > c_inside, p + "c_width_side",
              "> c_inside", c_width_side, error)) return false;
-  if (!Check(Finite(alpha) && alpha >= 0, p + "alpha", ">= 0 (0 = paper's normalisation)",
+  if (!CheckField(Finite(alpha) && alpha >= 0, p + "alpha", ">= 0 (0 = paper's normalisation)",
              alpha, error)) return false;
   if (band_placement == BandPlacement::kBalanced) {
     // The balanced offsets need a_i >= 0: 2 sigma^2 ln((c - c3) / (c - c2)) <= Delta^2.
     for (double c : {c_length_side, c_width_side}) {
       const double k = 2.0 * sigma * sigma * std::log((c - c_outside) / (c - c_inside));
-      if (!Check(k <= visible_band * visible_band, p + "visible_band",
+      if (!CheckField(k <= visible_band * visible_band, p + "visible_band",
                  ">= sqrt(2 sigma^2 ln((c - c_outside) / (c - c_inside))) for band_placement balanced",
                  visible_band, error)) return false;
     }
@@ -58,82 +48,82 @@ bool LikelihoodFieldParams::Validate(std::string* error) const {
 
 bool ScalingSeriesParams::Validate(std::string* error) const {
   const std::string p = "ScalingSeriesParams::";
-  if (!Check(particles_per_neighbourhood >= 1 && particles_per_neighbourhood <= 100000,
+  if (!CheckField(particles_per_neighbourhood >= 1 && particles_per_neighbourhood <= 100000,
              p + "particles_per_neighbourhood", "in [1, 100000]",
              particles_per_neighbourhood, error)) return false;
-  if (!Check(iterations >= 1 && iterations <= 64, p + "iterations", "in [1, 64]",
+  if (!CheckField(iterations >= 1 && iterations <= 64, p + "iterations", "in [1, 64]",
              iterations, error)) return false;
-  if (!Check(Finite(initial_inflation) && initial_inflation >= 0,
+  if (!CheckField(Finite(initial_inflation) && initial_inflation >= 0,
              p + "initial_inflation", ">= 0", initial_inflation, error)) return false;
-  if (!Check(Finite(initial_yaw_radius) && initial_yaw_radius > 0 && initial_yaw_radius <= M_PI_2,
+  if (!CheckField(Finite(initial_yaw_radius) && initial_yaw_radius > 0 && initial_yaw_radius <= M_PI_2,
              p + "initial_yaw_radius", "in (0, pi/2]", initial_yaw_radius, error))
     return false;
-  if (!Check(Finite(zoom) && zoom > 0 && zoom < 1, p + "zoom", "in (0, 1)", zoom, error))
+  if (!CheckField(Finite(zoom) && zoom > 0 && zoom < 1, p + "zoom", "in (0, 1)", zoom, error))
     return false;
-  if (!Check(Finite(prune_ratio) && prune_ratio >= 0 && prune_ratio < 1,
+  if (!CheckField(Finite(prune_ratio) && prune_ratio >= 0 && prune_ratio < 1,
              p + "prune_ratio", "in [0, 1)", prune_ratio, error)) return false;
-  if (!Check(max_neighbourhoods >= 1 && max_neighbourhoods <= 10000,
+  if (!CheckField(max_neighbourhoods >= 1 && max_neighbourhoods <= 10000,
              p + "max_neighbourhoods", "in [1, 10000]", max_neighbourhoods, error))
     return false;
-  if (!Check(max_draw_attempts >= 1, p + "max_draw_attempts", ">= 1", max_draw_attempts,
+  if (!CheckField(max_draw_attempts >= 1, p + "max_draw_attempts", ">= 1", max_draw_attempts,
              error)) return false;
-  if (!Check(refine_evaluations >= 0 && refine_evaluations <= 100000,
+  if (!CheckField(refine_evaluations >= 0 && refine_evaluations <= 100000,
              p + "refine_evaluations", "in [0, 100000]", refine_evaluations, error))
     return false;
-  if (!Check(Finite(refine_step_xy) && refine_step_xy > 0, p + "refine_step_xy", "> 0",
+  if (!CheckField(Finite(refine_step_xy) && refine_step_xy > 0, p + "refine_step_xy", "> 0",
              refine_step_xy, error)) return false;
-  if (!Check(Finite(refine_step_yaw) && refine_step_yaw > 0, p + "refine_step_yaw",
+  if (!CheckField(Finite(refine_step_yaw) && refine_step_yaw > 0, p + "refine_step_yaw",
              "> 0", refine_step_yaw, error)) return false;
   return true;
 }
 
 bool PetrovskayaParams::Validate(std::string* error) const {
   const std::string p = "PetrovskayaParams::";
-  if (!Check(Finite(length) && length > 0 && length <= 30, p + "length", "in (0, 30]", length, error)) return false;
-  if (!Check(Finite(width) && width > 0 && width <= 10, p + "width", "in (0, 10]", width, error)) return false;
-  if (!Check(Finite(surface_band) && surface_band > 0 && surface_band <= 2, p + "surface_band", "in (0, 2]",
+  if (!CheckField(Finite(length) && length > 0 && length <= 30, p + "length", "in (0, 30]", length, error)) return false;
+  if (!CheckField(Finite(width) && width > 0 && width <= 10, p + "width", "in (0, 10]", width, error)) return false;
+  if (!CheckField(Finite(surface_band) && surface_band > 0 && surface_band <= 2, p + "surface_band", "in (0, 2]",
              surface_band, error)) return false;
-  if (!Check(Finite(free_band) && free_band >= 0 && free_band <= 10, p + "free_band", "in [0, 10]", free_band,
+  if (!CheckField(Finite(free_band) && free_band >= 0 && free_band <= 10, p + "free_band", "in [0, 10]", free_band,
              error)) return false;
   for (const auto& [name, v] : {std::pair<const char*, double>{"cost_surface", cost_surface},
                                 {"cost_occluded", cost_occluded},
                                 {"cost_free", cost_free},
                                 {"cost_through", cost_through}}) {
-    if (!Check(Finite(v) && v >= 0 && v <= 100, p + name, "in [0, 100]", v, error)) return false;
+    if (!CheckField(Finite(v) && v >= 0 && v <= 100, p + name, "in [0, 100]", v, error)) return false;
   }
-  if (!Check(cost_surface <= cost_free && cost_surface <= cost_through, p + "cost_surface",
+  if (!CheckField(cost_surface <= cost_free && cost_surface <= cost_through, p + "cost_surface",
              "<= cost_free and cost_through (the surface is where a ray should end)", cost_surface, error))
     return false;
-  if (!Check(Finite(ray_match_tolerance) && ray_match_tolerance >= 0 && ray_match_tolerance <= 1,
+  if (!CheckField(Finite(ray_match_tolerance) && ray_match_tolerance >= 0 && ray_match_tolerance <= 1,
              p + "ray_match_tolerance", "in [0, 1]", ray_match_tolerance, error)) return false;
-  if (!Check(min_rays >= 1, p + "min_rays", ">= 1", min_rays, error)) return false;
+  if (!CheckField(min_rays >= 1, p + "min_rays", ">= 1", min_rays, error)) return false;
   return true;
 }
 
 bool LShapeParams::Validate(std::string* error) const {
   const std::string p = "LShapeParams::";
-  if (!Check(Finite(angle_step_deg) && angle_step_deg >= 0.01 && angle_step_deg <= 10, p + "angle_step_deg",
+  if (!CheckField(Finite(angle_step_deg) && angle_step_deg >= 0.01 && angle_step_deg <= 10, p + "angle_step_deg",
              "in [0.01, 10]", angle_step_deg, error)) return false;
-  if (!Check(Finite(closeness_d0) && closeness_d0 > 0 && closeness_d0 <= 1, p + "closeness_d0", "in (0, 1]",
+  if (!CheckField(Finite(closeness_d0) && closeness_d0 > 0 && closeness_d0 <= 1, p + "closeness_d0", "in (0, 1]",
              closeness_d0, error)) return false;
   return true;
 }
 
 bool FlipCheckParams::Validate(std::string* error) const {
   const std::string p = "FlipCheckParams::";
-  if (!Check(Finite(margin) && margin >= 0 && margin <= 3, p + "margin", "in [0, 3]", margin, error)) return false;
-  if (!Check(Finite(yaw_radius) && yaw_radius > 0 && yaw_radius <= M_PI_2, p + "yaw_radius", "in (0, pi/2]",
+  if (!CheckField(Finite(margin) && margin >= 0 && margin <= 3, p + "margin", "in [0, 3]", margin, error)) return false;
+  if (!CheckField(Finite(yaw_radius) && yaw_radius > 0 && yaw_radius <= M_PI_2, p + "yaw_radius", "in (0, pi/2]",
              yaw_radius, error)) return false;
   return true;
 }
 
 bool SeeThroughParams::Validate(std::string* error) const {
   const std::string p = "SeeThroughParams::";
-  if (!Check(Finite(step) && step >= 0.01 && step <= 5, p + "step", "in [0.01, 5]", step, error)) return false;
-  if (!Check(Finite(margin) && margin >= 0 && margin <= 3, p + "margin", "in [0, 3]", margin, error)) return false;
-  if (!Check(Finite(height_margin) && height_margin >= 0 && height_margin <= 3, p + "height_margin", "in [0, 3]", height_margin,
+  if (!CheckField(Finite(step) && step >= 0.01 && step <= 5, p + "step", "in [0.01, 5]", step, error)) return false;
+  if (!CheckField(Finite(margin) && margin >= 0 && margin <= 3, p + "margin", "in [0, 3]", margin, error)) return false;
+  if (!CheckField(Finite(height_margin) && height_margin >= 0 && height_margin <= 3, p + "height_margin", "in [0, 3]", height_margin,
              error)) return false;
-  if (!Check(Finite(range_tolerance) && range_tolerance >= 0 && range_tolerance <= 5, p + "range_tolerance",
+  if (!CheckField(Finite(range_tolerance) && range_tolerance >= 0 && range_tolerance <= 5, p + "range_tolerance",
              "in [0, 5]", range_tolerance, error)) return false;
   return true;
 }
@@ -150,23 +140,23 @@ bool SizeClassParams::Validate(std::string* error) const {
   }
   for (const SizeClass& c : classes) {
     const std::string f = p + "classes[" + c.name + "].";
-    if (!Check(Finite(c.length) && c.length > 0 && c.length <= 30, f + "length", "in (0, 30]", c.length, error))
+    if (!CheckField(Finite(c.length) && c.length > 0 && c.length <= 30, f + "length", "in (0, 30]", c.length, error))
       return false;
-    if (!Check(Finite(c.width) && c.width > 0 && c.width <= c.length, f + "width", "in (0, length]", c.width, error))
+    if (!CheckField(Finite(c.width) && c.width > 0 && c.width <= c.length, f + "width", "in (0, length]", c.width, error))
       return false;
-    if (!Check(Finite(c.min_height) && c.min_height >= 0 && c.min_height <= 10, f + "min_height", "in [0, 10]",
+    if (!CheckField(Finite(c.min_height) && c.min_height >= 0 && c.min_height <= 10, f + "min_height", "in [0, 10]",
                c.min_height, error)) return false;
-    if (!Check(Finite(c.max_height) && c.max_height >= c.min_height && c.max_height <= 10, f + "max_height",
+    if (!CheckField(Finite(c.max_height) && c.max_height >= c.min_height && c.max_height <= 10, f + "max_height",
                "in [min_height, 10]", c.max_height, error)) return false;
   }
-  if (!Check(Finite(margin) && margin >= 0 && margin <= 1, p + "margin", "in [0, 1]", margin, error)) return false;
-  if (!Check(Finite(height_tolerance) && height_tolerance >= 0 && height_tolerance <= 2, p + "height_tolerance",
+  if (!CheckField(Finite(margin) && margin >= 0 && margin <= 1, p + "margin", "in [0, 1]", margin, error)) return false;
+  if (!CheckField(Finite(height_tolerance) && height_tolerance >= 0 && height_tolerance <= 2, p + "height_tolerance",
              "in [0, 2]", height_tolerance, error)) return false;
-  if (!Check(Finite(max_elevation_deg) && max_elevation_deg > -90 && max_elevation_deg < 90, p + "max_elevation_deg",
+  if (!CheckField(Finite(max_elevation_deg) && max_elevation_deg > -90 && max_elevation_deg < 90, p + "max_elevation_deg",
              "in (-90, 90)", max_elevation_deg, error)) return false;
-  if (!Check(Finite(elevation_margin_deg) && elevation_margin_deg >= 0 && elevation_margin_deg <= 10,
+  if (!CheckField(Finite(elevation_margin_deg) && elevation_margin_deg >= 0 && elevation_margin_deg <= 10,
              p + "elevation_margin_deg", "in [0, 10]", elevation_margin_deg, error)) return false;
-  if (!Check(Finite(range_tolerance) && range_tolerance >= 0 && range_tolerance <= 10, p + "range_tolerance",
+  if (!CheckField(Finite(range_tolerance) && range_tolerance >= 0 && range_tolerance <= 10, p + "range_tolerance",
              "in [0, 10]", range_tolerance, error)) return false;
   return true;
 }
@@ -177,11 +167,11 @@ bool EstimatorParams::Validate(std::string* error) const {
       !flip_check.Validate(error) ||
       !see_through.Validate(error)) return false;
   const std::string p = "EstimatorParams::";
-  if (!Check(voxel_size == 0 || (Finite(voxel_size) && voxel_size >= 0.001 && voxel_size <= 10),
+  if (!CheckField(voxel_size == 0 || (Finite(voxel_size) && voxel_size >= 0.001 && voxel_size <= 10),
              p + "voxel_size", "0 (off) or in [0.001, 10]", voxel_size, error)) return false;
-  if (!Check(Finite(voxel_weight_exponent) && voxel_weight_exponent >= 0 && voxel_weight_exponent <= 2,
+  if (!CheckField(Finite(voxel_weight_exponent) && voxel_weight_exponent >= 0 && voxel_weight_exponent <= 2,
              p + "voxel_weight_exponent", "in [0, 2]", voxel_weight_exponent, error)) return false;
-  if (!Check(Finite(field_resolution) && field_resolution >= 0.002 && field_resolution <= 0.25 * model.sigma,
+  if (!CheckField(Finite(field_resolution) && field_resolution >= 0.002 && field_resolution <= 0.25 * model.sigma,
              p + "field_resolution", "in [0.002, sigma / 4]", field_resolution, error))
     return false;
   if (use_precomputed_field) {
@@ -191,13 +181,13 @@ bool EstimatorParams::Validate(std::string* error) const {
     const double ey = model.width + 2 * (model.outside_band + 5 * model.sigma);
     const double real = (ex / field_resolution + 3) * (ey / field_resolution + 3);
     const double mb = 16.0 * (real + search.iterations * real / 4) / 1e6;
-    if (!Check(mb <= 512, p + "field_resolution", "coarse enough for the fields to fit in 512 MB (they would take, in MB,)",
+    if (!CheckField(mb <= 512, p + "field_resolution", "coarse enough for the fields to fit in 512 MB (they would take, in MB,)",
                mb, error)) return false;
   }
-  if (!Check(min_points >= 1, p + "min_points", ">= 1", min_points, error)) return false;
-  if (!Check(Finite(max_abs_coordinate) && max_abs_coordinate > 0 && max_abs_coordinate <= 1e5,
+  if (!CheckField(min_points >= 1, p + "min_points", ">= 1", min_points, error)) return false;
+  if (!CheckField(Finite(max_abs_coordinate) && max_abs_coordinate > 0 && max_abs_coordinate <= 1e5,
              p + "max_abs_coordinate", "in (0, 1e5]", max_abs_coordinate, error)) return false;
-  if (!Check(max_points >= min_points && max_points <= 100000000, p + "max_points", "in [min_points, 1e8]", max_points,
+  if (!CheckField(max_points >= min_points && max_points <= 100000000, p + "max_points", "in [min_points, 1e8]", max_points,
              error)) return false;
   return true;
 }

@@ -49,6 +49,8 @@ Evaluator::Evaluator(const EvaluatorParams& params) : params_(params) {
     }
     std::unique_ptr<estimator::PoseEstimator> e = estimator::CreateEstimator(m, params_.estimator, &error);
     if (!e) throw std::invalid_argument("--methods: " + error);
+    // The built-ins that never read Cluster::range_image; anything else (the LFM's, a plugin's) may.
+    if (m != "petrovskaya" && m != "lshape" && m != "minarea" && m != "pca") needs_range_image_ = true;
     estimators_.push_back(std::move(e));
   }
 }
@@ -68,15 +70,18 @@ void Evaluator::AddScan(const sim::Scan& scan, const SegmentationParams& segment
     c.num_segments = it->second.num_segments;
     clusters.push_back(std::move(c));
   }
-  std::vector<Eigen::Vector3f> xyz(scan.points.size());
-  std::vector<std::uint16_t> rings(scan.points.size());
-  for (std::size_t i = 0; i < scan.points.size(); ++i) {
-    xyz[i] = {scan.points[i].x, scan.points[i].y, scan.points[i].z};
-    rings[i] = scan.points[i].ring;
+  std::shared_ptr<const estimator::RangeImage> range_image;
+  if (needs_range_image_) {
+    std::vector<Eigen::Vector3f> xyz(scan.points.size());
+    std::vector<std::uint16_t> rings(scan.points.size());
+    for (std::size_t i = 0; i < scan.points.size(); ++i) {
+      xyz[i] = {scan.points[i].x, scan.points[i].y, scan.points[i].z};
+      rings[i] = scan.points[i].ring;
+    }
+    range_image = std::make_shared<const estimator::RangeImage>(
+        estimator::BuildRangeImage(xyz, rings, {0.0, 0.0}, params_.range_image));
   }
-  AddClusters(clusters, seg.obstacles, scan.truth.sensor_pose_world.z, seed, frame,
-              std::make_shared<const estimator::RangeImage>(
-                  estimator::BuildRangeImage(xyz, rings, {0.0, 0.0}, params_.range_image)));
+  AddClusters(clusters, seg.obstacles, scan.truth.sensor_pose_world.z, seed, frame, std::move(range_image));
 }
 
 void Evaluator::AddClusters(const std::vector<LabelledCluster>& clusters,

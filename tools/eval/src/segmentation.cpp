@@ -8,19 +8,12 @@
 
 #include <Eigen/Dense>
 
+#include "velopose/estimator/check_field.h"
+
 namespace velopose::eval {
 namespace {
 
-template <typename T>
-bool Check(bool ok, const std::string& field, const char* bound, T value, std::string* error) {
-  if (ok) return true;
-  if (error != nullptr) {
-    std::ostringstream out;
-    out << field << " must be " << bound << " (got " << value << ")";
-    *error = out.str();
-  }
-  return false;
-}
+using estimator::CheckField;
 
 std::int64_t CellKey(std::int64_t i, std::int64_t j, std::int64_t k) {
   // 21 bits per axis: +-1e6 cells, far beyond any scan at a 0.05 m tolerance.
@@ -31,25 +24,25 @@ std::int64_t CellKey(std::int64_t i, std::int64_t j, std::int64_t k) {
 
 bool GroundFilterParams::Validate(std::string* error) const {
   const std::string p = "GroundFilterParams::";
-  if (!Check(std::isfinite(candidate_below_sensor) && candidate_below_sensor >= 0, p + "candidate_below_sensor",
+  if (!CheckField(std::isfinite(candidate_below_sensor) && candidate_below_sensor >= 0, p + "candidate_below_sensor",
              ">= 0", candidate_below_sensor, error)) return false;
-  if (!Check(std::isfinite(inlier_distance) && inlier_distance > 0 && inlier_distance <= 1, p + "inlier_distance",
+  if (!CheckField(std::isfinite(inlier_distance) && inlier_distance > 0 && inlier_distance <= 1, p + "inlier_distance",
              "in (0, 1]", inlier_distance, error)) return false;
-  if (!Check(std::isfinite(ground_distance) && ground_distance > 0 && ground_distance <= 1, p + "ground_distance",
+  if (!CheckField(std::isfinite(ground_distance) && ground_distance > 0 && ground_distance <= 1, p + "ground_distance",
              "in (0, 1]", ground_distance, error)) return false;
-  if (!Check(std::isfinite(max_tilt_deg) && max_tilt_deg > 0 && max_tilt_deg < 45, p + "max_tilt_deg", "in (0, 45)",
+  if (!CheckField(std::isfinite(max_tilt_deg) && max_tilt_deg > 0 && max_tilt_deg < 45, p + "max_tilt_deg", "in (0, 45)",
              max_tilt_deg, error)) return false;
-  if (!Check(iterations >= 1 && iterations <= 100000, p + "iterations", "in [1, 100000]", iterations, error))
+  if (!CheckField(iterations >= 1 && iterations <= 100000, p + "iterations", "in [1, 100000]", iterations, error))
     return false;
   return true;
 }
 
 bool ClusteringParams::Validate(std::string* error) const {
   const std::string p = "ClusteringParams::";
-  if (!Check(std::isfinite(tolerance) && tolerance >= 0.05 && tolerance <= 5, p + "tolerance", "in [0.05, 5]",
+  if (!CheckField(std::isfinite(tolerance) && tolerance >= 0.05 && tolerance <= 5, p + "tolerance", "in [0.05, 5]",
              tolerance, error)) return false;
-  if (!Check(min_cluster_points >= 1, p + "min_cluster_points", ">= 1", min_cluster_points, error)) return false;
-  if (!Check(std::isfinite(max_height) && max_height > 0, p + "max_height", "> 0", max_height, error)) return false;
+  if (!CheckField(min_cluster_points >= 1, p + "min_cluster_points", ">= 1", min_cluster_points, error)) return false;
+  if (!CheckField(std::isfinite(max_height) && max_height > 0, p + "max_height", "> 0", max_height, error)) return false;
   return true;
 }
 

@@ -73,6 +73,7 @@ class Evaluator {
  private:
   EvaluatorParams params_;
   std::vector<std::unique_ptr<estimator::PoseEstimator>> estimators_;
+  bool needs_range_image_ = false;  // AddScan builds one only when a method may read it
   std::vector<EstimateRecord> records_;
 };
 
