@@ -6,16 +6,13 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "velopose/estimator/check_field.h"
+
 namespace velopose::estimator {
 
 bool RangeImageParams::Validate(std::string* error) const {
   auto fail = [&](const char* field, const char* bound, double v) {
-    if (error != nullptr) {
-      std::ostringstream out;
-      out << "RangeImageParams::" << field << " must be " << bound << " (got " << v << ")";
-      *error = out.str();
-    }
-    return false;
+    return CheckField(false, std::string("RangeImageParams::") + field, bound, v, error);
   };
   if (!(std::isfinite(bin_width_deg) && bin_width_deg >= 0.05 && bin_width_deg <= 10))
     return fail("bin_width_deg", "in [0.05, 10]", bin_width_deg);
