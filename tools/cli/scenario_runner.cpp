@@ -11,12 +11,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string Quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
 }  // namespace
 
 std::string BuildNetwork(const io::ScenarioConfig& c, const fs::path& dir) {
@@ -26,10 +20,11 @@ std::string BuildNetwork(const io::ScenarioConfig& c, const fs::path& dir) {
   // netconvert writes to temporary names, renamed once it succeeded: a run killed meanwhile
   // leaves no half-written network under the final name.
   const std::string tmp_net = io::TemporaryName(net.string()), tmp_log = io::TemporaryName(log.string());
-  const std::string cmd = "SUMO_HOME=${SUMO_HOME:-/usr/share/sumo} netconvert --node-files " + Quote(c.sumo_nodes) +
-                          " --edge-files " + Quote(c.sumo_edges) +
+  const std::string cmd = "SUMO_HOME=${SUMO_HOME:-/usr/share/sumo} netconvert --node-files " +
+                          io::ShellQuote(c.sumo_nodes) + " --edge-files " + io::ShellQuote(c.sumo_edges) +
                           " --offset.disable-normalization true --no-turnarounds true --xml-validation never"
-                          " --no-warnings true --output-file " + Quote(tmp_net) + " > " + Quote(tmp_log) + " 2>&1";
+                          " --no-warnings true --output-file " +
+                          io::ShellQuote(tmp_net) + " > " + io::ShellQuote(tmp_log) + " 2>&1";
   const bool ok = std::system(cmd.c_str()) == 0;
   std::error_code ec;
   fs::rename(tmp_log, log, ec);

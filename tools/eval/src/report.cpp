@@ -45,12 +45,6 @@ std::string CsvNumber(double v) {
   return b;
 }
 
-std::string Quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
 }  // namespace
 
 const std::map<std::string, PaperFigures>& PaperTableI() {
@@ -364,7 +358,7 @@ bool WritePlots(const std::string& dir, const std::vector<EstimateRecord>& recor
     script.replace(script.find(from), from.size(), to);
   }
   const std::string log = "gnuplot.log" + suffix;
-  const std::string cmd = "cd " + Quote(dir) + " && gnuplot > " + log + " 2>&1";
+  const std::string cmd = "cd " + io::ShellQuote(dir) + " && gnuplot > " + log + " 2>&1";
   std::FILE* pipe = ::popen(cmd.c_str(), "w");
   bool ok = pipe != nullptr && std::fwrite(script.data(), 1, script.size(), pipe) == script.size();
   ok = pipe != nullptr && ::pclose(pipe) == 0 && ok;

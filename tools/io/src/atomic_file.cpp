@@ -67,4 +67,10 @@ int RemoveTemporaries(const std::string& dir) {
   return removed;
 }
 
+std::string ShellQuote(const std::string& s) {
+  std::string q = "'";
+  for (const char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
 }  // namespace velopose::io

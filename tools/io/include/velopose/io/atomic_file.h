@@ -20,4 +20,8 @@ std::string TemporaryName(const std::string& path);
 // a resumed run starts by it). Returns how many were removed.
 int RemoveTemporaries(const std::string& dir);
 
+// `s` in single quotes for a POSIX shell (each ' written '\''): the paths in the commands of the
+// external tools that write into place (netconvert, gnuplot).
+std::string ShellQuote(const std::string& s);
+
 }  // namespace velopose::io
