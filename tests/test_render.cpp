@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 
 #include <gtest/gtest.h>
@@ -412,6 +413,35 @@ TEST_F(RenderCommand, SimulateThenRenderGivesPicturesWithEstimates) {
   EXPECT_EQ(with_estimate, 1) << "the estimate is drawn in frame 1 only (the lshape row failed)";
   const cv::Mat sheet = cv::imread((png / "contact_sheet.png").string(), cv::IMREAD_COLOR);
   EXPECT_FALSE(sheet.empty());
+}
+
+// evaluate --render worst=K: per method, the K estimates furthest from the truth as bev close-ups
+// centred on each vehicle (one renderer per method, its focus moved from picture to picture),
+// linked from report.md.
+TEST_F(RenderCommand, EvaluateRendersTheWorstEstimatesOfEachMethod) {
+  const fs::path out = dir_ / "eval";
+  const Result r = Velopose("evaluate " + std::string(VELOPOSE_SOURCE_DIR) + "/scenarios/crowded-crossroads --out " +
+                            out.string() + " --frames 2 --methods lfm,minarea --render worst=2");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string report = [&] {
+    std::ifstream in(out / "report.md");
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  }();
+  EXPECT_NE(report.find("## The worst estimates"), std::string::npos);
+  for (const char* m : {"lfm", "minarea"}) {
+    cv::Mat first, second;
+    for (int rank : {1, 2}) {
+      const std::string name = std::string("worst/") + m + "_" + std::to_string(rank) + ".png";
+      EXPECT_NE(report.find("[png](" + name + ")"), std::string::npos) << name;
+      const cv::Mat image = cv::imread((out / name).string(), cv::IMREAD_COLOR);
+      ASSERT_FALSE(image.empty()) << name;
+      (rank == 1 ? first : second) = image;
+    }
+    // Two vehicles, two centres: the pictures differ.
+    ASSERT_EQ(first.size(), second.size());
+    EXPECT_GT(cv::norm(first, second, cv::NORM_L1), 0.0) << m;
+  }
+  EXPECT_FALSE(fs::exists(out / "worst" / "lfm_3.png"));
 }
 
 }  // namespace

@@ -85,16 +85,17 @@ std::string RenderWorst(const fs::path& out, const eval::Evaluator& evaluator, i
     std::stable_sort(rs.begin(), rs.end(), [&](auto* a, auto* b) { return badness(a) > badness(b); });
     md << "### " << m << "\n\n| rank | frame | vehicle | type | range (m) | status | position error (m) | "
        << "orientation error (deg) | picture |\n| ---: | ---: | ---: | --- | ---: | --- | ---: | ---: | --- |\n";
+    RunRenderOptions o = base;
+    o.methods = {m};
+    std::unique_ptr<RunRenderer> one;  // one per method: network, estimates and context read once
     for (int i = 0; i < k && i < static_cast<int>(rs.size()); ++i) {
       const eval::EstimateRecord& r = *rs[i];
-      RunRenderOptions o = base;
-      o.methods = {m};
-      o.focus_id = r.object_id;
-      RunRenderer one(out.string(), o);
+      if (!one) one = std::make_unique<RunRenderer>(out.string(), o);
+      one->set_focus(r.object_id);
       std::string safe = m;
       for (char& c : safe) c = std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
       const std::string name = "worst/" + safe + "_" + std::to_string(i + 1) + ".png";
-      one.RenderToPng(r.frame, (out / name).string());
+      one->RenderToPng(r.frame, (out / name).string());
       char line[512];
       std::snprintf(line, sizeof line, "| %d | %d | %u | %s | %.1f | %s | %.3f | %.1f | [png](%s) |\n", i + 1, r.frame,
                     r.object_id, r.type.c_str(), r.range, estimator::ToString(r.estimate.status),

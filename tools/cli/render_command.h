@@ -46,6 +46,8 @@ class RunRenderer {
   RunRenderer(const std::string& run_dir, RunRenderOptions options);
 
   const std::vector<int>& frames() const { return frames_; }  // frames with labels, ascending
+  // RunRenderOptions::focus_id for the pictures from now on (0: none).
+  void set_focus(std::uint32_t id) { options_.focus_id = id; }
   // What was left out of the pictures and why (no network, a scenario that is not there): one
   // line each, for the caller to show.
   const std::vector<std::string>& notes() const { return notes_; }
