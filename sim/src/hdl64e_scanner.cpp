@@ -19,6 +19,7 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <atomic>
 #include <array>
 #include <cmath>
 #include <cstddef>
@@ -439,6 +440,9 @@ struct SpinVehicle {
 // the distance of its far corner.
 struct Sector {
   double bearing, half_width, far;
+  // The bearing's direction and the cosine and sine of the half-width, for Disc::Overlaps's
+  // quick test.
+  double cos_bearing, sin_bearing, cos_half, sin_half;
 };
 
 Sector SectorOf(const Eigen::Vector2d& sensor, const std::vector<Eigen::Vector2d>& poly) {
@@ -451,7 +455,8 @@ Sector SectorOf(const Eigen::Vector2d& sensor, const std::vector<Eigen::Vector2d
     far = std::max(far, (p - sensor).norm());
   }
   const double d = (c - sensor).norm();
-  return {std::atan2(c.y() - sensor.y(), c.x() - sensor.x()), d > r ? std::asin(r / d) : M_PI, far};
+  const double bearing = std::atan2(c.y() - sensor.y(), c.x() - sensor.x()), half = d > r ? std::asin(r / d) : M_PI;
+  return {bearing, half, far, std::cos(bearing), std::sin(bearing), std::cos(half), std::sin(half)};
 }
 
 // A bounding disc; Overlaps: could anything in it lie nearer than the sector's far corner at
@@ -464,7 +469,20 @@ struct Disc {
     const double d = (centre - sensor).norm();
     if (d - radius >= s.far) return false;
     if (d <= radius) return true;
-    const double gap = std::abs(WrapAngle(std::atan2(centre.y() - sensor.y(), centre.x() - sensor.x()) - s.bearing));
+    const double ux = centre.x() - sensor.x(), uy = centre.y() - sensor.y();
+    if (s.half_width < M_PI) {
+      // The test below, gap <= half_width + asin(radius / d) with both sides in [0, pi), by
+      // their cosines, without atan2 and asin: cos(gap) from the dot product, cos of the sum
+      // from the parts'. Both are within 1e-15 of the exact values, so a difference of more
+      // than 1e-9 decides as the angles would; the rare closer calls take the angles.
+      const double q = radius / d;
+      const double cos_gap = (ux * s.cos_bearing + uy * s.sin_bearing) / d;
+      const double cos_limit = s.cos_half * std::sqrt(1 - q * q) - s.sin_half * q;
+      constexpr double kMargin = 1e-9;
+      if (cos_gap < cos_limit - kMargin) return false;
+      if (cos_gap > cos_limit + kMargin) return true;
+    }
+    const double gap = std::abs(WrapAngle(std::atan2(uy, ux) - s.bearing));
     return gap <= s.half_width + std::asin(radius / d);
   }
 };
@@ -778,24 +796,62 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
     }
   };
 
-  tbb::task_arena& arena = scene_->Arena(threads);
-  arena.execute([&] {
-    tbb::parallel_for(tbb::blocked_range<int>(0, chunks, 8), [&](const tbb::blocked_range<int>& r) {
-      for (int c = r.begin(); c != r.end(); ++c) trace_chunk(c);
-    });
-  });
-
+  // The chunks are handed out in firing order (an atomic counter, a few at a time), so they
+  // finish roughly in that order, and whichever thread finds the next chunks in order finished
+  // copies them into the scan at once (while they are still in cache, and while the other
+  // threads keep tracing) instead of in a pass of its own after the trace. Only that thread
+  // touches the scan's points, so it may grow them; a Scan passed in again keeps its size from
+  // the last spin and its capacity, so growing rarely writes more than a few new points.
   Scan& scan = *out_scan;
-  std::vector<std::size_t> offset(out.size() + 1, 0);
-  for (std::size_t c = 0; c < out.size(); ++c) offset[c + 1] = offset[c] + out[c].size();
-  scan.points.resize(offset.back());  // reuses the capacity of a Scan passed in again
-  arena.execute([&] {
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, out.size(), 32), [&](const tbb::blocked_range<std::size_t>& r) {
-      for (std::size_t c = r.begin(); c != r.end(); ++c) {
-        std::copy(out[c].begin(), out[c].end(), scan.points.begin() + static_cast<std::ptrdiff_t>(offset[c]));
+  std::vector<ScanPoint>& dst = scan.points;
+  dst.reserve(static_cast<std::size_t>(chunks) * kColumnsPerChunk * 64);  // every ray returning
+  std::unique_ptr<std::atomic<bool>[]> done(new std::atomic<bool>[static_cast<std::size_t>(chunks)]);
+  for (int c = 0; c < chunks; ++c) done[static_cast<std::size_t>(c)].store(false, std::memory_order_relaxed);
+  std::atomic<int> next_chunk{0}, frontier{0};
+  std::atomic<bool> copying{false};
+  std::size_t copied = 0;  // points copied so far: only the holder of `copying` touches it
+  auto copy_in_order = [&] {
+    // Sequentially consistent operations on `done`, `frontier` and `copying`: a thread that
+    // finishes the next chunk while another holds `copying` either gets it afterwards or is
+    // seen by the holder's re-check (and anything left is copied after the loop regardless).
+    for (;;) {
+      const int f = frontier.load();
+      if (f >= chunks || !done[static_cast<std::size_t>(f)].load()) return;
+      bool expected = false;
+      if (!copying.compare_exchange_strong(expected, true)) return;
+      int g = frontier.load();
+      while (g < chunks && done[static_cast<std::size_t>(g)].load()) {
+        const std::vector<ScanPoint>& pts = out[static_cast<std::size_t>(g)];
+        if (dst.size() < copied + pts.size()) dst.resize(copied + pts.size());
+        std::copy(pts.begin(), pts.end(), dst.begin() + static_cast<std::ptrdiff_t>(copied));
+        copied += pts.size();
+        frontier.store(++g);
       }
-    });
+      copying.store(false);
+    }
+  };
+  constexpr int kChunksPerGrab = 2;
+  tbb::task_arena& arena = scene_->Arena(threads);
+  const int workers = arena.max_concurrency();
+  arena.execute([&] {
+    tbb::parallel_for(
+        tbb::blocked_range<int>(0, workers, 1),
+        [&](const tbb::blocked_range<int>&) {
+          for (;;) {
+            const int c0 = next_chunk.fetch_add(kChunksPerGrab);
+            if (c0 >= chunks) break;
+            const int c1 = std::min(chunks, c0 + kChunksPerGrab);
+            for (int c = c0; c < c1; ++c) {
+              trace_chunk(c);
+              done[static_cast<std::size_t>(c)].store(true);
+            }
+            copy_in_order();
+          }
+        },
+        tbb::simple_partitioner());
   });
+  copy_in_order();  // every chunk is done: nothing holds `copying` any more
+  dst.resize(copied);
 
   // Ground truth.
   GroundTruth& gt = scan.truth;
