@@ -28,6 +28,7 @@
 #include <unordered_map>
 #include <memory>
 #include <stdexcept>
+#include <thread>
 
 namespace velopose::sim {
 namespace {
@@ -341,6 +342,26 @@ class EmbreeScene {
   std::vector<unsigned> instance_ids_;
 };
 
+namespace {
+
+// Spin's work unit, a chunk: 4 columns x 64 beams = 16 packets of 4 columns x 4 beams
+// (coherent: they share an origin up to the lasers' offsets and point within 0.7 degrees of
+// each other).
+constexpr int kColumnsPerChunk = 4;
+
+// A chunk's returns by column and ring: bit r of has[k] says whether ring r of column k
+// returned, found[k][r] is then its point.
+struct ChunkReturns {
+  ScanPoint found[kColumnsPerChunk][64];
+  std::uint64_t has[kColumnsPerChunk];
+};
+
+}  // namespace
+
+struct Hdl64eScanner::ChunkSlots {
+  std::vector<ChunkReturns> slot;
+};
+
 struct Hdl64eScanner::BarePackets {
   PlanarPose ego;
   std::vector<RTCRay16> rays;  // aligned by RTCRay16's own alignas(64)
@@ -533,7 +554,11 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
   }
   std::vector<std::pair<VehicleBox, PlanarPose>> placed;
   for (const SpinVehicle& v : vehicles) placed.push_back({v.box, v.end});
-  scene_->SetVehicles(placed);
+  // The top-level commit runs in the spin's arena, so that Embree's build tasks (TBB) stay on
+  // its threads instead of calling workers into the implicit arena, where they would spin
+  // beside the trace that follows.
+  tbb::task_arena& arena = scene_->Arena(threads);
+  arena.execute([&] { scene_->SetVehicles(placed); });
   last_ego_ = start.ego;
   // What a hit's instance id says about the surface, one row per instance: the static world
   // (row of static_instance: label 0, reflectivity per triangle, no rotation) or a vehicle.
@@ -574,12 +599,14 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
   const double floor = model_.detection_floor();
   const PlanarPose mount = model_.mount();
 
-  // Work unit: 4 columns x 64 beams = 16 packets of 4 columns x 4 beams (coherent: they share
-  // an origin up to the lasers' offsets and point within 0.7 degrees of each other).
-  constexpr int kColumnsPerChunk = 4;
   const int chunks = (columns + kColumnsPerChunk - 1) / kColumnsPerChunk;
-  std::vector<std::vector<ScanPoint>>& out = chunk_points_;
-  out.resize(static_cast<std::size_t>(chunks));
+  // The chunks' returns go to a ring of slots that the chunks use in turn (chunk c: slot
+  // c % slots) until they are in the scan: small enough to stay in cache, unlike a buffer per
+  // chunk.
+  const int slots = std::max(64, 16 * arena.max_concurrency());
+  if (!slots_) slots_ = std::make_unique<ChunkSlots>();
+  if (slots_->slot.size() < static_cast<std::size_t>(slots)) slots_->slot.resize(static_cast<std::size_t>(slots));
+  ChunkReturns* const slot = slots_->slot.data();
   RTCScene scene = scene_->scene();
   const std::vector<float>& ray_table = ray_table_;
   const std::uint64_t seed_key = SplitMix64(seed);
@@ -605,10 +632,8 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
   const float e_body = static_cast<float>(rm.incidence_exponent), e_ground = static_cast<float>(rm.ground_incidence_exponent);
   auto cos_pow = [](float c, float e) { return e == 1.f ? c : e == 0.5f ? std::sqrt(c) : e == 0.f ? 1.f : std::pow(c, e); };
 
-  auto trace_chunk = [&](int chunk) {
+  auto trace_chunk = [&](int chunk, ChunkReturns* returns) {
     const FlushDenormals ftz;
-    std::vector<ScanPoint>& points = out[static_cast<std::size_t>(chunk)];
-    points.clear();
     std::vector<std::uint64_t>& tally = tallies.local();
     const int c0 = chunk * kColumnsPerChunk;
     // Sensor pose in the world for each column of the chunk (the ego moves during the spin).
@@ -626,7 +651,7 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
       T[k][2] = static_cast<float>(p.mount_height);
     }
     // Returns of the chunk by column and ring, emitted in that order at the end.
-    ScanPoint found[kColumnsPerChunk][64];
+    ScanPoint (&found)[kColumnsPerChunk][64] = returns->found;
     std::uint64_t has[kColumnsPerChunk] = {0, 0, 0, 0};  // bit r: ring r returned
     for (std::size_t b0 = 0; b0 < beams.size(); b0 += 4) {
       alignas(64) RTCRayHit16 rh;
@@ -791,9 +816,7 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
         }
       }
     }
-    for (int k = 0; k < kColumnsPerChunk; ++k) {
-      for (std::uint64_t bits = has[k]; bits != 0; bits &= bits - 1) points.push_back(found[k][__builtin_ctzll(bits)]);
-    }
+    for (int k = 0; k < kColumnsPerChunk; ++k) returns->has[k] = has[k];
   };
 
   // The chunks are handed out in firing order (an atomic counter, a few at a time), so they
@@ -821,17 +844,21 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
       if (!copying.compare_exchange_strong(expected, true)) return;
       int g = frontier.load();
       while (g < chunks && done[static_cast<std::size_t>(g)].load()) {
-        const std::vector<ScanPoint>& pts = out[static_cast<std::size_t>(g)];
-        if (dst.size() < copied + pts.size()) dst.resize(copied + pts.size());
-        std::copy(pts.begin(), pts.end(), dst.begin() + static_cast<std::ptrdiff_t>(copied));
-        copied += pts.size();
+        const ChunkReturns& r = slot[g % slots];
+        std::size_t n = 0;
+        for (int k = 0; k < kColumnsPerChunk; ++k) n += static_cast<std::size_t>(__builtin_popcountll(r.has[k]));
+        if (dst.size() < copied + n) dst.resize(copied + n);
+        ScanPoint* to = dst.data() + copied;
+        for (int k = 0; k < kColumnsPerChunk; ++k) {
+          for (std::uint64_t bits = r.has[k]; bits != 0; bits &= bits - 1) *to++ = r.found[k][__builtin_ctzll(bits)];
+        }
+        copied += n;
         frontier.store(++g);
       }
       copying.store(false);
     }
   };
   constexpr int kChunksPerGrab = 2;
-  tbb::task_arena& arena = scene_->Arena(threads);
   const int workers = arena.max_concurrency();
   arena.execute([&] {
     tbb::parallel_for(
@@ -842,7 +869,13 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
             if (c0 >= chunks) break;
             const int c1 = std::min(chunks, c0 + kChunksPerGrab);
             for (int c = c0; c < c1; ++c) {
-              trace_chunk(c);
+              // Chunk c's slot is free once chunk c - slots is in the scan: almost always, as
+              // chunks finish nearly in order; else wait for it (its thread is tracing it).
+              while (c - slots >= frontier.load()) {
+                copy_in_order();
+                std::this_thread::yield();
+              }
+              trace_chunk(c, &slot[c % slots]);
               done[static_cast<std::size_t>(c)].store(true);
             }
             copy_in_order();

@@ -47,7 +47,8 @@ class Hdl64eScanner {
   StaticWorld world_;
   std::unique_ptr<EmbreeScene> scene_;
   PlanarPose last_ego_;
-  std::vector<std::vector<ScanPoint>> chunk_points_;  // per work unit, reused across spins
+  struct ChunkSlots;
+  std::unique_ptr<ChunkSlots> slots_;  // Spin's ring of work units' returns, reused across spins
   // The beams' origins and directions in the sensor frame, [column][ox oy oz dx dy dz][beam].
   std::vector<float> ray_table_;
   std::vector<float> fading_table_;  // the calibrated model's fading quantiles (return_model.h)
