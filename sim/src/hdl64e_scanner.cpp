@@ -61,10 +61,10 @@ inline double NormalQuantile(double p) {
 }
 
 // Four normal quantiles: the central rational function of NormalQuantile in SSE floats (the
-// usual case), the tails lane by lane in double.
-inline void NormalQuantile4(const float u[4], float z[4]) {
+// usual case), the tails lane by lane in double. In and out in registers: a vector loaded from
+// four scalar stores just made waits for them (no store forwarding), ~15 cycles a time.
+inline __m128 NormalQuantile4(__m128 vu) {
   constexpr float low = 0.02425f;
-  const __m128 vu = _mm_loadu_ps(u);
   const bool tail = _mm_movemask_ps(_mm_or_ps(_mm_cmplt_ps(vu, _mm_set1_ps(low)), _mm_cmpgt_ps(vu, _mm_set1_ps(1 - low)))) != 0;
   const __m128 vq = _mm_sub_ps(vu, _mm_set1_ps(0.5f)), r = _mm_mul_ps(vq, vq);
   auto horner = [&](const float* c, int n, __m128 x) {
@@ -76,12 +76,15 @@ inline void NormalQuantile4(const float u[4], float z[4]) {
                                 1.383577518672690e+02f,  -3.066479806614716e+01f, 2.506628277459239e+00f};
   static constexpr float b[] = {-5.447609879822406e+01f, 1.615858368580409e+02f, -1.556989798598866e+02f,
                                 6.680131188771972e+01f,  -1.328068155288572e+01f, 1.0f};
-  _mm_storeu_ps(z, _mm_div_ps(_mm_mul_ps(horner(a, 6, r), vq), horner(b, 6, r)));
-  if (tail) {
-    for (int j = 0; j < 4; ++j) {
-      if (u[j] < low || u[j] > 1 - low) z[j] = static_cast<float>(NormalQuantile(static_cast<double>(u[j])));
-    }
+  const __m128 vz = _mm_div_ps(_mm_mul_ps(horner(a, 6, r), vq), horner(b, 6, r));
+  if (!tail) return vz;
+  alignas(16) float u[4], z[4];
+  _mm_store_ps(u, vu);
+  _mm_store_ps(z, vz);
+  for (int j = 0; j < 4; ++j) {
+    if (u[j] < low || u[j] > 1 - low) z[j] = static_cast<float>(NormalQuantile(static_cast<double>(u[j])));
   }
+  return _mm_load_ps(z);
 }
 
 // The unit box of every vehicle: [-1/2, 1/2] x [-1/2, 1/2] x [0, 1], two triangles per face.
@@ -636,6 +639,13 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
     const FlushDenormals ftz;
     std::vector<std::uint64_t>& tally = tallies.local();
     const int c0 = chunk * kColumnsPerChunk;
+    // The next chunk's rays (6 kB of the 3 MB table) into the cache while this one is traced,
+    // a 16th with each packet: chunks go out in order, so it is most often this thread's next
+    // or the one beside it.
+    const int next_columns = std::max(0, std::min(kColumnsPerChunk, columns - c0 - kColumnsPerChunk));
+    const char* const next_rays =
+        reinterpret_cast<const char*>(ray_table.data() + static_cast<std::size_t>(c0 + next_columns) * 6 * 64);
+    const int next_lines = next_columns * 6 * 64 * static_cast<int>(sizeof(float)) / 64;
     // Sensor pose in the world for each column of the chunk (the ego moves during the spin).
     float yaw_c[kColumnsPerChunk], yaw_s[kColumnsPerChunk];  // the sensor's heading per column
     float T[kColumnsPerChunk][3];
@@ -654,6 +664,9 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
     ScanPoint (&found)[kColumnsPerChunk][64] = returns->found;
     std::uint64_t has[kColumnsPerChunk] = {0, 0, 0, 0};  // bit r: ring r returned
     for (std::size_t b0 = 0; b0 < beams.size(); b0 += 4) {
+      for (int line = static_cast<int>(b0) * 6 / 4, last = std::min(next_lines, line + 6); line < last; ++line) {
+        _mm_prefetch(next_rays + 64 * line, _MM_HINT_T0);
+      }
       alignas(64) RTCRayHit16 rh;
       alignas(64) int valid[16];
       // Lanes 4k..4k+3 are beams b0..b0+3 of column c0+k: four contiguous floats of the ray
@@ -695,7 +708,8 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
             RTC_INVALID_GEOMETRY_ID) {
           continue;
         }
-        alignas(16) float refl[4], drop[4], unoise[4], z[4] = {0.f, 0.f, 0.f, 0.f};
+        float refl[4];
+        std::int32_t drop_bits[4], noise_bits[4];
         std::uint64_t ray_bits[4];
         const Surface* sf[4];
         for (int j = 0; j < 4; ++j) {
@@ -710,11 +724,21 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
           // decide the drop-out, 24 the noise.
           const std::uint64_t bits = SplitMix64(seed_key + static_cast<std::uint64_t>(column) * 64 + b0 + j);
           ray_bits[j] = bits;  // bits 24-35: the calibrated model's fading
-          // (24-bit values: converted through int32, exactly, without the unsigned 64-bit path.)
-          drop[j] = static_cast<float>(static_cast<std::int32_t>(bits >> 40)) * 0x1.0p-24f;
-          unoise[j] = (static_cast<float>(static_cast<std::int32_t>(bits & 0xFFFFFFu)) + 0.5f) * 0x1.0p-24f;  // (0, 1)
+          drop_bits[j] = static_cast<std::int32_t>(bits >> 40);
+          noise_bits[j] = static_cast<std::int32_t>(bits & 0xFFFFFFu);
         }
-        if (p.range_noise) NormalQuantile4(unoise, z);
+        // The lanes' values gathered in registers (see NormalQuantile4). The 24-bit draws are
+        // converted through int32, exactly: the drop-out's uniform in [0, 1), the noise's in (0, 1).
+        const __m128 vrefl = _mm_set_ps(refl[3], refl[2], refl[1], refl[0]);
+        const __m128 vdraw = _mm_mul_ps(_mm_cvtepi32_ps(_mm_set_epi32(drop_bits[3], drop_bits[2], drop_bits[1], drop_bits[0])),
+                                        _mm_set1_ps(0x1.0p-24f));
+        const __m128 vz =
+            p.range_noise
+                ? NormalQuantile4(_mm_mul_ps(_mm_add_ps(_mm_cvtepi32_ps(_mm_set_epi32(noise_bits[3], noise_bits[2],
+                                                                                       noise_bits[1], noise_bits[0])),
+                                                        _mm_set1_ps(0.5f)),
+                                             _mm_set1_ps(0x1.0p-24f)))
+                : _mm_setzero_ps();
         // The surfaces' yaw at the spin's start and turn over it, one lane each: rows of four
         // floats (reflectivity, cos0, sin0, turn) of the surface table, transposed.
         __m128 vrefl0 = _mm_loadu_ps(&sf[0]->reflectivity), vc0 = _mm_loadu_ps(&sf[1]->reflectivity);
@@ -741,9 +765,9 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
                                       _mm_mul_ps(wz, _mm_loadu_ps(&rh.ray.dir_z[L])));
         const __m128 cos_incidence = _mm_andnot_ps(_mm_set1_ps(-0.f), dot);  // |dot|
         // Detection: received signal ~ reflectivity cos(incidence) / range^2.
-        __m128 signal = _mm_mul_ps(_mm_load_ps(refl), cos_incidence);
+        __m128 signal = _mm_mul_ps(vrefl, cos_incidence);
         const __m128 r2 = _mm_mul_ps(tfar, tfar);
-        __m128 ok = _mm_and_ps(_mm_cmpgt_ps(_mm_load_ps(refl), _mm_setzero_ps()), _mm_cmpge_ps(tfar, vmin));
+        __m128 ok = _mm_and_ps(_mm_cmpgt_ps(vrefl, _mm_setzero_ps()), _mm_cmpge_ps(tfar, vmin));
         if (calibrated) {
           // return_model.h, lane by lane: the material from the hit (a vehicle's side bands by
           // the hit's height), the block's gain, cos^exponent, and the ray's fading and glass draws.
@@ -785,8 +809,8 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
         } else if (p.detection_threshold) {
           ok = _mm_and_ps(ok, _mm_cmpge_ps(signal, _mm_mul_ps(vfloor, r2)));
         }
-        if (p.dropout) ok = _mm_and_ps(ok, _mm_cmpge_ps(_mm_load_ps(drop), vdrop));
-        const __m128 measured = _mm_add_ps(tfar, _mm_mul_ps(vsigma, _mm_load_ps(z)));
+        if (p.dropout) ok = _mm_and_ps(ok, _mm_cmpge_ps(vdraw, vdrop));
+        const __m128 measured = _mm_add_ps(tfar, _mm_mul_ps(vsigma, vz));
         ok = _mm_and_ps(ok, _mm_and_ps(_mm_cmpge_ps(measured, vmin), _mm_cmple_ps(measured, vmax)));
         const int mask = _mm_movemask_ps(ok);
         if (mask == 0) continue;
