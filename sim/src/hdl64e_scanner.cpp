@@ -60,31 +60,43 @@ inline double NormalQuantile(double p) {
          (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1);
 }
 
-// Four normal quantiles: the central rational function of NormalQuantile in SSE floats (the
-// usual case), the tails lane by lane in double. In and out in registers: a vector loaded from
-// four scalar stores just made waits for them (no store forwarding), ~15 cycles a time.
-inline __m128 NormalQuantile4(__m128 vu) {
+// Sixteen normal quantiles, four vectors of four: the central rational function of
+// NormalQuantile in SSE floats (the usual case), the tails lane by lane in double. The four
+// vectors' chains of multiply-adds are independent and interleaved, so the core overlaps them
+// where one chain would wait on each step.
+inline void NormalQuantile4x4(const __m128 (&vu)[4], __m128 (&vz)[4]) {
   constexpr float low = 0.02425f;
-  const bool tail = _mm_movemask_ps(_mm_or_ps(_mm_cmplt_ps(vu, _mm_set1_ps(low)), _mm_cmpgt_ps(vu, _mm_set1_ps(1 - low)))) != 0;
-  const __m128 vq = _mm_sub_ps(vu, _mm_set1_ps(0.5f)), r = _mm_mul_ps(vq, vq);
-  auto horner = [&](const float* c, int n, __m128 x) {
-    __m128 acc = _mm_set1_ps(c[0]);
-    for (int i = 1; i < n; ++i) acc = _mm_add_ps(_mm_mul_ps(acc, x), _mm_set1_ps(c[i]));
-    return acc;
-  };
   static constexpr float a[] = {-3.969683028665376e+01f, 2.209460984245205e+02f, -2.759285104469687e+02f,
                                 1.383577518672690e+02f,  -3.066479806614716e+01f, 2.506628277459239e+00f};
   static constexpr float b[] = {-5.447609879822406e+01f, 1.615858368580409e+02f, -1.556989798598866e+02f,
                                 6.680131188771972e+01f,  -1.328068155288572e+01f, 1.0f};
-  const __m128 vz = _mm_div_ps(_mm_mul_ps(horner(a, 6, r), vq), horner(b, 6, r));
-  if (!tail) return vz;
-  alignas(16) float u[4], z[4];
-  _mm_store_ps(u, vu);
-  _mm_store_ps(z, vz);
-  for (int j = 0; j < 4; ++j) {
-    if (u[j] < low || u[j] > 1 - low) z[j] = static_cast<float>(NormalQuantile(static_cast<double>(u[j])));
+  __m128 vq[4], r[4], na[4], nb[4];
+  int tail = 0;
+  for (int g = 0; g < 4; ++g) {
+    tail |= _mm_movemask_ps(_mm_or_ps(_mm_cmplt_ps(vu[g], _mm_set1_ps(low)), _mm_cmpgt_ps(vu[g], _mm_set1_ps(1 - low)))) << (4 * g);
+    vq[g] = _mm_sub_ps(vu[g], _mm_set1_ps(0.5f));
+    r[g] = _mm_mul_ps(vq[g], vq[g]);
+    na[g] = _mm_set1_ps(a[0]);
+    nb[g] = _mm_set1_ps(b[0]);
   }
-  return _mm_load_ps(z);
+  for (int i = 1; i < 6; ++i) {
+    for (int g = 0; g < 4; ++g) {
+      na[g] = _mm_add_ps(_mm_mul_ps(na[g], r[g]), _mm_set1_ps(a[i]));
+      nb[g] = _mm_add_ps(_mm_mul_ps(nb[g], r[g]), _mm_set1_ps(b[i]));
+    }
+  }
+  for (int g = 0; g < 4; ++g) vz[g] = _mm_div_ps(_mm_mul_ps(na[g], vq[g]), nb[g]);
+  if (tail == 0) return;
+  for (int g = 0; g < 4; ++g) {
+    if (((tail >> (4 * g)) & 15) == 0) continue;
+    alignas(16) float u[4], z[4];
+    _mm_store_ps(u, vu[g]);
+    _mm_store_ps(z, vz[g]);
+    for (int j = 0; j < 4; ++j) {
+      if (u[j] < low || u[j] > 1 - low) z[j] = static_cast<float>(NormalQuantile(static_cast<double>(u[j])));
+    }
+    vz[g] = _mm_load_ps(z);
+  }
 }
 
 // The unit box of every vehicle: [-1/2, 1/2] x [-1/2, 1/2] x [0, 1], two triangles per face.
@@ -696,8 +708,29 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
         rh.ray.flags[lane] = 0;
       }
       IntersectCoherent16(scene, valid, &rh);
-      // The returns, four lanes (one column, beams b0..b0+3) at a time: per-lane lookups and
-      // draws first, then the arithmetic in SSE, then the lanes that passed are written.
+      // One counter-based draw per ray (beams are in ring order: ring = b0 + j): 24 bits decide
+      // the drop-out, 24 the noise, the noise's normal quantiles for the 16 lanes at once. (The
+      // 24-bit values are converted through int32, exactly: uniforms in (0, 1).)
+      std::uint64_t packet_bits[16];
+      __m128 packet_z[4];
+      for (int k = 0; k < kColumnsPerChunk; ++k) {
+        const std::uint64_t key = seed_key + static_cast<std::uint64_t>(c0 + k) * 64 + b0;
+        for (int j = 0; j < 4; ++j) packet_bits[4 * k + j] = SplitMix64(key + static_cast<std::uint64_t>(j));
+      }
+      if (p.range_noise) {
+        __m128 u[4];
+        for (int k = 0; k < kColumnsPerChunk; ++k) {
+          const std::uint64_t* q = &packet_bits[4 * k];
+          const __m128i n = _mm_set_epi32(static_cast<std::int32_t>(q[3] & 0xFFFFFFu), static_cast<std::int32_t>(q[2] & 0xFFFFFFu),
+                                          static_cast<std::int32_t>(q[1] & 0xFFFFFFu), static_cast<std::int32_t>(q[0] & 0xFFFFFFu));
+          u[k] = _mm_mul_ps(_mm_add_ps(_mm_cvtepi32_ps(n), _mm_set1_ps(0.5f)), _mm_set1_ps(0x1.0p-24f));
+        }
+        NormalQuantile4x4(u, packet_z);
+      } else {
+        for (__m128& z : packet_z) z = _mm_setzero_ps();
+      }
+      // The returns, four lanes (one column, beams b0..b0+3) at a time: per-lane lookups first,
+      // then the arithmetic in SSE, then the lanes that passed are written.
       for (int k = 0; k < kColumnsPerChunk; ++k) {
         const int column = c0 + k;
         if (column >= columns) break;
@@ -709,8 +742,8 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
           continue;
         }
         float refl[4];
-        std::int32_t drop_bits[4], noise_bits[4];
-        std::uint64_t ray_bits[4];
+        std::int32_t drop_bits[4];
+        const std::uint64_t* const ray_bits = &packet_bits[L];  // bits 24-35: the calibrated model's fading
         const Surface* sf[4];
         for (int j = 0; j < 4; ++j) {
           const int lane = L + j;
@@ -720,25 +753,14 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
           // firing time (the scale keeps a box face's normal).
           sf[j] = &surface_of[hit ? rh.hit.instID[0][lane] : static_instance];
           refl[j] = !hit ? 0.f : sf[j]->reflectivity >= 0 ? sf[j]->reflectivity : static_reflectivity[rh.hit.primID[lane]];
-          // One counter-based draw per ray (beams are in ring order: ring = b0 + j): 24 bits
-          // decide the drop-out, 24 the noise.
-          const std::uint64_t bits = SplitMix64(seed_key + static_cast<std::uint64_t>(column) * 64 + b0 + j);
-          ray_bits[j] = bits;  // bits 24-35: the calibrated model's fading
-          drop_bits[j] = static_cast<std::int32_t>(bits >> 40);
-          noise_bits[j] = static_cast<std::int32_t>(bits & 0xFFFFFFu);
+          drop_bits[j] = static_cast<std::int32_t>(ray_bits[j] >> 40);
         }
-        // The lanes' values gathered in registers (see NormalQuantile4). The 24-bit draws are
-        // converted through int32, exactly: the drop-out's uniform in [0, 1), the noise's in (0, 1).
+        // The lanes' values gathered in registers: a vector loaded from four scalar stores just
+        // made waits for them (no store forwarding), ~15 cycles a time. The drop-out's uniform in [0, 1).
         const __m128 vrefl = _mm_set_ps(refl[3], refl[2], refl[1], refl[0]);
         const __m128 vdraw = _mm_mul_ps(_mm_cvtepi32_ps(_mm_set_epi32(drop_bits[3], drop_bits[2], drop_bits[1], drop_bits[0])),
                                         _mm_set1_ps(0x1.0p-24f));
-        const __m128 vz =
-            p.range_noise
-                ? NormalQuantile4(_mm_mul_ps(_mm_add_ps(_mm_cvtepi32_ps(_mm_set_epi32(noise_bits[3], noise_bits[2],
-                                                                                       noise_bits[1], noise_bits[0])),
-                                                        _mm_set1_ps(0.5f)),
-                                             _mm_set1_ps(0x1.0p-24f)))
-                : _mm_setzero_ps();
+        const __m128 vz = packet_z[k];
         // The surfaces' yaw at the spin's start and turn over it, one lane each: rows of four
         // floats (reflectivity, cos0, sin0, turn) of the surface table, transposed.
         __m128 vrefl0 = _mm_loadu_ps(&sf[0]->reflectivity), vc0 = _mm_loadu_ps(&sf[1]->reflectivity);
