@@ -19,7 +19,6 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
-#include <atomic>
 #include <array>
 #include <cmath>
 #include <cstddef>
@@ -28,7 +27,6 @@
 #include <unordered_map>
 #include <memory>
 #include <stdexcept>
-#include <thread>
 
 namespace velopose::sim {
 namespace {
@@ -615,12 +613,9 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
   const PlanarPose mount = model_.mount();
 
   const int chunks = (columns + kColumnsPerChunk - 1) / kColumnsPerChunk;
-  // The chunks' returns go to a ring of slots that the chunks use in turn (chunk c: slot
-  // c % slots) until they are in the scan: small enough to stay in cache, unlike a buffer per
-  // chunk.
-  const int slots = std::max(64, 16 * arena.max_concurrency());
+  // Each chunk's returns, by column and ring, until they are put in the scan in firing order.
   if (!slots_) slots_ = std::make_unique<ChunkSlots>();
-  if (slots_->slot.size() < static_cast<std::size_t>(slots)) slots_->slot.resize(static_cast<std::size_t>(slots));
+  if (slots_->slot.size() < static_cast<std::size_t>(chunks)) slots_->slot.resize(static_cast<std::size_t>(chunks));
   ChunkReturns* const slot = slots_->slot.data();
   RTCScene scene = scene_->scene();
   const std::vector<float>& ray_table = ray_table_;
@@ -652,8 +647,8 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
     std::vector<std::uint64_t>& tally = tallies.local();
     const int c0 = chunk * kColumnsPerChunk;
     // The next chunk's rays (6 kB of the 3 MB table) into the cache while this one is traced,
-    // a 16th with each packet: chunks go out in order, so it is most often this thread's next
-    // or the one beside it.
+    // a 16th with each packet: a thread's chunks are consecutive ranges, so it is most often
+    // the thread's next.
     const int next_columns = std::max(0, std::min(kColumnsPerChunk, columns - c0 - kColumnsPerChunk));
     const char* const next_rays =
         reinterpret_cast<const char*>(ray_table.data() + static_cast<std::size_t>(c0 + next_columns) * 6 * 64);
@@ -865,72 +860,33 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
     for (int k = 0; k < kColumnsPerChunk; ++k) returns->has[k] = has[k];
   };
 
-  // The chunks are handed out in firing order (an atomic counter, a few at a time), so they
-  // finish roughly in that order, and whichever thread finds the next chunks in order finished
-  // copies them into the scan at once (while they are still in cache, and while the other
-  // threads keep tracing) instead of in a pass of its own after the trace. Only that thread
-  // touches the scan's points, so it may grow them; a Scan passed in again keeps its size from
-  // the last spin and its capacity, so growing rarely writes more than a few new points.
-  Scan& scan = *out_scan;
-  std::vector<ScanPoint>& dst = scan.points;
-  dst.reserve(static_cast<std::size_t>(chunks) * kColumnsPerChunk * 64);  // every ray returning
-  std::unique_ptr<std::atomic<bool>[]> done(new std::atomic<bool>[static_cast<std::size_t>(chunks)]);
-  for (int c = 0; c < chunks; ++c) done[static_cast<std::size_t>(c)].store(false, std::memory_order_relaxed);
-  std::atomic<int> next_chunk{0}, frontier{0};
-  std::atomic<bool> copying{false};
-  std::size_t copied = 0;  // points copied so far: only the holder of `copying` touches it
-  auto copy_in_order = [&] {
-    // Sequentially consistent operations on `done`, `frontier` and `copying`: a thread that
-    // finishes the next chunk while another holds `copying` either gets it afterwards or is
-    // seen by the holder's re-check (and anything left is copied after the loop regardless).
-    for (;;) {
-      const int f = frontier.load();
-      if (f >= chunks || !done[static_cast<std::size_t>(f)].load()) return;
-      bool expected = false;
-      if (!copying.compare_exchange_strong(expected, true)) return;
-      int g = frontier.load();
-      while (g < chunks && done[static_cast<std::size_t>(g)].load()) {
-        const ChunkReturns& r = slot[g % slots];
-        std::size_t n = 0;
-        for (int k = 0; k < kColumnsPerChunk; ++k) n += static_cast<std::size_t>(__builtin_popcountll(r.has[k]));
-        if (dst.size() < copied + n) dst.resize(copied + n);
-        ScanPoint* to = dst.data() + copied;
-        for (int k = 0; k < kColumnsPerChunk; ++k) {
-          for (std::uint64_t bits = r.has[k]; bits != 0; bits &= bits - 1) *to++ = r.found[k][__builtin_ctzll(bits)];
-        }
-        copied += n;
-        frontier.store(++g);
-      }
-      copying.store(false);
-    }
-  };
-  constexpr int kChunksPerGrab = 2;
-  const int workers = arena.max_concurrency();
   arena.execute([&] {
-    tbb::parallel_for(
-        tbb::blocked_range<int>(0, workers, 1),
-        [&](const tbb::blocked_range<int>&) {
-          for (;;) {
-            const int c0 = next_chunk.fetch_add(kChunksPerGrab);
-            if (c0 >= chunks) break;
-            const int c1 = std::min(chunks, c0 + kChunksPerGrab);
-            for (int c = c0; c < c1; ++c) {
-              // Chunk c's slot is free once chunk c - slots is in the scan: almost always, as
-              // chunks finish nearly in order; else wait for it (its thread is tracing it).
-              while (c - slots >= frontier.load()) {
-                copy_in_order();
-                std::this_thread::yield();
-              }
-              trace_chunk(c, &slot[c % slots]);
-              done[static_cast<std::size_t>(c)].store(true);
-            }
-            copy_in_order();
-          }
-        },
-        tbb::simple_partitioner());
+    tbb::parallel_for(tbb::blocked_range<int>(0, chunks, 8), [&](const tbb::blocked_range<int>& r) {
+      for (int c = r.begin(); c != r.end(); ++c) trace_chunk(c, &slot[c]);
+    });
   });
-  copy_in_order();  // every chunk is done: nothing holds `copying` any more
-  dst.resize(copied);
+
+  // The returns in firing order: each chunk's place from the counts before it, then the chunks
+  // put there in parallel.
+  Scan& scan = *out_scan;
+  std::vector<std::size_t> offset(static_cast<std::size_t>(chunks) + 1, 0);
+  for (int c = 0; c < chunks; ++c) {
+    std::size_t n = 0;
+    for (int k = 0; k < kColumnsPerChunk; ++k) n += static_cast<std::size_t>(__builtin_popcountll(slot[c].has[k]));
+    offset[static_cast<std::size_t>(c) + 1] = offset[static_cast<std::size_t>(c)] + n;
+  }
+  scan.points.resize(offset.back());  // reuses the capacity of a Scan passed in again
+  ScanPoint* const dst = scan.points.data();
+  arena.execute([&] {
+    tbb::parallel_for(tbb::blocked_range<int>(0, chunks, 32), [&](const tbb::blocked_range<int>& r) {
+      for (int c = r.begin(); c != r.end(); ++c) {
+        ScanPoint* to = dst + offset[static_cast<std::size_t>(c)];
+        for (int k = 0; k < kColumnsPerChunk; ++k) {
+          for (std::uint64_t bits = slot[c].has[k]; bits != 0; bits &= bits - 1) *to++ = slot[c].found[k][__builtin_ctzll(bits)];
+        }
+      }
+    });
+  });
 
   // Ground truth.
   GroundTruth& gt = scan.truth;

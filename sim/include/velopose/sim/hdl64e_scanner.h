@@ -48,7 +48,7 @@ class Hdl64eScanner {
   std::unique_ptr<EmbreeScene> scene_;
   PlanarPose last_ego_;
   struct ChunkSlots;
-  std::unique_ptr<ChunkSlots> slots_;  // Spin's ring of work units' returns, reused across spins
+  std::unique_ptr<ChunkSlots> slots_;  // Spin's returns per work unit, reused across spins
   // The beams' origins and directions in the sensor frame, [column][ox oy oz dx dy dz][beam].
   std::vector<float> ray_table_;
   std::vector<float> fading_table_;  // the calibrated model's fading quantiles (return_model.h)
