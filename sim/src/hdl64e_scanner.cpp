@@ -58,27 +58,42 @@ inline double NormalQuantile(double p) {
          (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1);
 }
 
-// Four normal quantiles: the central rational function of NormalQuantile in SSE floats (the
-// usual case), the tails lane by lane in double.
-inline void NormalQuantile4(const float u[4], float z[4]) {
+// Sixteen normal quantiles, four vectors of four: the central rational function of
+// NormalQuantile in SSE floats (the usual case), the tails lane by lane in double. The four
+// vectors' chains of multiply-adds are independent and interleaved, so the core overlaps them
+// where one chain would wait on each step.
+inline void NormalQuantile4x4(const __m128 (&vu)[4], __m128 (&vz)[4]) {
   constexpr float low = 0.02425f;
-  const __m128 vu = _mm_loadu_ps(u);
-  const bool tail = _mm_movemask_ps(_mm_or_ps(_mm_cmplt_ps(vu, _mm_set1_ps(low)), _mm_cmpgt_ps(vu, _mm_set1_ps(1 - low)))) != 0;
-  const __m128 vq = _mm_sub_ps(vu, _mm_set1_ps(0.5f)), r = _mm_mul_ps(vq, vq);
-  auto horner = [&](const float* c, int n, __m128 x) {
-    __m128 acc = _mm_set1_ps(c[0]);
-    for (int i = 1; i < n; ++i) acc = _mm_add_ps(_mm_mul_ps(acc, x), _mm_set1_ps(c[i]));
-    return acc;
-  };
   static constexpr float a[] = {-3.969683028665376e+01f, 2.209460984245205e+02f, -2.759285104469687e+02f,
                                 1.383577518672690e+02f,  -3.066479806614716e+01f, 2.506628277459239e+00f};
   static constexpr float b[] = {-5.447609879822406e+01f, 1.615858368580409e+02f, -1.556989798598866e+02f,
                                 6.680131188771972e+01f,  -1.328068155288572e+01f, 1.0f};
-  _mm_storeu_ps(z, _mm_div_ps(_mm_mul_ps(horner(a, 6, r), vq), horner(b, 6, r)));
-  if (tail) {
+  __m128 vq[4], r[4], na[4], nb[4];
+  int tail = 0;
+  for (int g = 0; g < 4; ++g) {
+    tail |= _mm_movemask_ps(_mm_or_ps(_mm_cmplt_ps(vu[g], _mm_set1_ps(low)), _mm_cmpgt_ps(vu[g], _mm_set1_ps(1 - low)))) << (4 * g);
+    vq[g] = _mm_sub_ps(vu[g], _mm_set1_ps(0.5f));
+    r[g] = _mm_mul_ps(vq[g], vq[g]);
+    na[g] = _mm_set1_ps(a[0]);
+    nb[g] = _mm_set1_ps(b[0]);
+  }
+  for (int i = 1; i < 6; ++i) {
+    for (int g = 0; g < 4; ++g) {
+      na[g] = _mm_add_ps(_mm_mul_ps(na[g], r[g]), _mm_set1_ps(a[i]));
+      nb[g] = _mm_add_ps(_mm_mul_ps(nb[g], r[g]), _mm_set1_ps(b[i]));
+    }
+  }
+  for (int g = 0; g < 4; ++g) vz[g] = _mm_div_ps(_mm_mul_ps(na[g], vq[g]), nb[g]);
+  if (tail == 0) return;
+  for (int g = 0; g < 4; ++g) {
+    if (((tail >> (4 * g)) & 15) == 0) continue;
+    alignas(16) float u[4], z[4];
+    _mm_store_ps(u, vu[g]);
+    _mm_store_ps(z, vz[g]);
     for (int j = 0; j < 4; ++j) {
       if (u[j] < low || u[j] > 1 - low) z[j] = static_cast<float>(NormalQuantile(static_cast<double>(u[j])));
     }
+    vz[g] = _mm_load_ps(z);
   }
 }
 
@@ -340,6 +355,26 @@ class EmbreeScene {
   std::vector<unsigned> instance_ids_;
 };
 
+namespace {
+
+// Spin's work unit, a chunk: 4 columns x 64 beams = 16 packets of 4 columns x 4 beams
+// (coherent: they share an origin up to the lasers' offsets and point within 0.7 degrees of
+// each other).
+constexpr int kColumnsPerChunk = 4;
+
+// A chunk's returns by column and ring: bit r of has[k] says whether ring r of column k
+// returned, found[k][r] is then its point.
+struct ChunkReturns {
+  ScanPoint found[kColumnsPerChunk][64];
+  std::uint64_t has[kColumnsPerChunk];
+};
+
+}  // namespace
+
+struct Hdl64eScanner::ChunkSlots {
+  std::vector<ChunkReturns> slot;
+};
+
 struct Hdl64eScanner::BarePackets {
   PlanarPose ego;
   std::vector<RTCRay16> rays;  // aligned by RTCRay16's own alignas(64)
@@ -439,6 +474,9 @@ struct SpinVehicle {
 // the distance of its far corner.
 struct Sector {
   double bearing, half_width, far;
+  // The bearing's direction and the cosine and sine of the half-width, for Disc::Overlaps's
+  // quick test.
+  double cos_bearing, sin_bearing, cos_half, sin_half;
 };
 
 Sector SectorOf(const Eigen::Vector2d& sensor, const std::vector<Eigen::Vector2d>& poly) {
@@ -451,7 +489,8 @@ Sector SectorOf(const Eigen::Vector2d& sensor, const std::vector<Eigen::Vector2d
     far = std::max(far, (p - sensor).norm());
   }
   const double d = (c - sensor).norm();
-  return {std::atan2(c.y() - sensor.y(), c.x() - sensor.x()), d > r ? std::asin(r / d) : M_PI, far};
+  const double bearing = std::atan2(c.y() - sensor.y(), c.x() - sensor.x()), half = d > r ? std::asin(r / d) : M_PI;
+  return {bearing, half, far, std::cos(bearing), std::sin(bearing), std::cos(half), std::sin(half)};
 }
 
 // A bounding disc; Overlaps: could anything in it lie nearer than the sector's far corner at
@@ -464,7 +503,20 @@ struct Disc {
     const double d = (centre - sensor).norm();
     if (d - radius >= s.far) return false;
     if (d <= radius) return true;
-    const double gap = std::abs(WrapAngle(std::atan2(centre.y() - sensor.y(), centre.x() - sensor.x()) - s.bearing));
+    const double ux = centre.x() - sensor.x(), uy = centre.y() - sensor.y();
+    if (s.half_width < M_PI) {
+      // The test below, gap <= half_width + asin(radius / d) with both sides in [0, pi), by
+      // their cosines, without atan2 and asin: cos(gap) from the dot product, cos of the sum
+      // from the parts'. Both are within 1e-15 of the exact values, so a difference of more
+      // than 1e-9 decides as the angles would; the rare closer calls take the angles.
+      const double q = radius / d;
+      const double cos_gap = (ux * s.cos_bearing + uy * s.sin_bearing) / d;
+      const double cos_limit = s.cos_half * std::sqrt(1 - q * q) - s.sin_half * q;
+      constexpr double kMargin = 1e-9;
+      if (cos_gap < cos_limit - kMargin) return false;
+      if (cos_gap > cos_limit + kMargin) return true;
+    }
+    const double gap = std::abs(WrapAngle(std::atan2(uy, ux) - s.bearing));
     return gap <= s.half_width + std::asin(radius / d);
   }
 };
@@ -515,7 +567,11 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
   }
   std::vector<std::pair<VehicleBox, PlanarPose>> placed;
   for (const SpinVehicle& v : vehicles) placed.push_back({v.box, v.end});
-  scene_->SetVehicles(placed);
+  // The top-level commit runs in the spin's arena, so that Embree's build tasks (TBB) stay on
+  // its threads instead of calling workers into the implicit arena, where they would spin
+  // beside the trace that follows.
+  tbb::task_arena& arena = scene_->Arena(threads);
+  arena.execute([&] { scene_->SetVehicles(placed); });
   last_ego_ = start.ego;
   // What a hit's instance id says about the surface, one row per instance: the static world
   // (row of static_instance: label 0, reflectivity per triangle, no rotation) or a vehicle.
@@ -556,12 +612,11 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
   const double floor = model_.detection_floor();
   const PlanarPose mount = model_.mount();
 
-  // Work unit: 4 columns x 64 beams = 16 packets of 4 columns x 4 beams (coherent: they share
-  // an origin up to the lasers' offsets and point within 0.7 degrees of each other).
-  constexpr int kColumnsPerChunk = 4;
   const int chunks = (columns + kColumnsPerChunk - 1) / kColumnsPerChunk;
-  std::vector<std::vector<ScanPoint>>& out = chunk_points_;
-  out.resize(static_cast<std::size_t>(chunks));
+  // Each chunk's returns, by column and ring, until they are put in the scan in firing order.
+  if (!slots_) slots_ = std::make_unique<ChunkSlots>();
+  if (slots_->slot.size() < static_cast<std::size_t>(chunks)) slots_->slot.resize(static_cast<std::size_t>(chunks));
+  ChunkReturns* const slot = slots_->slot.data();
   RTCScene scene = scene_->scene();
   const std::vector<float>& ray_table = ray_table_;
   const std::uint64_t seed_key = SplitMix64(seed);
@@ -587,12 +642,17 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
   const float e_body = static_cast<float>(rm.incidence_exponent), e_ground = static_cast<float>(rm.ground_incidence_exponent);
   auto cos_pow = [](float c, float e) { return e == 1.f ? c : e == 0.5f ? std::sqrt(c) : e == 0.f ? 1.f : std::pow(c, e); };
 
-  auto trace_chunk = [&](int chunk) {
+  auto trace_chunk = [&](int chunk, ChunkReturns* returns) {
     const FlushDenormals ftz;
-    std::vector<ScanPoint>& points = out[static_cast<std::size_t>(chunk)];
-    points.clear();
     std::vector<std::uint64_t>& tally = tallies.local();
     const int c0 = chunk * kColumnsPerChunk;
+    // The next chunk's rays (6 kB of the 3 MB table) into the cache while this one is traced,
+    // a 16th with each packet: a thread's chunks are consecutive ranges, so it is most often
+    // the thread's next.
+    const int next_columns = std::max(0, std::min(kColumnsPerChunk, columns - c0 - kColumnsPerChunk));
+    const char* const next_rays =
+        reinterpret_cast<const char*>(ray_table.data() + static_cast<std::size_t>(c0 + next_columns) * 6 * 64);
+    const int next_lines = next_columns * 6 * 64 * static_cast<int>(sizeof(float)) / 64;
     // Sensor pose in the world for each column of the chunk (the ego moves during the spin).
     float yaw_c[kColumnsPerChunk], yaw_s[kColumnsPerChunk];  // the sensor's heading per column
     float T[kColumnsPerChunk][3];
@@ -608,9 +668,12 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
       T[k][2] = static_cast<float>(p.mount_height);
     }
     // Returns of the chunk by column and ring, emitted in that order at the end.
-    ScanPoint found[kColumnsPerChunk][64];
+    ScanPoint (&found)[kColumnsPerChunk][64] = returns->found;
     std::uint64_t has[kColumnsPerChunk] = {0, 0, 0, 0};  // bit r: ring r returned
     for (std::size_t b0 = 0; b0 < beams.size(); b0 += 4) {
+      for (int line = static_cast<int>(b0) * 6 / 4, last = std::min(next_lines, line + 6); line < last; ++line) {
+        _mm_prefetch(next_rays + 64 * line, _MM_HINT_T0);
+      }
       alignas(64) RTCRayHit16 rh;
       alignas(64) int valid[16];
       // Lanes 4k..4k+3 are beams b0..b0+3 of column c0+k: four contiguous floats of the ray
@@ -640,8 +703,29 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
         rh.ray.flags[lane] = 0;
       }
       IntersectCoherent16(scene, valid, &rh);
-      // The returns, four lanes (one column, beams b0..b0+3) at a time: per-lane lookups and
-      // draws first, then the arithmetic in SSE, then the lanes that passed are written.
+      // One counter-based draw per ray (beams are in ring order: ring = b0 + j): 24 bits decide
+      // the drop-out, 24 the noise, the noise's normal quantiles for the 16 lanes at once. (The
+      // 24-bit values are converted through int32, exactly: uniforms in (0, 1).)
+      std::uint64_t packet_bits[16];
+      __m128 packet_z[4];
+      for (int k = 0; k < kColumnsPerChunk; ++k) {
+        const std::uint64_t key = seed_key + static_cast<std::uint64_t>(c0 + k) * 64 + b0;
+        for (int j = 0; j < 4; ++j) packet_bits[4 * k + j] = SplitMix64(key + static_cast<std::uint64_t>(j));
+      }
+      if (p.range_noise) {
+        __m128 u[4];
+        for (int k = 0; k < kColumnsPerChunk; ++k) {
+          const std::uint64_t* q = &packet_bits[4 * k];
+          const __m128i n = _mm_set_epi32(static_cast<std::int32_t>(q[3] & 0xFFFFFFu), static_cast<std::int32_t>(q[2] & 0xFFFFFFu),
+                                          static_cast<std::int32_t>(q[1] & 0xFFFFFFu), static_cast<std::int32_t>(q[0] & 0xFFFFFFu));
+          u[k] = _mm_mul_ps(_mm_add_ps(_mm_cvtepi32_ps(n), _mm_set1_ps(0.5f)), _mm_set1_ps(0x1.0p-24f));
+        }
+        NormalQuantile4x4(u, packet_z);
+      } else {
+        for (__m128& z : packet_z) z = _mm_setzero_ps();
+      }
+      // The returns, four lanes (one column, beams b0..b0+3) at a time: per-lane lookups first,
+      // then the arithmetic in SSE, then the lanes that passed are written.
       for (int k = 0; k < kColumnsPerChunk; ++k) {
         const int column = c0 + k;
         if (column >= columns) break;
@@ -652,8 +736,9 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
             RTC_INVALID_GEOMETRY_ID) {
           continue;
         }
-        alignas(16) float refl[4], drop[4], unoise[4], z[4] = {0.f, 0.f, 0.f, 0.f};
-        std::uint64_t ray_bits[4];
+        float refl[4];
+        std::int32_t drop_bits[4];
+        const std::uint64_t* const ray_bits = &packet_bits[L];  // bits 24-35: the calibrated model's fading
         const Surface* sf[4];
         for (int j = 0; j < 4; ++j) {
           const int lane = L + j;
@@ -663,15 +748,14 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
           // firing time (the scale keeps a box face's normal).
           sf[j] = &surface_of[hit ? rh.hit.instID[0][lane] : static_instance];
           refl[j] = !hit ? 0.f : sf[j]->reflectivity >= 0 ? sf[j]->reflectivity : static_reflectivity[rh.hit.primID[lane]];
-          // One counter-based draw per ray (beams are in ring order: ring = b0 + j): 24 bits
-          // decide the drop-out, 24 the noise.
-          const std::uint64_t bits = SplitMix64(seed_key + static_cast<std::uint64_t>(column) * 64 + b0 + j);
-          ray_bits[j] = bits;  // bits 24-35: the calibrated model's fading
-          // (24-bit values: converted through int32, exactly, without the unsigned 64-bit path.)
-          drop[j] = static_cast<float>(static_cast<std::int32_t>(bits >> 40)) * 0x1.0p-24f;
-          unoise[j] = (static_cast<float>(static_cast<std::int32_t>(bits & 0xFFFFFFu)) + 0.5f) * 0x1.0p-24f;  // (0, 1)
+          drop_bits[j] = static_cast<std::int32_t>(ray_bits[j] >> 40);
         }
-        if (p.range_noise) NormalQuantile4(unoise, z);
+        // The lanes' values gathered in registers: a vector loaded from four scalar stores just
+        // made waits for them (no store forwarding), ~15 cycles a time. The drop-out's uniform in [0, 1).
+        const __m128 vrefl = _mm_set_ps(refl[3], refl[2], refl[1], refl[0]);
+        const __m128 vdraw = _mm_mul_ps(_mm_cvtepi32_ps(_mm_set_epi32(drop_bits[3], drop_bits[2], drop_bits[1], drop_bits[0])),
+                                        _mm_set1_ps(0x1.0p-24f));
+        const __m128 vz = packet_z[k];
         // The surfaces' yaw at the spin's start and turn over it, one lane each: rows of four
         // floats (reflectivity, cos0, sin0, turn) of the surface table, transposed.
         __m128 vrefl0 = _mm_loadu_ps(&sf[0]->reflectivity), vc0 = _mm_loadu_ps(&sf[1]->reflectivity);
@@ -698,9 +782,9 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
                                       _mm_mul_ps(wz, _mm_loadu_ps(&rh.ray.dir_z[L])));
         const __m128 cos_incidence = _mm_andnot_ps(_mm_set1_ps(-0.f), dot);  // |dot|
         // Detection: received signal ~ reflectivity cos(incidence) / range^2.
-        __m128 signal = _mm_mul_ps(_mm_load_ps(refl), cos_incidence);
+        __m128 signal = _mm_mul_ps(vrefl, cos_incidence);
         const __m128 r2 = _mm_mul_ps(tfar, tfar);
-        __m128 ok = _mm_and_ps(_mm_cmpgt_ps(_mm_load_ps(refl), _mm_setzero_ps()), _mm_cmpge_ps(tfar, vmin));
+        __m128 ok = _mm_and_ps(_mm_cmpgt_ps(vrefl, _mm_setzero_ps()), _mm_cmpge_ps(tfar, vmin));
         if (calibrated) {
           // return_model.h, lane by lane: the material from the hit (a vehicle's side bands by
           // the hit's height), the block's gain, cos^exponent, and the ray's fading and glass draws.
@@ -742,8 +826,8 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
         } else if (p.detection_threshold) {
           ok = _mm_and_ps(ok, _mm_cmpge_ps(signal, _mm_mul_ps(vfloor, r2)));
         }
-        if (p.dropout) ok = _mm_and_ps(ok, _mm_cmpge_ps(_mm_load_ps(drop), vdrop));
-        const __m128 measured = _mm_add_ps(tfar, _mm_mul_ps(vsigma, _mm_load_ps(z)));
+        if (p.dropout) ok = _mm_and_ps(ok, _mm_cmpge_ps(vdraw, vdrop));
+        const __m128 measured = _mm_add_ps(tfar, _mm_mul_ps(vsigma, vz));
         ok = _mm_and_ps(ok, _mm_and_ps(_mm_cmpge_ps(measured, vmin), _mm_cmple_ps(measured, vmax)));
         const int mask = _mm_movemask_ps(ok);
         if (mask == 0) continue;
@@ -773,26 +857,33 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
         }
       }
     }
-    for (int k = 0; k < kColumnsPerChunk; ++k) {
-      for (std::uint64_t bits = has[k]; bits != 0; bits &= bits - 1) points.push_back(found[k][__builtin_ctzll(bits)]);
-    }
+    for (int k = 0; k < kColumnsPerChunk; ++k) returns->has[k] = has[k];
   };
 
-  tbb::task_arena& arena = scene_->Arena(threads);
   arena.execute([&] {
     tbb::parallel_for(tbb::blocked_range<int>(0, chunks, 8), [&](const tbb::blocked_range<int>& r) {
-      for (int c = r.begin(); c != r.end(); ++c) trace_chunk(c);
+      for (int c = r.begin(); c != r.end(); ++c) trace_chunk(c, &slot[c]);
     });
   });
 
+  // The returns in firing order: each chunk's place from the counts before it, then the chunks
+  // put there in parallel.
   Scan& scan = *out_scan;
-  std::vector<std::size_t> offset(out.size() + 1, 0);
-  for (std::size_t c = 0; c < out.size(); ++c) offset[c + 1] = offset[c] + out[c].size();
+  std::vector<std::size_t> offset(static_cast<std::size_t>(chunks) + 1, 0);
+  for (int c = 0; c < chunks; ++c) {
+    std::size_t n = 0;
+    for (int k = 0; k < kColumnsPerChunk; ++k) n += static_cast<std::size_t>(__builtin_popcountll(slot[c].has[k]));
+    offset[static_cast<std::size_t>(c) + 1] = offset[static_cast<std::size_t>(c)] + n;
+  }
   scan.points.resize(offset.back());  // reuses the capacity of a Scan passed in again
+  ScanPoint* const dst = scan.points.data();
   arena.execute([&] {
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, out.size(), 32), [&](const tbb::blocked_range<std::size_t>& r) {
-      for (std::size_t c = r.begin(); c != r.end(); ++c) {
-        std::copy(out[c].begin(), out[c].end(), scan.points.begin() + static_cast<std::ptrdiff_t>(offset[c]));
+    tbb::parallel_for(tbb::blocked_range<int>(0, chunks, 32), [&](const tbb::blocked_range<int>& r) {
+      for (int c = r.begin(); c != r.end(); ++c) {
+        ScanPoint* to = dst + offset[static_cast<std::size_t>(c)];
+        for (int k = 0; k < kColumnsPerChunk; ++k) {
+          for (std::uint64_t bits = slot[c].has[k]; bits != 0; bits &= bits - 1) *to++ = slot[c].found[k][__builtin_ctzll(bits)];
+        }
       }
     });
   });
