@@ -650,8 +650,9 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
     // a 16th with each packet: a thread's chunks are consecutive ranges, so it is most often
     // the thread's next.
     const int next_columns = std::max(0, std::min(kColumnsPerChunk, columns - c0 - kColumnsPerChunk));
+    const int next_c0 = next_columns > 0 ? c0 + kColumnsPerChunk : c0;  // stays inside the table
     const char* const next_rays =
-        reinterpret_cast<const char*>(ray_table.data() + static_cast<std::size_t>(c0 + next_columns) * 6 * 64);
+        reinterpret_cast<const char*>(ray_table.data() + static_cast<std::size_t>(next_c0) * 6 * 64);
     const int next_lines = next_columns * 6 * 64 * static_cast<int>(sizeof(float)) / 64;
     // Sensor pose in the world for each column of the chunk (the ego moves during the spin).
     float yaw_c[kColumnsPerChunk], yaw_s[kColumnsPerChunk];  // the sensor's heading per column
