@@ -49,10 +49,9 @@ Evaluator::Evaluator(const EvaluatorParams& params) : params_(params) {
     }
     std::unique_ptr<estimator::PoseEstimator> e = estimator::CreateEstimator(m, params_.estimator, &error);
     if (!e) throw std::invalid_argument("--methods: " + error);
-    // The built-ins that never read Cluster::range_image; anything else (the LFM's, a plugin's) may.
-    if (m != "petrovskaya" && m != "lshape" && m != "minarea" && m != "pca") needs_range_image_ = true;
     estimators_.push_back(std::move(e));
   }
+  for (const auto& e : estimators_) needs_range_image_ = needs_range_image_ || e->reads_range_image();
 }
 
 Evaluator::~Evaluator() = default;

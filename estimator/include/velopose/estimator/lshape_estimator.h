@@ -34,6 +34,7 @@ class LShapeEstimator final : public PoseEstimator {
   explicit LShapeEstimator(const EstimatorParams& params);
 
   std::string name() const override { return "lshape"; }
+  bool reads_range_image() const override { return false; }
   const EstimatorParams& params() const { return params_; }
 
  protected:
@@ -51,6 +52,7 @@ class MinAreaEstimator final : public PoseEstimator {
   explicit MinAreaEstimator(const EstimatorParams& params);
 
   std::string name() const override { return "minarea"; }
+  bool reads_range_image() const override { return false; }
   const EstimatorParams& params() const { return params_; }
 
  protected:
@@ -68,6 +70,7 @@ class PcaBoxEstimator final : public PoseEstimator {
  public:
   explicit PcaBoxEstimator(const EstimatorParams& params);
   std::string name() const override { return "pca"; }
+  bool reads_range_image() const override { return false; }
 
  protected:
   PoseEstimate DoEstimate(const Cluster& cluster, Rng& rng) const override;

@@ -29,6 +29,7 @@ class PetrovskayaEstimator final : public PoseEstimator {
   explicit PetrovskayaEstimator(const EstimatorParams& params);
 
   std::string name() const override { return "petrovskaya"; }
+  bool reads_range_image() const override { return false; }
 
   // log p(Z | pose) at annealing inflation `inflation` [m] (0 = the real model): minus the
   // scaled sum of the costs of the virtual-scan rays within the box's angular extent.

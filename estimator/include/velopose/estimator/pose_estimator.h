@@ -20,6 +20,9 @@ class PoseEstimator {
   virtual ~PoseEstimator() = default;
   // The name `--method` selects it by.
   virtual std::string name() const = 0;
+  // Whether DoEstimate may read Cluster::range_image (a caller can skip building one when no
+  // method does). True unless a method says otherwise: a plugin's may.
+  virtual bool reads_range_image() const { return true; }
   // Estimates the pose of the vehicle whose points are `cluster`. Never throws for bad points:
   // empty, degenerate or non-finite input gives a status and a reason. Every random draw comes
   // from `rng`: the same generator state and input give the same estimate, bit for bit

@@ -35,6 +35,7 @@ class ExecEstimator final : public estimator::PoseEstimator {
   ~ExecEstimator() override;
 
   std::string name() const override { return "exec:" + params_.program; }
+  bool reads_range_image() const override { return false; }  // the protocol does not carry it
 
  protected:
   // Serialised: one process, one request at a time.
