@@ -5,6 +5,7 @@ find_package(TBB REQUIRED)
 find_package(Sumo REQUIRED)  # cmake/FindSumo.cmake
 
 add_library(velopose_sim
+  src/body.cpp
   src/calibration.cpp
   src/hdl64e_model.cpp
   src/hdl64e_scanner.cpp

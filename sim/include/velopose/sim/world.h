@@ -9,11 +9,13 @@
 
 #include <Eigen/Core>
 
+#include "velopose/sim/body.h"
 #include "velopose/sim/types.h"
 
 namespace velopose::sim {
 
-// A vehicle: a box standing on the ground from z = 0 to its height, centred on `pose`.
+// A vehicle: a box standing on the ground from z = 0 to its height, centred on `pose` (its
+// ground truth), traced as that box or as a body fitted to it.
 struct VehicleBox {
   std::uint32_t id = 0;     // > 0: the label of its points
   std::string sumo_id;      // the traffic simulator's name for it, if any
@@ -27,6 +29,9 @@ struct VehicleBox {
   // fractions of the height, on the side faces: glass from glass_from to glass_to, tyres and
   // bumpers (trim) below trim_to. The ideal model ignores them.
   double glass_from = 0.60, glass_to = 0.95, trim_to = 0.30;
+  // The geometry the rays meet (body.h): the box itself, or a body of a class fitted to the box.
+  // The box stays the ground truth either way; a shaped body's materials replace the bands.
+  BodyShape body = BodyShape::kBox;
 };
 
 // A box of static scenery (label 0): walls, kiosks, parked containers.
