@@ -2,8 +2,9 @@
 //
 // Embree lifecycle (as in Embree's tutorials/minimal): one device with an error callback that
 // records the first error; a static scene (ground, static boxes, buildings) built once; one unit
-// box mesh in its own scene, instanced once per vehicle with two time steps (spin start and end)
-// so that a ray's `time` places every vehicle where it was when that ray fired.
+// box mesh and one mesh per vehicle body (class and size, body.h), each in its own scene,
+// instanced once per vehicle with two time steps (spin start and end) so that a ray's `time`
+// places every vehicle where it was when that ray fired.
 #include "velopose/sim/hdl64e_scanner.h"
 
 #include <embree3/rtcore.h>
@@ -27,6 +28,7 @@
 #include <unordered_map>
 #include <memory>
 #include <stdexcept>
+#include <tuple>
 
 namespace velopose::sim {
 namespace {
@@ -264,20 +266,25 @@ class EmbreeScene {
 
   ~EmbreeScene() {
     for (RTCGeometry g : instances_) rtcReleaseGeometry(g);
+    for (auto& [key, body] : bodies_) rtcReleaseScene(body.scene);
     rtcReleaseScene(box_scene_);
     rtcReleaseScene(static_scene_);
     rtcReleaseScene(scene_);
     rtcReleaseDevice(device_);
   }
 
-  // Places vehicle k (k < count) at `a` at time 0 and `b` at time 1, scaled to its box.
-  void SetVehicles(const std::vector<std::pair<VehicleBox, PlanarPose>>& vehicles) {
+  // Places vehicle k (k < count) at `a` at time 0 and `b` at time 1: the unit box scaled to its
+  // box, or its body's mesh (built once per body class and size, shared by every vehicle of that
+  // type) moved rigidly. Returns each vehicle's per-triangle materials (nullptr for a box).
+  std::vector<const std::uint8_t*> SetVehicles(const std::vector<std::pair<VehicleBox, PlanarPose>>& vehicles) {
+    std::vector<const std::uint8_t*> materials(vehicles.size(), nullptr);
     while (instances_.size() < vehicles.size()) {
       RTCGeometry inst = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_INSTANCE);
       rtcSetGeometryInstancedScene(inst, box_scene_);
       rtcSetGeometryTimeStepCount(inst, 2);
       instance_ids_.push_back(rtcAttachGeometry(scene_, inst));
       instances_.push_back(inst);
+      instanced_.push_back(box_scene_);
     }
     for (std::size_t k = 0; k < instances_.size(); ++k) {
       RTCGeometry inst = instances_[k];
@@ -286,16 +293,28 @@ class EmbreeScene {
         continue;
       }
       const VehicleBox& v = vehicles[k].first;
+      RTCScene target = box_scene_;
+      if (v.body != BodyShape::kBox) {
+        const Body& body = BodyOf(v);
+        target = body.scene;
+        materials[k] = body.materials.data();
+      }
+      if (instanced_[k] != target) {
+        rtcSetGeometryInstancedScene(inst, target);
+        instanced_[k] = target;
+      }
       const PlanarPose& a = v.pose;
       PlanarPose b = vehicles[k].second;
       b.yaw = a.yaw + WrapAngle(b.yaw - a.yaw);  // slerp the short way round
       // Two time steps, interpolated linearly by Embree. For a yaw change d over the spin the
       // interpolated rotation part shrinks the box by cos(d / 2) at mid-spin: 0.1 mm on a car
       // turning at 30 deg/s. (Quaternion motion blur is exact but halved the tracing speed.)
+      const bool box = v.body == BodyShape::kBox;
       for (int step = 0; step < 2; ++step) {
         const PlanarPose& p = step == 0 ? a : b;
         const float c = static_cast<float>(std::cos(p.yaw)), s = static_cast<float>(std::sin(p.yaw));
-        const float l = static_cast<float>(v.length), w = static_cast<float>(v.width), h = static_cast<float>(v.height);
+        const float l = box ? static_cast<float>(v.length) : 1.f, w = box ? static_cast<float>(v.width) : 1.f;
+        const float h = box ? static_cast<float>(v.height) : 1.f;
         const float m[12] = {c * l, s * l, 0, -s * w, c * w, 0, 0, 0, h, static_cast<float>(p.x), static_cast<float>(p.y), 0};
         rtcSetGeometryTransform(inst, static_cast<unsigned>(step), RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, m);
       }
@@ -304,6 +323,7 @@ class EmbreeScene {
     }
     rtcCommitScene(scene_);
     Check();
+    return materials;
   }
 
   RTCScene scene() const { return scene_; }
@@ -342,6 +362,36 @@ class EmbreeScene {
     return id;
   }
 
+  // A body's mesh in a scene of its own, with its triangles' materials (BodyMaterial values).
+  struct Body {
+    RTCScene scene = nullptr;
+    std::vector<std::uint8_t> materials;
+  };
+  const Body& BodyOf(const VehicleBox& v) {
+    const std::tuple<int, float, float, float> key{static_cast<int>(v.body), static_cast<float>(v.length),
+                                                   static_cast<float>(v.width), static_cast<float>(v.height)};
+    auto it = bodies_.find(key);
+    if (it != bodies_.end()) return it->second;
+    const BodyMesh mesh = BuildBodyMesh(v.body, v.length, v.width, v.height);
+    Body body;
+    body.scene = rtcNewScene(device_);
+    RTCGeometry g = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
+    float* vb = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                            3 * sizeof(float), mesh.vertices.size()));
+    unsigned* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                                  3 * sizeof(unsigned), mesh.triangles.size()));
+    if (vb == nullptr || ib == nullptr) Check();
+    for (const auto& p : mesh.vertices) vb = std::copy(p.begin(), p.end(), vb);
+    for (const auto& t : mesh.triangles) ib = std::copy(t.begin(), t.end(), ib);
+    rtcCommitGeometry(g);
+    rtcAttachGeometry(body.scene, g);
+    rtcReleaseGeometry(g);
+    rtcCommitScene(body.scene);
+    Check();
+    for (BodyMaterial m : mesh.materials) body.materials.push_back(static_cast<std::uint8_t>(m));
+    return bodies_.emplace(key, std::move(body)).first->second;
+  }
+
   std::string error_;
   RTCDevice device_ = nullptr;
   RTCScene scene_ = nullptr;
@@ -350,6 +400,8 @@ class EmbreeScene {
   unsigned static_instance_ = RTC_INVALID_GEOMETRY_ID;
   Mesh statics_;
   std::vector<RTCGeometry> instances_;
+  std::vector<RTCScene> instanced_;  // the scene each pooled instance shows now
+  std::map<std::tuple<int, float, float, float>, Body> bodies_;  // by class and size
   std::unique_ptr<tbb::task_arena> arena_;
   int arena_threads_ = -1;
   std::vector<unsigned> instance_ids_;
@@ -571,7 +623,8 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
   // its threads instead of calling workers into the implicit arena, where they would spin
   // beside the trace that follows.
   tbb::task_arena& arena = scene_->Arena(threads);
-  arena.execute([&] { scene_->SetVehicles(placed); });
+  std::vector<const std::uint8_t*> body_materials;
+  arena.execute([&] { body_materials = scene_->SetVehicles(placed); });
   last_ego_ = start.ego;
   // What a hit's instance id says about the surface, one row per instance: the static world
   // (row of static_instance: label 0, reflectivity per triangle, no rotation) or a vehicle.
@@ -585,6 +638,8 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
     // Calibrated return model: the heights [m] of the side faces' bands (trim below trim_z,
     // glass from glass_z0 to glass_z1); the static world has none.
     float trim_z = -1, glass_z0 = 1e30f, glass_z1 = 1e30f;
+    // A shaped body's materials per triangle (BodyMaterial), in place of the bands; nullptr for a box.
+    const std::uint8_t* materials = nullptr;
   };
   // reflectivity, cos0, sin0 and turn are loaded as one row of four floats.
   static_assert(offsetof(Surface, turn) == offsetof(Surface, reflectivity) + 3 * sizeof(float), "Surface layout");
@@ -602,7 +657,8 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
                                              static_cast<int>(k),
                                              static_cast<float>(v.box.trim_to * v.box.height),
                                              static_cast<float>(v.box.glass_from * v.box.height),
-                                             static_cast<float>(v.box.glass_to * v.box.height)};
+                                             static_cast<float>(v.box.glass_to * v.box.height),
+                                             body_materials[k]};
   }
   surface_of[scene_->static_instance()] = Surface{};
   const PlanarPose ego_end = motion ? end.ego : start.ego;
@@ -745,8 +801,8 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
           const int lane = L + j;
           const bool hit = rh.hit.geomID[lane] != RTC_INVALID_GEOMETRY_ID;
           // What was hit. Embree gives the normal in the instanced scene's frame: the world's
-          // for the static mesh, the unit box's for a vehicle, to be turned by its yaw at the
-          // firing time (the scale keeps a box face's normal).
+          // for the static mesh, the unit box's or the body mesh's for a vehicle, to be turned by
+          // its yaw at the firing time (the box's scale keeps a face's normal; a body is not scaled).
           sf[j] = &surface_of[hit ? rh.hit.instID[0][lane] : static_instance];
           refl[j] = !hit ? 0.f : sf[j]->reflectivity >= 0 ? sf[j]->reflectivity : static_reflectivity[rh.hit.primID[lane]];
           drop_bits[j] = static_cast<std::int32_t>(ray_bits[j] >> 40);
@@ -798,7 +854,15 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
             const int lane = L + j;
             const Surface& s = *sf[j];
             float rho = refl[j], e = e_body, prob = 1.f;
-            if (s.vehicle >= 0) {
+            if (s.materials != nullptr) {  // a shaped body: the triangle's own material
+              const std::uint8_t m = s.materials[rh.hit.primID[lane]];
+              if (m == static_cast<std::uint8_t>(BodyMaterial::kGlass)) {
+                rho = m_glass;
+                prob = glass_p;
+              } else if (m == static_cast<std::uint8_t>(BodyMaterial::kTrim)) {
+                rho = m_trim;
+              }
+            } else if (s.vehicle >= 0) {
               if (std::abs(nzw[j]) < 0.5f) {  // a side face; the roof and the floor are paint
                 if (hz[j] >= s.glass_z0 && hz[j] < s.glass_z1) {
                   rho = m_glass;
@@ -930,6 +994,7 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
     o.length = v.box.length;
     o.width = v.box.width;
     o.height = v.box.height;
+    o.body = v.box.body;
     o.num_points = count[k];
     o.reference_time = o.num_points > 0 ? static_cast<double>(column_sum[k]) / static_cast<double>(o.num_points) /
                                               p.firing_rate_hz

@@ -13,7 +13,7 @@
 namespace velopose::sim {
 
 struct SumoVehicleState {
-  std::string id, type;
+  std::string id, type, vclass;
   double x, y, angle;  // front bumper centre [m], degrees clockwise from north
   double length, width, height;
 };

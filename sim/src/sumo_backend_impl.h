@@ -2,6 +2,7 @@
 // two share their API). Included by exactly one .cpp per namespace, after its SUMO header.
 #include <cmath>
 #include <cstdlib>
+#include <map>
 #include <stdexcept>
 #include <string>
 
@@ -20,7 +21,12 @@ class Backend final : public SumoBackend {
     std::vector<SumoVehicleState> out;
     for (const std::string& id : VELOPOSE_SUMO_NS::Vehicle::getIDList()) {
       const auto p = VELOPOSE_SUMO_NS::Vehicle::getPosition(id);
-      out.push_back({id, VELOPOSE_SUMO_NS::Vehicle::getTypeID(id), p.x, p.y, VELOPOSE_SUMO_NS::Vehicle::getAngle(id),
+      const std::string type = VELOPOSE_SUMO_NS::Vehicle::getTypeID(id);
+      auto vclass = vclass_of_type_.find(type);  // a type's class never changes: asked once
+      if (vclass == vclass_of_type_.end()) {
+        vclass = vclass_of_type_.emplace(type, VELOPOSE_SUMO_NS::VehicleType::getVehicleClass(type)).first;
+      }
+      out.push_back({id, type, vclass->second, p.x, p.y, VELOPOSE_SUMO_NS::Vehicle::getAngle(id),
                      VELOPOSE_SUMO_NS::Vehicle::getLength(id), VELOPOSE_SUMO_NS::Vehicle::getWidth(id),
                      VELOPOSE_SUMO_NS::Vehicle::getHeight(id)});
     }
@@ -45,6 +51,9 @@ class Backend final : public SumoBackend {
     return out;
   }
   void Close() override { VELOPOSE_SUMO_NS::Simulation::close(); }
+
+ private:
+  std::map<std::string, std::string> vclass_of_type_;
 };
 
 }  // namespace

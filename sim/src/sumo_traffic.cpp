@@ -103,6 +103,7 @@ SumoTraffic::Snapshot SumoTraffic::Read() {
     v.id = it->second;
     v.sumo_id = st.id;
     v.type = st.type;
+    v.vclass = st.vclass;
     v.length = st.length;
     v.width = st.width;
     v.height = st.height;

@@ -1,6 +1,7 @@
 // velopose-bench-sim: one full 10 Hz spin of a crossroads-sized scene (ground, 20 buildings,
-// 100 moving vehicle boxes) with labels, noise and motion on 2 threads, beside the bare Embree
-// loop over the same rays (16-wide coherent packets, nothing else) as the limit.
+// 100 moving vehicles, as boxes or as shaped bodies) with labels, noise and motion on 2 threads,
+// beside the bare Embree loop over the same rays and scene (16-wide coherent packets, nothing
+// else) as the limit.
 //   velopose-bench-sim --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <cmath>
 
@@ -17,7 +18,7 @@ namespace {
 struct Crossroads {
   StaticWorld world;
   WorldState start, end;
-  Crossroads() {
+  explicit Crossroads(bool shaped) {
     for (int q = 0; q < 4; ++q) {
       const double sx = q % 2 ? 1 : -1, sy = q / 2 ? 1 : -1;
       for (int k = 0; k < 5; ++k) {
@@ -37,6 +38,7 @@ struct Crossroads {
       v.pose = along_x ? PlanarPose{s, lane, dir > 0 ? 0 : M_PI} : PlanarPose{lane, s, dir > 0 ? M_PI_2 : -M_PI_2};
       v.length = 4.2 + (i % 5) * 0.4;
       v.height = 1.4 + (i % 7 == 0 ? 1.6 : 0.0);
+      if (shaped) v.body = BodyShapeFor("", i % 7 == 0 ? "bus" : "car", v.length, v.width, v.height);
       start.vehicles.push_back(v);
       const double ds = (8.0 + (i % 7)) * 0.1 * dir;
       if (along_x) v.pose.x += ds;
@@ -47,9 +49,10 @@ struct Crossroads {
 };
 
 // range(0): threads; range(1): 1 = noise, drop-out and the detection limit on (the default), 0 = off,
-// 2 = noise and drop-out on with the calibrated return model (return_model.h).
+// 2 = noise and drop-out on with the calibrated return model (return_model.h); range(2): 1 = shaped
+// bodies (body.h), 0 = boxes.
 void BM_FullSpin(benchmark::State& state) {
-  const Crossroads c;
+  const Crossroads c(state.range(2) != 0);
   Hdl64eParams params;
   params.range_noise = params.dropout = params.detection_threshold = state.range(1) != 0;
   if (state.range(1) == 2) params.returns.kind = ReturnModelKind::kCalibrated;
@@ -66,8 +69,9 @@ void BM_FullSpin(benchmark::State& state) {
   state.counters["spins_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
+// range(0): threads; range(1): 1 = shaped bodies, 0 = boxes.
 void BM_BareEmbreeLoop(benchmark::State& state) {
-  const Crossroads c;
+  const Crossroads c(state.range(1) != 0);
   Hdl64eScanner scanner(Hdl64eModel(io::LoadCalibration("64e_s2-nominal"), Hdl64eParams{}), c.world);
   scanner.Spin(c.start, c.end, 0, 0, 1);  // places the vehicles
   std::size_t hits = 0;
@@ -76,8 +80,10 @@ void BM_BareEmbreeLoop(benchmark::State& state) {
   state.counters["spins_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
-BENCHMARK(BM_FullSpin)->Args({2, 1})->Args({1, 1})->Args({2, 0})->Args({2, 2})->Args({1, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_BareEmbreeLoop)->Arg(2)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_FullSpin)
+    ->Args({2, 1, 0})->Args({1, 1, 0})->Args({2, 0, 0})->Args({2, 2, 0})->Args({1, 2, 0})->Args({2, 2, 1})->Args({1, 2, 1})
+    ->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_BareEmbreeLoop)->Args({2, 0})->Args({1, 0})->Args({2, 1})->Args({1, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace velopose::sim

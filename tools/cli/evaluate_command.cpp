@@ -411,7 +411,7 @@ void AddEvaluateCommand(CLI::App& app, Runner* run) {
   cmd->add_option("--frames", o->frames, "Number of scans (default: the scenario's)")->check(CLI::Range(1, 10000000));
   cmd->add_option("--seed", o->seed, "Seed of SUMO, the sensor and the estimators (default: the scenario's)");
   cmd->add_option("--return-model", o->return_model,
-                  "ideal or calibrated: the sensor's return model (default: the scenario's sensor.return_model, else ideal)")
+                  "ideal or calibrated: the sensor's return model (default: the scenario's sensor.return_model, else calibrated)")
       ->check(CLI::IsMember({"ideal", "calibrated"}));
   cmd->add_option("--segmentation", o->segmentation,
                   "oracle: each vehicle's own points; clusters: ground removal + Euclidean clustering, clusters "

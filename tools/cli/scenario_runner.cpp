@@ -108,9 +108,13 @@ bool ScenarioRunner::Frame(int k, sim::Scan* scan, int threads) {
     start.vehicles.push_back(v);
     end.vehicles.push_back(v);
   }
+  // Each vehicle's body by its type; under the calibrated model its paint, drawn once from its
+  // type's colours by its id and the run's seed (the same in every frame), and its type's glass
+  // and trim bands (for box bodies).
+  for (std::vector<sim::VehicleBox>* list : {&start.vehicles, &end.vehicles}) {
+    for (sim::VehicleBox& v : *list) v.body = sc_.BodyOf(v);
+  }
   if (sc_.return_model == sim::ReturnModelKind::kCalibrated) {
-    // Each vehicle's paint, drawn once from its type's colours by its id and the run's seed (the
-    // same in every frame), and its type's glass and trim bands.
     for (std::vector<sim::VehicleBox>* list : {&start.vehicles, &end.vehicles}) {
       for (sim::VehicleBox& v : *list) {
         const sim::VehicleAppearance& a = sc_.AppearanceOf(v.type);

@@ -215,7 +215,7 @@ void AddSimulateCommand(CLI::App& app, Runner* run) {
   cmd->add_option("--frames", o->frames, "Number of scans (default: the scenario's)")->check(CLI::Range(1, 10000000));
   cmd->add_option("--seed", o->seed, "Seed of SUMO and of the sensor's noise, 0-2147483647 (default: the scenario's)");
   cmd->add_option("--return-model", o->return_model,
-                  "ideal or calibrated: the sensor's return model (default: the scenario's sensor.return_model, else ideal)")
+                  "ideal or calibrated: the sensor's return model (default: the scenario's sensor.return_model, else calibrated)")
       ->check(CLI::IsMember({"ideal", "calibrated"}));
   cmd->add_option("--format", o->formats, "Scan formats: pcd, kitti (comma-separated), or none for labels only")
       ->delimiter(',')

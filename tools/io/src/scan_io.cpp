@@ -125,7 +125,7 @@ void WriteScanKittiBin(const std::string& path, const sim::Scan& scan) {
 std::string LabelsToJson(const sim::GroundTruth& t) {
   json objects = json::array();
   for (const sim::ObjectTruth& o : t.objects) {
-    objects.push_back({{"id", o.id}, {"sumo_id", o.sumo_id}, {"type", o.type}, {"length", o.length},
+    objects.push_back({{"id", o.id}, {"sumo_id", o.sumo_id}, {"type", o.type}, {"body", sim::ToString(o.body)}, {"length", o.length},
                        {"width", o.width}, {"height", o.height}, {"pose", PoseJson(o.pose)},
                        {"pose_world", PoseJson(o.pose_world)}, {"reference_time", o.reference_time},
                        {"pose_end", PoseJson(o.pose_end)}, {"pose_end_world", PoseJson(o.pose_end_world)},
@@ -170,6 +170,10 @@ sim::GroundTruth ReadLabelsJson(const std::string& path) {
     ot.id = Field<std::uint32_t>(o, "id", w);
     ot.sumo_id = OptionalField<std::string>(o, "sumo_id", w, "");
     ot.type = OptionalField<std::string>(o, "type", w, "");
+    const std::string body = OptionalField<std::string>(o, "body", w, "box");
+    if (!sim::ParseBodyShape(body, &ot.body)) {
+      throw InputError(w + ".body: expected box, sedan, hatchback, van, truck or bus, got '" + body + "'");
+    }
     ot.length = Field<double>(o, "length", w);
     ot.width = Field<double>(o, "width", w);
     ot.height = Field<double>(o, "height", w);

@@ -62,6 +62,15 @@ const sim::VehicleAppearance& ScenarioConfig::AppearanceOf(const std::string& ty
   return it == appearance.end() ? kDefault : it->second;
 }
 
+sim::BodyShape ScenarioConfig::BodyOf(const sim::VehicleBox& v) const {
+  auto it = bodies.find(v.type);
+  if (it == bodies.end()) it = bodies.find("default");
+  const std::string body = it == bodies.end() ? "shaped" : it->second;
+  sim::BodyShape shape;
+  if (body != "shaped" && sim::ParseBodyShape(body, &shape)) return shape;
+  return sim::BodyShapeFor(v.vclass, v.type, v.length, v.width, v.height);
+}
+
 ScenarioConfig LoadScenario(const std::string& dir) {
   ScenarioConfig c;
   std::error_code ec;
@@ -109,7 +118,16 @@ ScenarioConfig LoadScenario(const std::string& dir) {
     for (const auto& kv : a) {
       const std::string type = kv.first.Scalar(), w = "appearance." + type;
       const YAML::Node t = kv.second;
-      r.OnlyKeys(t, w, {"paints", "glass_from", "glass_to", "trim_to"});
+      r.OnlyKeys(t, w, {"paints", "glass_from", "glass_to", "trim_to", "body"});
+      if (const YAML::Node b = t["body"]) {
+        const std::string body = r.Get<std::string>(b, w + ".body");
+        sim::BodyShape shape;
+        if (body != "shaped" && (!sim::ParseBodyShape(body, &shape))) {
+          throw InputError(r.At(b, w + ".body") + ": expected shaped, box, sedan, hatchback, van, truck or bus, got '" +
+                           body + "'");
+        }
+        c.bodies[type] = body;
+      }
       sim::VehicleAppearance app;
       if (const YAML::Node p = t["paints"]) {
         if (!p.IsSequence() || p.size() == 0) throw InputError(r.At(p, w + ".paints") + ": expected a list of [reflectivity, share]");

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "velopose/sim/body.h"
 #include "velopose/sim/types.h"
 
 namespace velopose::sim {
@@ -26,6 +27,7 @@ struct ObjectTruth {
   std::uint32_t id = 0;
   std::string sumo_id, type;
   double length = 0, width = 0, height = 0;
+  BodyShape body = BodyShape::kBox;  // the geometry its points came from (body.h); the box is the truth
   // Box centre and heading at the mean firing time of the object's points (the spin's start
   // if it has none), in the sensor frame at that time and in the world.
   PlanarPose pose, pose_world;

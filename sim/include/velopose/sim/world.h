@@ -19,7 +19,8 @@ namespace velopose::sim {
 struct VehicleBox {
   std::uint32_t id = 0;     // > 0: the label of its points
   std::string sumo_id;      // the traffic simulator's name for it, if any
-  std::string type;         // car, van, bus, truck, ...
+  std::string type;         // car, van, bus, truck, ... (a SUMO vType id)
+  std::string vclass;       // its SUMO vClass (passenger, delivery, bus, truck, ...), if known
   double length = 4.8;      // [m] along its heading
   double width = 1.8;       // [m]
   double height = 1.5;      // [m]

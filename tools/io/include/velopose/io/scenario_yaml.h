@@ -2,10 +2,13 @@
 // scenario.yaml: what a scenario folder (scenarios/NAME/) holds besides its SUMO sources.
 //
 //   sumo: {config: crossroads.sumocfg, nodes: crossroads.nod.xml, edges: crossroads.edg.xml}
-//   sensor: {calibration: 64e_s2-nominal, height: 1.73, rate_hz: 10, return_model: ideal}
-//   appearance:                  # per vehicle type (VehicleBox::type), under return_model: calibrated
-//     default: {paints: [[0.70, 0.38], [0.08, 0.19]], glass_from: 0.60, glass_to: 0.95, trim_to: 0.30}
-//     bus: {glass_from: 0.45}    # keys not given keep the defaults (return_model.h)
+//   sensor: {calibration: 64e_s2-nominal, height: 1.73, rate_hz: 10, return_model: calibrated}
+//   appearance:                  # per vehicle type (VehicleBox::type); "default" for the others
+//     default: {body: shaped, paints: [[0.70, 0.38], [0.08, 0.19]]}
+//     truck: {body: box, glass_from: 0.45}  # keys not given keep the defaults (return_model.h)
+//   # body: shaped (a body of the vehicle's class, body.h's BodyShapeFor), box, or a class
+//   # (sedan, hatchback, van, truck, bus); the paints and bands apply under return_model: calibrated,
+//   # the bands only to box bodies.
 //   ego: {vehicle: ego}            # a SUMO vehicle, or
 //   # ego: {pose: [x, y, yaw]}     # static, or
 //   # ego: {trajectory: {type: circle, center: [x, y], radii: [5, 10], directions: [cw, ccw],
@@ -37,10 +40,14 @@ struct ScenarioConfig {
   std::string calibration = "64e_s2-nominal";
   double sensor_height = 1.73;
   double rate_hz = 10.0;
-  sim::ReturnModelKind return_model = sim::ReturnModelKind::kIdeal;  // sensor.return_model
+  sim::ReturnModelKind return_model = sim::ReturnModelKind::kCalibrated;  // sensor.return_model
   // What each vehicle type looks like under the calibrated model; "default" for every other type.
   std::map<std::string, sim::VehicleAppearance> appearance;
   const sim::VehicleAppearance& AppearanceOf(const std::string& type) const;
+  // appearance.<type>.body: "shaped" (the default), "box" or a class name, per type.
+  std::map<std::string, std::string> bodies;
+  // The geometry vehicle `v` is traced as, by its type's body setting.
+  sim::BodyShape BodyOf(const sim::VehicleBox& v) const;
   std::string ego_vehicle;                 // SUMO id, or empty
   std::optional<sim::PlanarPose> ego_pose;  // static ego
   std::optional<sim::CircleTrajectory> ego_trajectory;
