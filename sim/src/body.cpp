@@ -302,8 +302,9 @@ BodyMesh BuildBodyMesh(BodyShape shape, double L, double W, double H) {
   const double front = L / 2, rear = -L / 2;
   auto at = [&](double u) { return front - u * L; };  // x of a fraction u of the length from the front
   const bool big = shape == BodyShape::kTruck || shape == BodyShape::kBus;
-  // Mirrors reach the box's sides; the shell is narrower by them.
-  const double mirror = std::min(big ? 0.12 : 0.08, 0.1 * W);
+  // Mirrors reach the box's sides; the shell is narrower by them: 5 cm a side, where real door
+  // panels lie inside KITTI's label boxes (docs/sensor.md, "Vehicle bodies").
+  const double mirror = std::min(0.05, 0.03 * W);
   const double hw = W / 2 - mirror;
   double wheel_r = 0, tyre = 0;
   std::vector<double> axles;
