@@ -113,6 +113,32 @@ TEST(Body, HasGlassTrimAndPaintAndACarIsNotItsBox) {
   }
 }
 
+TEST(Body, OutlineIsTheTopViewSilhouette) {
+  // Convex, counter-clockwise, inside the box, every vertex of the mesh within 1 cm of it or
+  // inside (within 1 cm: the dropped vertices), and smaller than the box by the rounded corners and the mirrors' inset.
+  for (const Size& s : kSizes) {
+    const BodyMesh m = BuildBodyMesh(s.shape, s.length, s.width, s.height);
+    const auto& o = m.outline;
+    ASSERT_GE(o.size(), 8u) << Name(s);
+    ASSERT_LE(o.size(), 64u) << Name(s);
+    double area = 0;
+    for (std::size_t i = 0; i < o.size(); ++i) {
+      const auto& a = o[i];
+      const auto& b = o[(i + 1) % o.size()];
+      area += a[0] * b[1] - b[0] * a[1];
+      EXPECT_LE(std::abs(a[0]), s.length / 2 + 1e-5) << Name(s);
+      EXPECT_LE(std::abs(a[1]), s.width / 2 + 1e-5) << Name(s);
+      for (const auto& v : m.vertices) {  // every vertex on the inner side of every edge
+        const double ex = b[0] - a[0], ey = b[1] - a[1];
+        EXPECT_GE((ex * (v[1] - a[1]) - ey * (v[0] - a[0])) / std::hypot(ex, ey), -0.01) << Name(s);
+      }
+    }
+    area *= 0.5;
+    EXPECT_LT(area, 0.995 * s.length * s.width) << Name(s);
+    EXPECT_GT(area, 0.85 * s.length * s.width) << Name(s);
+  }
+}
+
 TEST(Body, ShapeForAVehicleClass) {
   EXPECT_EQ(BodyShapeFor("passenger", "car", 4.5, 1.8, 1.48), BodyShape::kSedan);
   EXPECT_EQ(BodyShapeFor("passenger", "car_small", 3.7, 1.65, 1.45), BodyShape::kHatchback);

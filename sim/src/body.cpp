@@ -290,6 +290,42 @@ void Builder::Loft(const LoftSpec& s) {
   EndPart();
 }
 
+// The convex hull of the vertices in the ground plane (Andrew's monotone chain), counter-clockwise,
+// then the vertices whose removal moves the outline by less than 5 mm dropped.
+std::vector<std::array<double, 2>> PlanOutline(const BodyMesh& m) {
+  std::vector<std::array<double, 2>> p;
+  for (const auto& v : m.vertices) p.push_back({v[0], v[1]});
+  std::sort(p.begin(), p.end());
+  p.erase(std::unique(p.begin(), p.end()), p.end());
+  auto cross = [](const std::array<double, 2>& o, const std::array<double, 2>& a, const std::array<double, 2>& b) {
+    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]);
+  };
+  std::vector<std::array<double, 2>> hull(2 * p.size());
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    while (k >= 2 && cross(hull[k - 2], hull[k - 1], p[i]) <= 0) --k;
+    hull[k++] = p[i];
+  }
+  for (std::size_t i = p.size() - 1, t = k + 1; i-- > 0;) {
+    while (k >= t && cross(hull[k - 2], hull[k - 1], p[i]) <= 0) --k;
+    hull[k++] = p[i];
+  }
+  hull.resize(k - 1);
+  for (bool dropped = true; dropped && hull.size() > 4;) {
+    dropped = false;
+    for (std::size_t i = 0; i < hull.size() && hull.size() > 4; ++i) {
+      const auto& a = hull[(i + hull.size() - 1) % hull.size()];
+      const auto& b = hull[(i + 1) % hull.size()];
+      const double base = std::hypot(b[0] - a[0], b[1] - a[1]);
+      if (base > 0 && cross(a, hull[i], b) / base < 0.005) {
+        hull.erase(hull.begin() + static_cast<std::ptrdiff_t>(i));
+        dropped = true;
+      }
+    }
+  }
+  return hull;
+}
+
 }  // namespace
 
 BodyMesh BuildBodyMesh(BodyShape shape, double L, double W, double H) {
@@ -436,6 +472,7 @@ BodyMesh BuildBodyMesh(BodyShape shape, double L, double W, double H) {
     b.Box(mirror_x - mirror_l, mirror_x, std::min(y_in, y_out), std::max(y_in, y_out), mirror_z, mirror_z + mirror_h,
           BodyMaterial::kPaint);
   }
+  b.mesh.outline = PlanOutline(b.mesh);
   return std::move(b.mesh);
 }
 

@@ -275,9 +275,16 @@ class EmbreeScene {
 
   // Places vehicle k (k < count) at `a` at time 0 and `b` at time 1: the unit box scaled to its
   // box, or its body's mesh (built once per body class and size, shared by every vehicle of that
-  // type) moved rigidly. Returns each vehicle's per-triangle materials (nullptr for a box).
-  std::vector<const std::uint8_t*> SetVehicles(const std::vector<std::pair<VehicleBox, PlanarPose>>& vehicles) {
-    std::vector<const std::uint8_t*> materials(vehicles.size(), nullptr);
+  // type) moved rigidly. Returns each vehicle's body (nullptr for a box).
+  // A body's mesh in a scene of its own, with its triangles' materials (BodyMaterial values) and
+  // its top-view outline (BodyMesh::outline).
+  struct Body {
+    RTCScene scene = nullptr;
+    std::vector<std::uint8_t> materials;
+    std::vector<std::array<double, 2>> outline;
+  };
+  std::vector<const Body*> SetVehicles(const std::vector<std::pair<VehicleBox, PlanarPose>>& vehicles) {
+    std::vector<const Body*> bodies(vehicles.size(), nullptr);
     while (instances_.size() < vehicles.size()) {
       RTCGeometry inst = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_INSTANCE);
       rtcSetGeometryInstancedScene(inst, box_scene_);
@@ -297,7 +304,7 @@ class EmbreeScene {
       if (v.body != BodyShape::kBox) {
         const Body& body = BodyOf(v);
         target = body.scene;
-        materials[k] = body.materials.data();
+        bodies[k] = &body;
       }
       if (instanced_[k] != target) {
         rtcSetGeometryInstancedScene(inst, target);
@@ -323,7 +330,7 @@ class EmbreeScene {
     }
     rtcCommitScene(scene_);
     Check();
-    return materials;
+    return bodies;
   }
 
   RTCScene scene() const { return scene_; }
@@ -362,11 +369,6 @@ class EmbreeScene {
     return id;
   }
 
-  // A body's mesh in a scene of its own, with its triangles' materials (BodyMaterial values).
-  struct Body {
-    RTCScene scene = nullptr;
-    std::vector<std::uint8_t> materials;
-  };
   const Body& BodyOf(const VehicleBox& v) {
     const std::tuple<int, float, float, float> key{static_cast<int>(v.body), static_cast<float>(v.length),
                                                    static_cast<float>(v.width), static_cast<float>(v.height)};
@@ -389,6 +391,7 @@ class EmbreeScene {
     rtcCommitScene(body.scene);
     Check();
     for (BodyMaterial m : mesh.materials) body.materials.push_back(static_cast<std::uint8_t>(m));
+    body.outline = mesh.outline;
     return bodies_.emplace(key, std::move(body)).first->second;
   }
 
@@ -623,8 +626,8 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
   // its threads instead of calling workers into the implicit arena, where they would spin
   // beside the trace that follows.
   tbb::task_arena& arena = scene_->Arena(threads);
-  std::vector<const std::uint8_t*> body_materials;
-  arena.execute([&] { body_materials = scene_->SetVehicles(placed); });
+  std::vector<const EmbreeScene::Body*> bodies;
+  arena.execute([&] { bodies = scene_->SetVehicles(placed); });
   last_ego_ = start.ego;
   // What a hit's instance id says about the surface, one row per instance: the static world
   // (row of static_instance: label 0, reflectivity per triangle, no rotation) or a vehicle.
@@ -658,7 +661,7 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
                                              static_cast<float>(v.box.trim_to * v.box.height),
                                              static_cast<float>(v.box.glass_from * v.box.height),
                                              static_cast<float>(v.box.glass_to * v.box.height),
-                                             body_materials[k]};
+                                             bodies[k] ? bodies[k]->materials.data() : nullptr};
   }
   surface_of[scene_->static_instance()] = Surface{};
   const PlanarPose ego_end = motion ? end.ego : start.ego;
@@ -985,6 +988,15 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
   for (const Building& b : world_.buildings) scenery_polygons.push_back(b.footprint);
   for (const auto& poly : scenery_polygons) scenery.push_back(DiscOf(poly));
   const double bearing_step = 2.0 * M_PI * p.rate_hz / p.firing_rate_hz;  // the sensor's resolution
+  // A vehicle's silhouette in the top view at a pose: its body's outline, or its box's footprint.
+  auto outline = [&](std::size_t k, const PlanarPose& pose) {
+    const VehicleBox& b = vehicles[k].box;
+    if (bodies[k] == nullptr) return Footprint(pose, b.length, b.width);
+    std::vector<Eigen::Vector2d> out;
+    const double c = std::cos(pose.yaw), s = std::sin(pose.yaw);
+    for (const auto& q : bodies[k]->outline) out.emplace_back(pose.x + c * q[0] - s * q[1], pose.y + s * q[0] + c * q[1]);
+    return out;
+  };
   auto object_truth = [&](std::size_t k) {
     const SpinVehicle& v = vehicles[k];
     ObjectTruth& o = gt.objects[k];
@@ -1011,13 +1023,13 @@ void Hdl64eScanner::Spin(const WorldState& start, const WorldState& end, std::ui
       // scenery; only those whose footprint (over the whole spin) comes nearer than this one's
       // far corner and overlaps its bearings can hide it.
       const Eigen::Vector2d sensor(s0.x, s0.y);
-      const std::vector<Eigen::Vector2d> target = Footprint(o.pose_world, o.length, o.width);
+      const std::vector<Eigen::Vector2d> target = outline(k, o.pose_world);
       const Sector mine = SectorOf(sensor, target);
       std::vector<std::vector<Eigen::Vector2d>> others;
       for (std::size_t j = 0; j < vehicles.size(); ++j) {
         if (j == k || !swept[j].Overlaps(sensor, mine)) continue;
         const SpinVehicle& w = vehicles[j];
-        others.push_back(Footprint(w.At(s_ref), w.box.length, w.box.width));
+        others.push_back(outline(j, w.At(s_ref)));
       }
       for (const Disc& d : scenery) {
         if (d.Overlaps(sensor, mine)) others.push_back(*d.polygon);

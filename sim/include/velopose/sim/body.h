@@ -49,6 +49,9 @@ struct BodyMesh {
   // The mesh is a union of closed parts (the body shell, the wheels, the mirrors, a truck's cab
   // and box): part k is triangles [part_begin[k], part_begin[k + 1]).
   std::vector<std::uint32_t> part_begin;
+  // Its silhouette in the top view: the convex hull of its vertices in the ground plane,
+  // counter-clockwise, with vertices that move it by less than 5 mm dropped (within 1 cm of the hull).
+  std::vector<std::array<double, 2>> outline;
 };
 
 // The body of `shape` (not kBox) fitted to a box of length x width x height [m]. Throws
