@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 
 #include <gtest/gtest.h>
 
@@ -240,9 +241,129 @@ TEST_F(KittiFiles, ListsFrames) {
   EXPECT_EQ(KittiFrames(Path("k")), (std::vector<std::string>{"000002", "000010"}));
   fs::remove_all(dir_ / "k/label_2");
   EXPECT_EQ(ErrorOf([&] { KittiFrames(Path("k")); }),
-            Path("k") + ": not a KITTI object folder: no label_2/ (expected velodyne/, label_2/ and calib/)");
+            Path("k") + ": not a KITTI object folder: no label_2/ (expected velodyne/, label_2/ and calib/; or, the "
+                        "tracking layout, velodyne/SSSS/, label_02/ and calib/)");
   EXPECT_EQ(ErrorOf([&] { KittiFrames(Path("nowhere")); }),
-            Path("nowhere") + ": not a directory (expected a KITTI object folder)");
+            Path("nowhere") + ": not a directory (expected a KITTI object or tracking folder)");
+  // Object frames are numbered by their names; any name is a frame whose files are read when it is.
+  fs::create_directories(dir_ / "k/label_2");
+  const KittiRoot root(Path("k"));
+  EXPECT_EQ(root.layout(), KittiLayout::kObject);
+  ASSERT_EQ(root.frames().size(), 2u);
+  EXPECT_EQ(root.frames()[1].number, 10);
+  EXPECT_EQ(root.frames()[1].sequence, "");
+  EXPECT_EQ(root.Find("000007").number, 7);
+  EXPECT_EQ(root.VelodynePath(root.Find("000007")), Path("k") + "/velodyne/000007.bin");
+  EXPECT_EQ(ErrorOf([&] { root.Labels(root.Find("000007")); }),
+            Path("k") + "/label_2/000007.txt: cannot open: No such file or directory");
+}
+
+// The tracking layout: velodyne/SSSS/FFFFFF.bin, one label_02/SSSS.txt and calib/SSSS.txt per sequence, frames
+// numbered by their file names (here from 100), each label with its track id.
+TEST_F(KittiFiles, ReadsTheTrackingLayoutLikeTheObjectLayout) {
+  Write("t/calib/0000.txt", kIdealCalib);
+  // Frame 100: the car of CutsEachCarsCluster (track 4) at 10 m ahead, a DontCare, a cyclist; frame 101: the car
+  // 1 m further and a van (track 7); frame 102: no labels.
+  Write("t/label_02/0000.txt",
+        "100 -1 DontCare -1 -1 -10 1 2 3 4 -1 -1 -1 -1000 -1000 -1000 -10\n"
+        "100 4 Car 0 0 0 0 0 1 1 1.5 2.0 4.0 0.0 1.62 9.73 -1.5707963267948966\n"
+        "\n"
+        "100 2 Cyclist 0 0 0 0 0 1 1 1.7 0.6 1.8 3.0 1.6 8.0 0\n"
+        "101 4 Car 0 1 0 0 0 1 1 1.5 2.0 4.0 0.0 1.62 10.73 -1.5707963267948966\n"
+        "101 7 Van 0 0 0 0 0 1 1 2.0 1.9 5.0 -4.0 1.62 20.0 -1.5707963267948966 0.87\n");
+  PointCloud cloud;
+  cloud.xyz = {{8.1f, 0.9f, -1.0f}, {12.4f, 0.0f, -1.0f}, {11.0f, 0.0f, -1.0f}, {20.5f, 4.0f, -0.5f}};
+  for (const char* f : {"000100", "000101", "000102"}) {
+    fs::create_directories(dir_ / "t/velodyne/0000");
+    WriteKittiBin(Path(std::string("t/velodyne/0000/") + f + ".bin"), cloud);
+  }
+  const KittiRoot root(Path("t"));
+  EXPECT_EQ(root.layout(), KittiLayout::kTracking);
+  ASSERT_EQ(root.frames().size(), 3u);
+  EXPECT_EQ(KittiFrames(Path("t")), (std::vector<std::string>{"0000/000100", "0000/000101", "0000/000102"}));
+  EXPECT_EQ(root.frames()[0].number, 100);
+  EXPECT_EQ(root.frames()[2].stem, "000102");
+  EXPECT_EQ(root.frames()[2].sequence, "0000");
+  // A frame by its name, its stem or its number.
+  for (const char* name : {"0000/000101", "000101", "101"}) EXPECT_EQ(root.Find(name).name, "0000/000101") << name;
+  EXPECT_EQ(root.VelodynePath(root.Find("101")), Path("t") + "/velodyne/0000/000101.bin");
+  EXPECT_EQ(ErrorOf([&] { root.Find("000099"); }),
+            Path("t") + ": no frame '000099' in velodyne/SSSS/ (its frames: 0000/000100 .. 0000/000102)");
+
+  const std::vector<KittiLabel> l100 = root.Labels(root.Find("100"));
+  ASSERT_EQ(l100.size(), 3u);
+  EXPECT_EQ(l100[0].type, "DontCare");
+  EXPECT_EQ(l100[0].track_id, -1);
+  EXPECT_EQ(l100[1].track_id, 4);
+  EXPECT_EQ(l100[2].type, "Cyclist");
+  EXPECT_TRUE(root.Labels(root.Find("102")).empty());
+
+  const std::vector<KittiCarCluster> cars = KittiFrameCars(root, root.Find("100"));
+  ASSERT_EQ(cars.size(), 1u);
+  EXPECT_EQ(cars[0].label_index, 1);
+  EXPECT_EQ(cars[0].label.track_id, 4);
+  EXPECT_NEAR(cars[0].box.x, 10.0, 1e-6);
+  EXPECT_NEAR(cars[0].box.z_bottom, -1.7, 1e-6);
+  EXPECT_EQ(cars[0].points, (std::vector<Eigen::Vector3f>{cloud.xyz[0], cloud.xyz[2]}));
+  // The same through the names, as the commands take them.
+  const std::vector<KittiCarCluster> both = KittiFrameCars(Path("t"), "000101", {"Car", "Van"});
+  ASSERT_EQ(both.size(), 2u);
+  EXPECT_NEAR(both[0].box.x, 11.0, 1e-6);
+  EXPECT_EQ(both[0].points, (std::vector<Eigen::Vector3f>{cloud.xyz[1], cloud.xyz[2]}));  // 8.1 m: behind it now
+  EXPECT_EQ(both[1].label.track_id, 7);
+  EXPECT_EQ(both[1].label.type, "Van");
+  EXPECT_NEAR(both[1].box.y, 4.0, 1e-6);
+  EXPECT_EQ(both[1].points, (std::vector<Eigen::Vector3f>{cloud.xyz[3]}));
+  EXPECT_TRUE(KittiFrameCars(root, root.Find("102"), {"Car", "Van"}).empty());
+
+  // A second sequence with frame 100 as well: the stem alone is ambiguous.
+  fs::create_directories(dir_ / "t/velodyne/0001");
+  WriteKittiBin(Path("t/velodyne/0001/000100.bin"), cloud);
+  EXPECT_EQ(ErrorOf([&] { KittiRoot{Path("t")}; }), Path("t") + "/label_02/0001.txt: cannot open: No such file or directory");
+  Write("t/label_02/0001.txt", "");
+  Write("t/calib/0001.txt", kIdealCalib);
+  const KittiRoot two(Path("t"));
+  ASSERT_EQ(two.frames().size(), 4u);
+  EXPECT_EQ(two.frames()[3].name, "0001/000100");
+  EXPECT_EQ(two.frames()[3].number, 1000100);
+  EXPECT_EQ(ErrorOf([&] { two.Find("000100"); }),
+            Path("t") + ": frame '000100' is in more than one sequence (0000/000100, 0001/000100): name it SSSS/FFFFFF");
+  EXPECT_EQ(two.Find("0001/000100").sequence, "0001");
+  fs::remove_all(dir_ / "t/calib");
+  EXPECT_EQ(ErrorOf([&] { KittiRoot{Path("t")}; }),
+            Path("t") + ": not a KITTI tracking folder: no calib/ (expected velodyne/SSSS/, label_02/SSSS.txt and "
+                        "calib/SSSS.txt)");
+}
+
+TEST_F(KittiFiles, MalformedTrackingLabelsAreClearErrors) {
+  const std::string good = "100 3 Car 0 0 -1.6 1 2 3 4 1.4 1.6 4.3 3.1 2.2 34.3 -1.5\n";
+  struct Case {
+    std::string name, text, expected;
+  };
+  const std::vector<Case> cases = {
+      {"object.txt", "Car 0 0 -1.6 1 2 3 4 1.4 1.6 4.3 3.1 2.2 34.3 -1.5\n",
+       ":1: expected 17 fields (frame track_id type truncated occluded alpha bbox[4] h w l x y z rotation_y, and an "
+       "optional score), got 15, the first missing is location_z"},
+      {"one.txt", good + "101\n", ":2: expected 17 fields", },
+      {"frame.txt", "1.5 3 Car 0 0 -1.6 1 2 3 4 1.4 1.6 4.3 3.1 2.2 34.3 -1.5\n", ":1: frame: not an integer: '1.5'"},
+      {"negative.txt", "-1 3 Car 0 0 -1.6 1 2 3 4 1.4 1.6 4.3 3.1 2.2 34.3 -1.5\n", ":1: frame: must be >= 0, got -1"},
+      {"track.txt", good + "100 -2 Car 0 0 -1.6 1 2 3 4 1.4 1.6 4.3 3.1 2.2 34.3 -1.5\n",
+       ":2: track_id: must be >= -1, got -2"},
+      {"word.txt", "100 3 Car 0 0 -1.6 1 2 3 4 1.4 wide 4.3 3.1 2.2 34.3 -1.5\n", ":1: width: not a number: 'wide'"},
+  };
+  for (const Case& c : cases) {
+    const std::string path = Write(c.name, c.text);
+    const std::string error = ErrorOf([&] { ReadKittiTrackingLabels(path); });
+    EXPECT_EQ(error.rfind(path + ":", 0), 0u) << "names the file: " << error;
+    EXPECT_NE(error.find(c.expected), std::string::npos) << c.name << ": " << error;
+  }
+  const auto labels = ReadKittiTrackingLabels(Write("ok.txt", good + good + "102 -1 DontCare -1 -1 -10 1 2 3 4 -1 -1 -1 "
+                                                                            "-1000 -1000 -1000 -10 0.5\n"));
+  ASSERT_EQ(labels.size(), 2u);
+  EXPECT_EQ(labels.at(100).size(), 2u);
+  EXPECT_EQ(labels.at(100)[1].track_id, 3);
+  EXPECT_NEAR(labels.at(100)[1].location_camera.z(), 34.3, 1e-12);
+  EXPECT_EQ(labels.at(102)[0].track_id, -1);
 }
 
 TEST_F(KittiFiles, MalformedLabelsAreClearErrors) {
@@ -361,6 +482,47 @@ TEST(KittiData, RealFramesCars) {
                 e.frame.c_str(), car.label_index, car.label.type.c_str(), std::hypot(b.x, b.y), car.points.size(),
                 inside, b.x, b.y, b.z_bottom, b.yaw, b.length, b.width, b.height, offset);
   }
+}
+
+// The real tracking sequence of ../shared/data/kitti-tracking (README there: sequence 0000, frames 100-153, 12
+// vehicles, Car and Van, tracked over 8-54 frames at 3-44 m).
+TEST(KittiData, RealTrackingSequence) {
+  const std::string root = std::string(VELOPOSE_SOURCE_DIR) + "/../shared/data/kitti-tracking/training";
+  if (!fs::exists(root)) GTEST_SKIP() << "no KITTI tracking sequence at " << root;
+  const KittiRoot r(root);
+  EXPECT_EQ(r.layout(), KittiLayout::kTracking);
+  ASSERT_EQ(r.frames().size(), 54u);
+  EXPECT_EQ(r.frames().front().name, "0000/000100");
+  EXPECT_EQ(r.frames().back().number, 153);
+  std::map<int, int> sightings;  // by track
+  std::size_t with_points = 0;
+  for (const KittiFrame& f : r.frames()) {
+    const std::vector<KittiCarCluster> cars = KittiFrameCars(r, f, {"Car", "Van"});
+    for (const KittiCarCluster& c : cars) {
+      ASSERT_GE(c.label.track_id, 0) << f.name;
+      ++sightings[c.label.track_id];
+      with_points += c.points.size() >= 10;
+      const double range = std::hypot(c.box.x, c.box.y);
+      EXPECT_GT(range, 2.5) << f.name << " track " << c.label.track_id;
+      EXPECT_LT(range, 45.0) << f.name << " track " << c.label.track_id;
+      // On the road, which rises ahead: to 1.14 m below the sensor for the van 40 m out.
+      EXPECT_LT(c.box.z_bottom, -1.1) << f.name << " track " << c.label.track_id;
+      EXPECT_GT(c.box.z_bottom, -2.2) << f.name << " track " << c.label.track_id;
+    }
+  }
+  EXPECT_EQ(sightings.size(), 12u);
+  int total = 0, longest = 0, shortest = 1000;
+  for (const auto& [track, n] : sightings) {
+    total += n;
+    longest = std::max(longest, n);
+    shortest = std::min(shortest, n);
+  }
+  EXPECT_EQ(total, 340);  // 243 Car and 97 Van lines in label_02/0000.txt
+  EXPECT_EQ(longest, 54);
+  EXPECT_EQ(shortest, 8);
+  EXPECT_GT(with_points, 250u);
+  std::printf("KITTI tracking 0000: %zu frames, %zu tracks, %d sightings, %zu with 10+ points\n", r.frames().size(),
+              sightings.size(), total, with_points);
 }
 
 TEST(KittiRings, RingsFromTheAzimuthWrapsLowestFirst) {

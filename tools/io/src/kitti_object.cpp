@@ -70,11 +70,36 @@ bool IsDirectory(const fs::path& p) {
 
 }  // namespace
 
+namespace {
+
+const char* const kLabelFields[] = {"type",       "truncated",   "occluded",   "alpha",      "bbox_left",
+                                    "bbox_top",   "bbox_right",  "bbox_bottom", "height",    "width",
+                                    "length",     "location_x",  "location_y", "location_z", "rotation_y",
+                                    "score"};
+
+// The 15 fields of a label (and an optional score) from t[first]: the field count checked by the caller.
+KittiLabel ParseLabel(const std::vector<std::string>& t, std::size_t first, const std::string& where) {
+  std::vector<double> v(t.size() - first, 0.0);
+  for (std::size_t i = 1; i < v.size(); ++i) {
+    if (i != 2) v[i] = ParseNumber(t[first + i], where, kLabelFields[i]);
+  }
+  KittiLabel l;
+  l.type = t[first];
+  l.truncated = static_cast<float>(v[1]);
+  l.occluded = ParseInt(t[first + 2], where, kLabelFields[2]);
+  l.alpha = static_cast<float>(v[3]);
+  for (int k = 0; k < 4; ++k) l.bbox[k] = static_cast<float>(v[4 + k]);
+  l.height = static_cast<float>(v[8]);
+  l.width = static_cast<float>(v[9]);
+  l.length = static_cast<float>(v[10]);
+  l.location_camera = {v[11], v[12], v[13]};
+  l.rotation_y = v[14];
+  return l;
+}
+
+}  // namespace
+
 std::vector<KittiLabel> ReadKittiLabels(const std::string& path) {
-  static const char* const kFields[] = {"type",        "truncated",    "occluded",     "alpha",
-                                        "bbox_left",   "bbox_top",     "bbox_right",   "bbox_bottom",
-                                        "height",      "width",        "length",       "location_x",
-                                        "location_y",  "location_z",   "rotation_y",   "score"};
   std::ifstream in = Open(path);
   std::vector<KittiLabel> labels;
   std::string line;
@@ -83,26 +108,40 @@ std::vector<KittiLabel> ReadKittiLabels(const std::string& path) {
     if (t.empty()) continue;
     const std::string where = path + ":" + std::to_string(line_no);
     if (t.size() != 15 && t.size() != 16) {
-      const std::string missing = t.size() < 15 ? std::string(", the first missing is ") + kFields[t.size()] : "";
+      const std::string missing =
+          t.size() < 15 ? std::string(", the first missing is ") + kLabelFields[t.size()] : "";
       throw InputError(where + ": expected 15 fields (type truncated occluded alpha bbox[4] h w l x y z rotation_y, "
                        "and an optional score), got " + std::to_string(t.size()) + missing);
     }
-    std::vector<double> v(t.size(), 0.0);
-    for (std::size_t i = 1; i < t.size(); ++i) {
-      if (i != 2) v[i] = ParseNumber(t[i], where, kFields[i]);
+    labels.push_back(ParseLabel(t, 0, where));
+  }
+  if (in.bad()) throw InputError(path + ": read error");
+  return labels;
+}
+
+std::map<int, std::vector<KittiLabel>> ReadKittiTrackingLabels(const std::string& path) {
+  std::ifstream in = Open(path);
+  std::map<int, std::vector<KittiLabel>> labels;
+  std::string line;
+  for (int line_no = 1; std::getline(in, line); ++line_no) {
+    const std::vector<std::string> t = Tokens(line);
+    if (t.empty()) continue;
+    const std::string where = path + ":" + std::to_string(line_no);
+    if (t.size() != 17 && t.size() != 18) {
+      const std::string missing =
+          t.size() < 2    ? std::string(", the first missing is ") + (t.size() == 0 ? "frame" : "track_id")
+          : t.size() < 17 ? std::string(", the first missing is ") + kLabelFields[t.size() - 2]
+                          : "";
+      throw InputError(where + ": expected 17 fields (frame track_id type truncated occluded alpha bbox[4] h w l x y z "
+                       "rotation_y, and an optional score), got " + std::to_string(t.size()) + missing);
     }
-    KittiLabel l;
-    l.type = t[0];
-    l.truncated = static_cast<float>(v[1]);
-    l.occluded = ParseInt(t[2], where, kFields[2]);
-    l.alpha = static_cast<float>(v[3]);
-    for (int k = 0; k < 4; ++k) l.bbox[k] = static_cast<float>(v[4 + k]);
-    l.height = static_cast<float>(v[8]);
-    l.width = static_cast<float>(v[9]);
-    l.length = static_cast<float>(v[10]);
-    l.location_camera = {v[11], v[12], v[13]};
-    l.rotation_y = v[14];
-    labels.push_back(l);
+    const int frame = ParseInt(t[0], where, "frame");
+    const int track = ParseInt(t[1], where, "track_id");
+    if (frame < 0) throw InputError(where + ": frame: must be >= 0, got " + t[0]);
+    if (track < -1) throw InputError(where + ": track_id: must be >= -1, got " + t[1]);
+    KittiLabel l = ParseLabel(t, 2, where);
+    l.track_id = track;
+    labels[frame].push_back(std::move(l));
   }
   if (in.bad()) throw InputError(path + ": read error");
   return labels;
@@ -190,12 +229,11 @@ bool InKittiBox(const KittiBox& box, const Eigen::Vector3f& p, double grow, doub
          p.z() >= box.z_bottom + above_bottom && p.z() <= box.z_bottom + box.height + grow;
 }
 
-std::vector<KittiCarCluster> KittiFrameCars(const std::string& root, const std::string& frame,
+std::vector<KittiCarCluster> KittiFrameCars(const KittiRoot& root, const KittiFrame& frame,
+                                            const std::vector<Eigen::Vector3f>& xyz,
                                             const std::vector<std::string>& types, double grow, double above_bottom) {
-  const fs::path r(root);
-  const std::vector<KittiLabel> labels = ReadKittiLabels((r / "label_2" / (frame + ".txt")).string());
-  const KittiCalib calib = ReadKittiCalib((r / "calib" / (frame + ".txt")).string());
-  const PointCloud cloud = ReadKittiBin((r / "velodyne" / (frame + ".bin")).string());
+  const std::vector<KittiLabel> labels = root.Labels(frame);
+  const KittiCalib calib = root.Calib(frame);
   std::vector<KittiCarCluster> cars;
   for (std::size_t i = 0; i < labels.size(); ++i) {
     if (std::find(types.begin(), types.end(), labels[i].type) == types.end()) continue;
@@ -205,13 +243,27 @@ std::vector<KittiCarCluster> KittiFrameCars(const std::string& root, const std::
     car.box = LabelToVelodyne(labels[i], calib);
     // Cheap reject on the footprint's bounding circle before the exact test.
     const double reach = 0.5 * std::hypot(car.box.length + 2 * grow, car.box.width + 2 * grow);
-    for (const Eigen::Vector3f& p : cloud.xyz) {
+    for (const Eigen::Vector3f& p : xyz) {
       if (std::abs(p.x() - car.box.x) > reach || std::abs(p.y() - car.box.y) > reach) continue;
       if (InKittiBox(car.box, p, grow, above_bottom)) car.points.push_back(p);
     }
     cars.push_back(std::move(car));
   }
   return cars;
+}
+
+std::vector<KittiCarCluster> KittiFrameCars(const KittiRoot& root, const KittiFrame& frame,
+                                            const std::vector<std::string>& types, double grow, double above_bottom) {
+  root.Labels(frame);  // a missing label or calib file is named before the scan
+  root.Calib(frame);
+  const PointCloud cloud = ReadKittiBin(root.VelodynePath(frame));
+  return KittiFrameCars(root, frame, cloud.xyz, types, grow, above_bottom);
+}
+
+std::vector<KittiCarCluster> KittiFrameCars(const std::string& root, const std::string& frame,
+                                            const std::vector<std::string>& types, double grow, double above_bottom) {
+  const KittiRoot r(root);
+  return KittiFrameCars(r, r.Find(frame), types, grow, above_bottom);
 }
 
 std::vector<int> KittiRings(const std::vector<Eigen::Vector3f>& xyz, int* rings, int min_points) {
@@ -234,22 +286,108 @@ std::vector<int> KittiRings(const std::vector<Eigen::Vector3f>& xyz, int* rings,
   return from_top;
 }
 
-std::vector<std::string> KittiFrames(const std::string& root) {
+namespace {
+
+// The stems of DIR/*.bin, sorted.
+std::vector<std::string> BinStems(const fs::path& dir) {
+  std::vector<std::string> stems;
+  std::error_code ec;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    if (it->path().extension() == ".bin" && !IsDirectory(it->path())) stems.push_back(it->path().stem().string());
+  }
+  if (ec) throw InputError(dir.string() + ": cannot list: " + ec.message());
+  std::sort(stems.begin(), stems.end());
+  return stems;
+}
+
+// The number a file name gives ("000100": 100), -1 when it is not all digits.
+long StemNumber(const std::string& stem) {
+  if (stem.empty() || stem.size() > 9 || stem.find_first_not_of("0123456789") != std::string::npos) return -1;
+  return std::strtol(stem.c_str(), nullptr, 10);
+}
+
+}  // namespace
+
+KittiRoot::KittiRoot(const std::string& root) : root_(root) {
   const fs::path r(root);
-  if (!IsDirectory(r)) throw InputError(root + ": not a directory (expected a KITTI object folder)");
-  for (const char* sub : {"velodyne", "label_2", "calib"}) {
+  if (!IsDirectory(r)) throw InputError(root + ": not a directory (expected a KITTI object or tracking folder)");
+  layout_ = IsDirectory(r / "label_02") ? KittiLayout::kTracking : KittiLayout::kObject;
+  if (layout_ == KittiLayout::kObject) {
+    for (const char* sub : {"velodyne", "label_2", "calib"}) {
+      if (!IsDirectory(r / sub)) {
+        throw InputError(root + ": not a KITTI object folder: no " + sub +
+                         "/ (expected velodyne/, label_2/ and calib/; or, the tracking layout, velodyne/SSSS/, "
+                         "label_02/ and calib/)");
+      }
+    }
+    for (const std::string& stem : BinStems(r / "velodyne")) frames_.push_back({stem, "", stem, StemNumber(stem)});
+    return;
+  }
+  for (const char* sub : {"velodyne", "calib"}) {
     if (!IsDirectory(r / sub)) {
-      throw InputError(root + ": not a KITTI object folder: no " + sub + "/ (expected velodyne/, label_2/ and calib/)");
+      throw InputError(root + ": not a KITTI tracking folder: no " + sub +
+                       "/ (expected velodyne/SSSS/, label_02/SSSS.txt and calib/SSSS.txt)");
     }
   }
-  std::vector<std::string> frames;
+  std::vector<std::string> sequences;
   std::error_code ec;
   for (fs::directory_iterator it(r / "velodyne", ec), end; !ec && it != end; it.increment(ec)) {
-    if (it->path().extension() == ".bin") frames.push_back(it->path().stem().string());
+    if (IsDirectory(it->path())) sequences.push_back(it->path().filename().string());
   }
   if (ec) throw InputError((r / "velodyne").string() + ": cannot list: " + ec.message());
-  std::sort(frames.begin(), frames.end());
-  return frames;
+  std::sort(sequences.begin(), sequences.end());
+  for (const std::string& seq : sequences) {
+    const long seq_number = StemNumber(seq);
+    tracking_labels_[seq] = ReadKittiTrackingLabels((r / "label_02" / (seq + ".txt")).string());
+    for (const std::string& stem : BinStems(r / "velodyne" / seq)) {
+      const long n = StemNumber(stem);
+      frames_.push_back({seq + "/" + stem, seq, stem, n < 0 || seq_number < 0 ? -1 : seq_number * 1000000 + n});
+    }
+  }
+}
+
+KittiFrame KittiRoot::Find(const std::string& name) const {
+  for (const KittiFrame& f : frames_) {
+    if (f.name == name) return f;
+  }
+  if (layout_ == KittiLayout::kObject) return {name, "", name, StemNumber(name)};
+  const long number = StemNumber(name);
+  std::vector<const KittiFrame*> found;
+  for (const KittiFrame& f : frames_) {
+    if (f.stem == name || (number >= 0 && StemNumber(f.stem) == number)) found.push_back(&f);
+  }
+  if (found.size() == 1) return *found[0];
+  if (found.empty()) {
+    std::string have = frames_.empty() ? "none" : frames_.front().name + " .. " + frames_.back().name;
+    throw InputError(root_ + ": no frame '" + name + "' in velodyne/SSSS/ (its frames: " + have + ")");
+  }
+  throw InputError(root_ + ": frame '" + name + "' is in more than one sequence (" + found[0]->name + ", " +
+                   found[1]->name + "): name it SSSS/FFFFFF");
+}
+
+std::string KittiRoot::VelodynePath(const KittiFrame& frame) const {
+  return (fs::path(root_) / "velodyne" / (frame.name + ".bin")).string();
+}
+
+std::vector<KittiLabel> KittiRoot::Labels(const KittiFrame& frame) const {
+  if (layout_ == KittiLayout::kObject) return ReadKittiLabels((fs::path(root_) / "label_2" / (frame.name + ".txt")).string());
+  const auto seq = tracking_labels_.find(frame.sequence);
+  if (seq == tracking_labels_.end()) throw InputError(root_ + ": no sequence '" + frame.sequence + "'");
+  const long n = StemNumber(frame.stem);
+  const auto it = n >= 0 && n <= 1000000000 ? seq->second.find(static_cast<int>(n)) : seq->second.end();
+  return it == seq->second.end() ? std::vector<KittiLabel>{} : it->second;
+}
+
+KittiCalib KittiRoot::Calib(const KittiFrame& frame) const {
+  const std::string file = layout_ == KittiLayout::kObject ? frame.name : frame.sequence;
+  return ReadKittiCalib((fs::path(root_) / "calib" / (file + ".txt")).string());
+}
+
+std::vector<std::string> KittiFrames(const std::string& root) {
+  std::vector<std::string> names;
+  const KittiRoot r(root);
+  for (const KittiFrame& f : r.frames()) names.push_back(f.name);
+  return names;
 }
 
 }  // namespace velopose::io
