@@ -42,14 +42,16 @@ add_library(velopose_eval
   eval/src/baseline.cpp
   eval/src/evaluator.cpp
   eval/src/exec_estimator.cpp
+  eval/src/kitti_scan.cpp
   eval/src/metrics.cpp
   eval/src/report.cpp
-  eval/src/segmentation.cpp)
+  eval/src/segmentation.cpp
+  eval/src/twin.cpp)
 add_library(velopose::eval ALIAS velopose_eval)
 target_include_directories(velopose_eval PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/eval/include>)
 target_link_libraries(velopose_eval
-  PUBLIC velopose::estimator velopose::sim Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE velopose::io TBB::tbb yaml-cpp velopose_warnings)
+  PUBLIC velopose::estimator velopose::sim velopose::io Eigen3::Eigen nlohmann_json::nlohmann_json
+  PRIVATE TBB::tbb yaml-cpp velopose_warnings)
 
 # velopose::render — off-screen pictures with OSMesa (llvmpipe: no display, no GPU). OSMesa is
 # linked alone: with libGL as well, GL calls go to a library without a context and draw nothing.

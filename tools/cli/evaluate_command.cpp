@@ -26,6 +26,7 @@
 #include "evaluation.h"
 #include "scenario_runner.h"
 #include "velopose/estimator/virtual_scan.h"
+#include "velopose/eval/kitti_scan.h"
 #include "velopose/eval/report.h"
 #include "velopose/eval/segmentation.h"
 #include "velopose/io/atomic_file.h"
@@ -277,6 +278,7 @@ int RunEvaluate(const EvaluateOptions& o) {
 
 struct EvaluateKittiOptions {
   std::string root;
+  std::vector<std::string> frames;  // empty: every frame of ROOT
   EvaluationOptions eval;
   std::vector<std::string> types{"Car"};
   double grow = 0.3;
@@ -286,73 +288,51 @@ struct EvaluateKittiOptions {
   bool overwrite = false;
 };
 
-// KITTI object layout: each labelled box's points (grown, above its bottom) are its cluster; the
-// ground plane is fitted to the scan (the virtual scan's slice and lfm-sized's height read it).
+// KITTI object or tracking layout: each labelled box's points (grown, above its bottom) are its
+// cluster; the ground plane is fitted to the scan (the virtual scan's slice and lfm-sized's height
+// read it). Records carry the frame numbers of the file names (eval/kitti_scan.h).
 int RunEvaluateKitti(const EvaluateKittiOptions& o) {
   const auto t_begin = std::chrono::steady_clock::now();
   try {
-    const std::vector<std::string> frames = io::KittiFrames(o.root);
+    const io::KittiRoot root(o.root);
+    std::vector<io::KittiFrame> frames;
+    if (o.frames.empty()) {
+      frames = root.frames();
+    } else {
+      for (const std::string& name : o.frames) frames.push_back(root.Find(name));
+    }
     if (frames.empty()) throw io::InputError(o.root + ": no frames in velodyne/");
     eval::Evaluator evaluator(MakeEvaluatorParams(o.eval));
     const Gate gate = LoadGate(o.eval);
     const fs::path out(o.eval.out);
     PrepareOutput(out, o.overwrite);
+    std::vector<std::string> names;
+    for (const io::KittiFrame& f : frames) names.push_back(f.name);
     nlohmann::json run = {{"command", "evaluate-kitti"}, {"root", fs::absolute(o.root).string()},
+                          {"layout", root.layout() == io::KittiLayout::kTracking ? "tracking" : "object"},
                           {"frames_asked", frames.size()}, {"types", o.types}, {"grow", o.grow},
                           {"above_bottom", o.above_bottom}, {"methods", o.eval.methods},
                           {"min_points", o.eval.min_points}, {"seed", o.seed}, {"status", "running"}};
+    if (!o.frames.empty()) run["frames_named"] = names;
     io::WriteFileAtomically((out / "run.json").string(), run.dump(1) + "\n");
     std::optional<tbb::global_control> limit;
     if (o.threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, o.threads);
     const bool progress = ::isatty(STDERR_FILENO);
     nlohmann::json per_frame = nlohmann::json::array();
     for (std::size_t k = 0; k < frames.size(); ++k) {
-      const io::PointCloud cloud = io::ReadKittiBin((fs::path(o.root) / "velodyne" / (frames[k] + ".bin")).string());
-      std::vector<sim::ScanPoint> pts(cloud.xyz.size());
-      for (std::size_t i = 0; i < pts.size(); ++i) {
-        pts[i] = {cloud.xyz[i].x(), cloud.xyz[i].y(), cloud.xyz[i].z(), 0.0f, 0, 0.0f, 0};
-      }
-      estimator::Rng rng(eval::EstimateSeed(o.seed, static_cast<int>(k), 0xFFFFFFFFu, 254));
-      eval::GroundFilterParams gp;
-      const eval::GroundPlane plane = eval::FitGround(pts, gp, rng);
-      const std::vector<bool> ground = eval::GroundMask(pts, plane, gp);
-      std::vector<Eigen::Vector3f> obstacles;
-      for (std::size_t i = 0; i < pts.size(); ++i) {
-        if (!ground[i]) obstacles.push_back(cloud.xyz[i]);
-      }
+      const io::KittiFrame& f = frames[k];
+      const int record_frame = eval::KittiRecordFrame(f, k);
+      const io::PointCloud cloud = io::ReadKittiBin(root.VelodynePath(f));
+      const eval::ScanGround ground =
+          eval::FitScanGround(cloud.xyz, eval::EstimateSeed(o.seed, record_frame, 0xFFFFFFFFu, 254));
       std::vector<eval::LabelledCluster> clusters;
-      for (const io::KittiCarCluster& car : io::KittiFrameCars(o.root, frames[k], o.types, o.grow, o.above_bottom)) {
-        eval::LabelledCluster c;
-        c.truth.id = static_cast<std::uint32_t>(car.label_index + 1);
-        c.truth.sumo_id = frames[k] + ":" + std::to_string(car.label_index);
-        c.truth.type = car.label.type;
-        c.truth.length = car.box.length;
-        c.truth.width = car.box.width;
-        c.truth.height = car.box.height;
-        c.truth.pose = {car.box.x, car.box.y, car.box.yaw};
-        c.truth.range = std::hypot(car.box.x, car.box.y);
-        c.truth.num_points = car.points.size();
-        c.points = car.points;
-        // The ground under the car: the median height of the ground points around it (roads
-        // slope: one plane for the whole scan is off by decimetres at 35 m), else the plane.
-        std::vector<float> around;
-        const double reach = 0.5 * std::max(car.box.length, car.box.width) + 3.0;
-        for (std::size_t i = 0; i < pts.size(); ++i) {
-          if (ground[i] && std::hypot(pts[i].x - car.box.x, pts[i].y - car.box.y) <= reach) around.push_back(pts[i].z);
-        }
-        if (around.size() >= 5) {
-          std::nth_element(around.begin(), around.begin() + around.size() / 2, around.end());
-          c.ground_z = around[around.size() / 2];
-        } else if (plane.found) {
-          c.ground_z = plane.a * car.box.x + plane.b * car.box.y + plane.c;
-        }
-        per_frame.push_back({{"frame", frames[k]}, {"label", car.label_index}, {"type", car.label.type},
-                             {"range", c.truth.range}, {"points", car.points.size()}});
-        clusters.push_back(std::move(c));
+      for (const io::KittiCarCluster& car : io::KittiFrameCars(root, f, cloud.xyz, o.types, o.grow, o.above_bottom)) {
+        clusters.push_back(eval::KittiCluster(car, f, car.points, cloud.xyz, ground));
+        per_frame.push_back({{"frame", f.name}, {"label", car.label_index}, {"track_id", car.label.track_id},
+                             {"type", car.label.type}, {"range", clusters.back().truth.range},
+                             {"points", car.points.size()}});
       }
-      // The sensor height for the virtual scan's slice: the fitted ground below the sensor.
-      const double sensor_height = plane.found ? -plane.c : 1.73;
-      evaluator.AddClusters(clusters, obstacles, sensor_height, o.seed, static_cast<int>(k));
+      evaluator.AddClusters(clusters, ground.obstacles, ground.sensor_height, o.seed, record_frame);
       if (progress) std::fprintf(stderr, "\rKITTI: frame %zu/%zu   ", k + 1, frames.size());
     }
     if (progress) std::fprintf(stderr, "\n");
@@ -377,10 +357,12 @@ void AddEvaluateKittiCommand(CLI::App& app, Runner* run) {
   auto o = std::make_shared<EvaluateKittiOptions>();
   CLI::App* cmd = app.add_subcommand(
       "evaluate-kitti",
-      "Score the methods on real scans in the KITTI object layout (ROOT/velodyne, label_2, calib): each labelled\n"
-      "box, converted to the Velodyne frame, grown by --grow and cut above its bottom plus --above-bottom, is a\n"
-      "cluster. Writes the same files as evaluate.");
-  cmd->add_option("root", o->root, "KITTI object folder (e.g. .../training)")->required();
+      "Score the methods on real scans in the KITTI object layout (ROOT/velodyne, label_2, calib) or tracking layout\n"
+      "(ROOT/velodyne/SSSS, label_02, calib): each labelled box, converted to the Velodyne frame, grown by --grow\n"
+      "and cut above its bottom plus --above-bottom, is a cluster. Writes the same files as evaluate.");
+  cmd->add_option("root", o->root, "KITTI folder (e.g. .../training), object or tracking layout")->required();
+  cmd->add_option("frames", o->frames,
+                  "Frames, e.g. 000003, or in the tracking layout 0000/000100, 000100 or 100 (default: every frame)");
   cmd->add_option("--out", o->eval.out, "Output folder")->required();
   AddEvaluationOptions(cmd, &o->eval);
   cmd->add_option("--types", o->types, "KITTI label types to estimate, comma-separated")

@@ -1,9 +1,12 @@
-// velopose replay-kitti ROOT FRAME --out DIR: the sensor model against a real KITTI scan. Every
-// labelled Car/Van of the frame becomes a static box at its labelled pose and size in an empty world
-// (flat ground), the sensor at the height the frame's ground plane implies; one spin is simulated and
-// compared with the real scan per car (points inside the box) and per ring (returns on the ground).
-// docs/sensor.md ("Checking against KITTI") defines the comparison.
+// velopose replay-kitti ROOT [FRAME ...] --out DIR: the sensor model against real KITTI scans, and the
+// twin check. Every labelled Car/Van of a frame becomes a static vehicle at its labelled pose and size in
+// an empty world (flat ground), the sensor at the height the frame's ground plane implies; one spin is
+// simulated and compared with the real scan per car (points inside the box, where the real scan does
+// not hide them) and per ring (returns on the ground); then every car is estimated by every method on
+// its real points and on its replica's (eval/twin.h). docs/sensor.md ("Checking against KITTI", "The
+// twin check") defines the comparison.
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <cstdio>
@@ -16,10 +19,13 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
+#include <tbb/global_control.h>
 
 #include "commands.h"
 #include "evaluation.h"
+#include "velopose/eval/kitti_scan.h"
 #include "velopose/eval/segmentation.h"
+#include "velopose/eval/twin.h"
 #include "velopose/io/atomic_file.h"
 #include "velopose/io/calibration_yaml.h"
 #include "velopose/io/kitti_object.h"
@@ -32,7 +38,10 @@ namespace {
 namespace fs = std::filesystem;
 
 struct ReplayOptions {
-  std::string root, frame, out;
+  std::string root, out;
+  std::vector<std::string> frames;  // empty: every frame of ROOT
+  std::string body = "shaped";      // shaped | box: what each replica vehicle is traced as
+  EvaluationOptions eval;           // methods (empty: every registered one), min_points, params
   std::string return_model = "calibrated";
   std::string calibration = "64e_s2-nominal";
   std::string paint = "auto";  // auto | median | intensity | palette | a reflectivity
@@ -43,6 +52,7 @@ struct ReplayOptions {
   std::uint64_t seed = 1;
   int threads = 0;
   bool overwrite = false;
+  bool keep_scans = false;  // write each frame's simulated scan
 };
 
 constexpr int kBins = 720;  // azimuth bins of the ground comparison's mask: 0.5 degrees
@@ -128,7 +138,243 @@ double FiringsPerRevolution(const std::vector<Eigen::Vector3f>& xyz, const std::
   return m > 0 ? 2 * M_PI / m : 2083.0;
 }
 
+// Everything replay-kitti keeps of one frame.
+struct FrameReplay {
+  nlohmann::json json;  // sensor height, spin rate, rings
+  std::string text;     // replay.txt's part
+};
+
+// The world of a frame's labelled cars, under the return model of `params`.
+struct Replica {
+  sim::WorldState state;
+  std::vector<double> paints;
+};
+
+Replica BuildReplica(const ReplayOptions& o, const std::vector<io::KittiCarCluster>& cars, sim::ReturnModelKind kind,
+                     const sim::Hdl64eParams& params, const sim::VehicleAppearance& appearance,
+                     const io::PointCloud& cloud, const eval::GroundPlane& plane) {
+  const std::vector<double>* intensity = cloud.Field("intensity");
+  Replica r;
+  for (std::size_t k = 0; k < cars.size(); ++k) {
+    const io::KittiCarCluster& c = cars[k];
+    sim::VehicleBox v;
+    v.id = static_cast<std::uint32_t>(k + 1);
+    v.type = c.label.type;
+    v.length = c.box.length;
+    v.width = c.box.width;
+    v.height = c.box.height;
+    v.pose = {c.box.x, c.box.y, c.box.yaw};
+    v.glass_from = appearance.glass_from;
+    v.glass_to = appearance.glass_to;
+    v.trim_to = appearance.trim_to;
+    v.body = o.body == "box" ? sim::BodyShape::kBox
+                             : sim::BodyShapeFor("", c.label.type, c.box.length, c.box.width, c.box.height);
+    if (o.paint == "auto" && kind == sim::ReturnModelKind::kIdeal) {
+      v.reflectivity = sim::VehicleBox{}.reflectivity;  // the ideal model's vehicle
+    } else if (o.paint == "auto" || o.paint == "median") {
+      v.reflectivity = sim::MedianPaintReflectivity(appearance);  // a typical car of the type
+    } else if (o.paint == "intensity") {
+      // The car's colour from the real scan: the median intensity of its points against that of
+      // the ground around it (the same range, so the unit's range compensation cancels), times
+      // the asphalt's reflectivity; the type's median paint when either is missing.
+      std::vector<double> on_car, on_ground;
+      const double reach = 0.5 * std::max(c.box.length, c.box.width) + 3.0;
+      for (std::size_t i = 0; intensity != nullptr && i < cloud.xyz.size(); ++i) {
+        const Eigen::Vector3f& q = cloud.xyz[i];
+        if (io::InKittiBox(c.box, q, o.grow, o.above_bottom)) {
+          on_car.push_back((*intensity)[i]);
+        } else if (OnGround(plane, q) && std::hypot(q.x() - c.box.x, q.y() - c.box.y) <= reach) {
+          on_ground.push_back((*intensity)[i]);
+        }
+      }
+      const double g = Median(on_ground), m = Median(on_car);
+      v.reflectivity = g > 0 && on_car.size() >= 5
+                           ? std::clamp(params.returns.materials.asphalt * m / g, 0.03, 0.9)
+                           : sim::MedianPaintReflectivity(appearance);
+    } else if (o.paint == "palette") {
+      v.reflectivity = sim::PaintReflectivity(appearance, v.id, o.seed);
+    } else {
+      v.reflectivity = std::strtod(o.paint.c_str(), nullptr);  // checked by RunReplay
+    }
+    r.paints.push_back(v.reflectivity);
+    r.state.vehicles.push_back(v);
+  }
+  return r;
+}
+
+// One frame: the replica's spin, the counts per car and ring, and both clusters of every car into the
+// evaluators. Appends the frame's cars to `twin`. A scan that is not a whole HDL-64E spin in KITTI's
+// order (not 64 rings by its azimuth wraps: a truncated file) is skipped: nullopt, the reason in *skipped.
+std::optional<FrameReplay> ReplayFrame(const ReplayOptions& o, const io::KittiRoot& root, const io::KittiFrame& f, std::size_t index,
+                        sim::ReturnModelKind kind, const sim::Hdl64eCalibration& calibration, eval::Evaluator* real_eval,
+                        eval::Evaluator* sim_eval, std::vector<eval::TwinCar>* twin, std::string* skipped) {
+  const io::PointCloud cloud = io::ReadKittiBin(root.VelodynePath(f));
+  const std::vector<io::KittiCarCluster> cars = io::KittiFrameCars(root, f, cloud.xyz, o.types, o.grow, o.above_bottom);
+  int real_rings = 0;
+  const std::vector<int> ring = io::KittiRings(cloud.xyz, &real_rings);
+  if (real_rings != 64) {
+    *skipped = root.VelodynePath(f) + ": has " + std::to_string(real_rings) + " rings by its azimuth wraps (" +
+               std::to_string(cloud.xyz.size()) + " points), not 64: not a whole HDL-64E scan in KITTI's order";
+    return std::nullopt;
+  }
+  // The ground plane of the real scan: the sensor's height above it is the simulated mount height.
+  std::vector<sim::ScanPoint> pts(cloud.xyz.size());
+  for (std::size_t i = 0; i < pts.size(); ++i) pts[i] = {cloud.xyz[i].x(), cloud.xyz[i].y(), cloud.xyz[i].z(), 0.f, 0, 0.f, 0};
+  estimator::Rng rng(o.seed);
+  eval::GroundFilterParams gp;
+  const eval::GroundPlane plane = eval::FitGround(pts, gp, rng);
+  if (!plane.found) throw io::InputError(root.VelodynePath(f) + ": no ground plane found");
+  const double height = -plane.c;
+
+  sim::Hdl64eParams params;
+  params.mount_height = height;
+  // The spin rate the frame implies (its firing rate is the spec's).
+  const double firings = FiringsPerRevolution(cloud.xyz, ring);
+  params.rate_hz = std::clamp(params.firing_rate_hz / firings, 5.0, 15.0);
+  params.motion = false;
+  params.returns.kind = kind;
+  sim::VehicleAppearance appearance;
+  ApplySet(o.set, &params.returns, &appearance);
+  const sim::Hdl64eModel model(calibration, params);
+  sim::StaticWorld world;
+  if (kind == sim::ReturnModelKind::kCalibrated) world.ground_reflectivity = params.returns.materials.asphalt;
+  const Replica replica = BuildReplica(o, cars, kind, params, appearance, cloud, plane);
+  sim::Hdl64eScanner scanner(model, world);
+  const sim::Scan scan = scanner.Spin(replica.state, replica.state, o.seed, 0, o.threads);
+
+  std::vector<Eigen::Vector3f> sim_xyz(scan.points.size());
+  std::vector<int> sim_ring(scan.points.size());
+  for (std::size_t i = 0; i < scan.points.size(); ++i) {
+    // The scan is in the sensor frame at z = 0; KITTI's origin is the sensor as well.
+    sim_xyz[i] = {scan.points[i].x, scan.points[i].y, scan.points[i].z};
+    sim_ring[i] = scan.points[i].ring;
+  }
+  if (o.keep_scans) {
+    io::PointCloud simulated;
+    simulated.xyz = sim_xyz;
+    simulated.field_names = {"intensity"};
+    simulated.field_values.assign(1, std::vector<double>(scan.points.size()));
+    for (std::size_t i = 0; i < scan.points.size(); ++i) simulated.field_values[0][i] = scan.points[i].intensity / 255.0;
+    const fs::path file = fs::path(o.out) / "sim" / (f.name + ".bin");
+    fs::create_directories(file.parent_path());
+    io::WriteKittiBin(file.string(), simulated);
+  }
+
+  // Per car: the real and simulated points inside the same (grown, cut) box; a simulated point
+  // counts only where the real scan's return on its laser and azimuth is not nearer than the car.
+  const eval::RingReturns real_returns(cloud.xyz, ring, 64, 2 * M_PI / firings);
+  const int record_frame = eval::KittiRecordFrame(f, index);
+  const eval::ScanGround real_ground =
+      eval::FitScanGround(cloud.xyz, eval::EstimateSeed(o.seed, record_frame, 0xFFFFFFFFu, 254));
+  const eval::ScanGround sim_ground =
+      eval::FitScanGround(sim_xyz, eval::EstimateSeed(o.seed, record_frame, 0xFFFFFFFFu, 253));
+  std::ostringstream text;
+  char line[256];
+  std::snprintf(line, sizeof line,
+                "frame %s, sensor %.3f m above the ground, %.0f firings per revolution (%.2f Hz), return model %s, "
+                "body %s\n",
+                f.name.c_str(), height, firings, params.rate_hz, o.return_model.c_str(), o.body.c_str());
+  text << line << "car  track  type  range_m  paint  real  sim  sim_without_real_occluders  ratio\n";
+  std::vector<eval::LabelledCluster> real_clusters, sim_clusters;
+  std::vector<bool> on_a_car(sim_xyz.size(), false);  // a replica's point that counts for some car
+  for (std::size_t k = 0; k < cars.size(); ++k) {
+    const io::KittiCarCluster& car = cars[k];
+    eval::TwinCar t;
+    t.frame = f.name;
+    t.record_frame = record_frame;
+    t.label = car.label_index;
+    t.track_id = car.label.track_id;
+    t.type = car.label.type;
+    t.range = std::hypot(car.box.x, car.box.y);
+    t.paint = replica.paints[k];
+    t.real = car.points.size();
+    auto band = [&](const Eigen::Vector3f& p) {
+      return static_cast<std::size_t>(std::clamp(static_cast<int>((p.z() - car.box.z_bottom) / car.box.height * 10), 0, 9));
+    };
+    for (const Eigen::Vector3f& p : car.points) ++t.real_by_height[band(p)];
+    std::vector<Eigen::Vector3f> seen;
+    for (std::size_t i = 0; i < sim_xyz.size(); ++i) {
+      if (!io::InKittiBox(car.box, sim_xyz[i], o.grow, o.above_bottom)) continue;
+      ++t.sim_all;
+      if (eval::HiddenByRealScan(real_returns, sim_ring[i], sim_xyz[i], car.box, o.grow)) continue;
+      seen.push_back(sim_xyz[i]);
+      on_a_car[i] = true;
+      ++t.sim_by_height[band(sim_xyz[i])];
+    }
+    t.sim = seen.size();
+    std::snprintf(line, sizeof line, "%d  %d  %s  %.1f  %.2f  %zu  %zu  %zu  %.2f\n", car.label_index,
+                  car.label.track_id, car.label.type.c_str(), t.range, t.paint, t.real, t.sim, t.sim_all, t.ratio());
+    text << line << "   by tenth of the height, real:";
+    for (int b : t.real_by_height) text << " " << b;
+    text << "; simulated:";
+    for (int b : t.sim_by_height) text << " " << b;
+    text << "\n";
+    real_clusters.push_back(eval::KittiCluster(car, f, car.points, cloud.xyz, real_ground));
+    sim_clusters.push_back(eval::KittiCluster(car, f, seen, sim_xyz, sim_ground));
+    t.object_id = real_clusters.back().truth.id;
+    twin->push_back(std::move(t));
+  }
+  // The replica's obstacles: the real scan's off the labelled cars (the scene the replica does not
+  // model), and the replica's own points on the cars.
+  std::vector<Eigen::Vector3f> sim_obstacles;
+  for (const Eigen::Vector3f& p : real_ground.obstacles) {
+    bool on_car = false;
+    for (const io::KittiCarCluster& car : cars) on_car = on_car || io::InKittiBox(car.box, p, o.grow, 0.0);
+    if (!on_car) sim_obstacles.push_back(p);
+  }
+  for (std::size_t i = 0; i < sim_xyz.size(); ++i) {
+    if (on_a_car[i]) sim_obstacles.push_back(sim_xyz[i]);
+  }
+  real_eval->AddClusters(real_clusters, real_ground.obstacles, real_ground.sensor_height, o.seed, record_frame);
+  sim_eval->AddClusters(sim_clusters, sim_obstacles, sim_ground.sensor_height, o.seed, record_frame);
+
+  // Per ring: ground returns in the 0.5-degree azimuth bins where the real ground is in view:
+  // the real ring returned from nothing but the ground there, and the ring below it returned
+  // from the ground on the same bearing. That leaves out what the empty world cannot show:
+  // buildings, parked and labelled cars, the recording car's own shadow and its antenna masts,
+  // which hide a bearing on consecutive rings, while a ring's own drop-outs stay in.
+  eval::GroundPlane flat;
+  flat.found = true;
+  flat.c = -height;
+  RingCounts real_count, sim_count;
+  const RingBins real = Classify(cloud.xyz, ring, plane, &real_count);
+  Classify(sim_xyz, sim_ring, flat, &sim_count);
+  text << "ring  elevation_deg  ground_range_m  open_bins  real_ground  sim_ground  ratio\n";
+  nlohmann::json jrings = nlohmann::json::array();
+  for (const sim::Beam& b : model.beams()) {
+    const std::size_t r = static_cast<std::size_t>(b.ring);
+    const double ground_range = b.elevation < 0 ? height / std::tan(-b.elevation) : INFINITY;
+    std::size_t open = 0, real_ground_returns = 0, sim_ground_returns = 0;
+    for (std::size_t k = 0; k < static_cast<std::size_t>(kBins); ++k) {
+      // Open: the real ring hit nothing but ground here, and the next lower ring (nearer ground
+      // on the same bearing) returned from the ground, so nothing stands in front.
+      if (real[r][k] == 2 || (r == 0 ? real[r][k] != 1 : real[r - 1][k] != 1)) continue;
+      ++open;
+      real_ground_returns += real_count[r][k];
+      sim_ground_returns += sim_count[r][k];
+    }
+    const bool compared = ground_range <= o.max_ground_range;
+    const double ratio = real_ground_returns > 0
+                             ? static_cast<double>(sim_ground_returns) / static_cast<double>(real_ground_returns)
+                             : 0.0;
+    std::snprintf(line, sizeof line, "%zu  %.2f  %.1f  %zu  %zu  %zu  %.2f%s\n", r, b.elevation * 180 / M_PI,
+                  std::isfinite(ground_range) ? ground_range : -1.0, open, real_ground_returns, sim_ground_returns,
+                  ratio, compared ? "" : "  (not compared)");
+    text << line;
+    jrings.push_back({{"ring", r}, {"elevation_deg", b.elevation * 180 / M_PI},
+                      {"ground_range", std::isfinite(ground_range) ? ground_range : -1.0}, {"open_bins", open},
+                      {"real", real_ground_returns}, {"sim", sim_ground_returns}, {"ratio", ratio},
+                      {"compared", compared}});
+  }
+  FrameReplay fr;
+  fr.json = {{"frame", f.name}, {"sensor_height", height}, {"firings_per_revolution", firings},
+             {"rate_hz", params.rate_hz}, {"cars", cars.size()}, {"rings", jrings}};
+  fr.text = text.str();
+  return fr;
+}
+
 int RunReplay(const ReplayOptions& o) {
+  const auto t_begin = std::chrono::steady_clock::now();
   try {
     sim::ReturnModelKind kind;
     if (!sim::ParseReturnModelKind(o.return_model, &kind)) {
@@ -139,183 +385,85 @@ int RunReplay(const ReplayOptions& o) {
       sim::VehicleAppearance a;
       ApplySet(o.set, &p, &a);
     }
+    if (o.paint != "auto" && o.paint != "median" && o.paint != "intensity" && o.paint != "palette") {
+      char* end = nullptr;
+      const double r = std::strtod(o.paint.c_str(), &end);
+      if (end == o.paint.c_str() || *end != '\0' || !(r > 0 && r <= 1)) {
+        throw std::invalid_argument("--paint must be auto, intensity, median, palette or a reflectivity in (0, 1] (got " +
+                                    o.paint + ")");
+      }
+    }
+    EvaluationOptions eo = o.eval;
+    if (eo.methods.empty()) eo.methods = estimator::EstimatorNames();
+    eval::Evaluator real_eval(MakeEvaluatorParams(eo)), sim_eval(MakeEvaluatorParams(eo));  // bad methods fail first
+    const eval::TwinParams twin_params;
+    const io::KittiRoot root(o.root);
+    std::vector<io::KittiFrame> frames;
+    if (o.frames.empty()) {
+      frames = root.frames();
+    } else {
+      for (const std::string& name : o.frames) frames.push_back(root.Find(name));
+    }
+    if (frames.empty()) throw io::InputError(o.root + ": no frames in velodyne/");
+    const sim::Hdl64eCalibration calibration = io::LoadCalibration(o.calibration);
     const fs::path out(o.out);
-    const io::PointCloud cloud = io::ReadKittiBin((fs::path(o.root) / "velodyne" / (o.frame + ".bin")).string());
-    const std::vector<io::KittiCarCluster> cars = io::KittiFrameCars(o.root, o.frame, o.types, o.grow, o.above_bottom);
-    int real_rings = 0;
-    const std::vector<int> ring = io::KittiRings(cloud.xyz, &real_rings);
-    if (real_rings != 64) {
-      throw io::InputError(o.root + ": frame " + o.frame + " has " + std::to_string(real_rings) +
-                           " rings by its azimuth wraps, not 64: not a whole HDL-64E scan in KITTI's order");
-    }
-    // The ground plane of the real scan: the sensor's height above it is the simulated mount height.
-    std::vector<sim::ScanPoint> pts(cloud.xyz.size());
-    for (std::size_t i = 0; i < pts.size(); ++i) pts[i] = {cloud.xyz[i].x(), cloud.xyz[i].y(), cloud.xyz[i].z(), 0.f, 0, 0.f, 0};
-    estimator::Rng rng(o.seed);
-    eval::GroundFilterParams gp;
-    const eval::GroundPlane plane = eval::FitGround(pts, gp, rng);
-    if (!plane.found) throw io::InputError(o.root + ": frame " + o.frame + ": no ground plane found");
-    const double height = -plane.c;
+    PrepareOutput(out, o.overwrite);  // after the options and the root have been checked
+    std::vector<std::string> names;
+    for (const io::KittiFrame& f : frames) names.push_back(f.name);
+    nlohmann::json run = {{"command", "replay-kitti"}, {"root", fs::absolute(o.root).string()},
+                          {"layout", root.layout() == io::KittiLayout::kTracking ? "tracking" : "object"},
+                          {"frames", names}, {"types", o.types}, {"grow", o.grow}, {"above_bottom", o.above_bottom},
+                          {"return_model", o.return_model}, {"body", o.body}, {"calibration", o.calibration},
+                          {"paint", o.paint}, {"set", o.set}, {"methods", eo.methods}, {"min_points", eo.min_points},
+                          {"seed", o.seed}, {"status", "running"}};
+    io::WriteFileAtomically((out / "run.json").string(), run.dump(1) + "\n");
+    std::optional<tbb::global_control> limit;
+    if (o.threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, o.threads);
 
-    sim::Hdl64eParams params;
-    params.mount_height = height;
-    // The spin rate the frame implies (its firing rate is the spec's).
-    const double firings = FiringsPerRevolution(cloud.xyz, ring);
-    params.rate_hz = std::clamp(params.firing_rate_hz / firings, 5.0, 15.0);
-    params.motion = false;
-    params.returns.kind = kind;
-    sim::VehicleAppearance appearance;
-    ApplySet(o.set, &params.returns, &appearance);
-    const sim::Hdl64eModel model(io::LoadCalibration(o.calibration), params);
-    sim::StaticWorld world;
-    if (kind == sim::ReturnModelKind::kCalibrated) world.ground_reflectivity = params.returns.materials.asphalt;
-    const std::vector<double>* intensity = cloud.Field("intensity");
-    sim::WorldState state;
-    std::vector<double> paints;
-    for (std::size_t k = 0; k < cars.size(); ++k) {
-      const io::KittiCarCluster& c = cars[k];
-      sim::VehicleBox v;
-      v.id = static_cast<std::uint32_t>(k + 1);
-      v.type = c.label.type;
-      v.length = c.box.length;
-      v.width = c.box.width;
-      v.height = c.box.height;
-      v.pose = {c.box.x, c.box.y, c.box.yaw};
-      v.glass_from = appearance.glass_from;
-      v.glass_to = appearance.glass_to;
-      v.trim_to = appearance.trim_to;
-      if (o.paint == "auto" && kind == sim::ReturnModelKind::kIdeal) {
-        v.reflectivity = sim::VehicleBox{}.reflectivity;  // the ideal model's vehicle
-      } else if (o.paint == "auto" || o.paint == "median") {
-        v.reflectivity = sim::MedianPaintReflectivity(appearance);  // a typical car of the type
-      } else if (o.paint == "intensity") {
-        // The car's colour from the real scan: the median intensity of its points against that of
-        // the ground around it (the same range, so the unit's range compensation cancels), times
-        // the asphalt's reflectivity; the type's median paint when either is missing.
-        std::vector<double> on_car, on_ground;
-        const double reach = 0.5 * std::max(c.box.length, c.box.width) + 3.0;
-        for (std::size_t i = 0; intensity != nullptr && i < cloud.xyz.size(); ++i) {
-          const Eigen::Vector3f& q = cloud.xyz[i];
-          if (io::InKittiBox(c.box, q, o.grow, o.above_bottom)) {
-            on_car.push_back((*intensity)[i]);
-          } else if (OnGround(plane, q) && std::hypot(q.x() - c.box.x, q.y() - c.box.y) <= reach) {
-            on_ground.push_back((*intensity)[i]);
-          }
-        }
-        const double g = Median(on_ground), m = Median(on_car);
-        v.reflectivity = g > 0 && on_car.size() >= 5
-                             ? std::clamp(params.returns.materials.asphalt * m / g, 0.03, 0.9)
-                             : sim::MedianPaintReflectivity(appearance);
-      } else if (o.paint == "palette") {
-        v.reflectivity = sim::PaintReflectivity(appearance, v.id, o.seed);
-      } else {
-        char* end = nullptr;
-        v.reflectivity = std::strtod(o.paint.c_str(), &end);
-        if (end == o.paint.c_str() || *end != '\0' || !(v.reflectivity > 0 && v.reflectivity <= 1)) {
-          throw std::invalid_argument("--paint must be auto, intensity, median, palette or a reflectivity in (0, 1] (got " +
-                                      o.paint + ")");
-        }
+    std::vector<eval::TwinCar> cars;
+    nlohmann::json jframes = nlohmann::json::array(), jskipped = nlohmann::json::array();
+    std::string text;
+    for (std::size_t k = 0; k < frames.size(); ++k) {
+      const std::size_t before = cars.size();
+      std::string skipped;
+      std::optional<FrameReplay> fr =
+          ReplayFrame(o, root, frames[k], k, kind, calibration, &real_eval, &sim_eval, &cars, &skipped);
+      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
+      if (!fr) {
+        std::fprintf(stderr, "velopose replay-kitti: warning: frame %s skipped: %s\n", frames[k].name.c_str(),
+                     skipped.c_str());
+        jskipped.push_back({{"frame", frames[k].name}, {"reason", skipped}});
+        continue;
       }
-      paints.push_back(v.reflectivity);
-      state.vehicles.push_back(v);
+      text += fr->text;
+      jframes.push_back(std::move(fr->json));
+      std::fprintf(stderr, "velopose replay-kitti: frame %s (%zu/%zu), %zu cars, %.1f s\n", frames[k].name.c_str(), k + 1,
+                   frames.size(), cars.size() - before, seconds);
     }
-    sim::Hdl64eScanner scanner(model, world);
-    const sim::Scan scan = scanner.Spin(state, state, o.seed, 0, o.threads);
-
-    // Per car: the real and simulated points inside the same (grown, cut) box.
-    std::vector<Eigen::Vector3f> sim_xyz(scan.points.size());
-    std::vector<int> sim_ring(scan.points.size());
-    for (std::size_t i = 0; i < scan.points.size(); ++i) {
-      // The scan is in the sensor frame at z = 0; KITTI's origin is the sensor as well.
-      sim_xyz[i] = {scan.points[i].x, scan.points[i].y, scan.points[i].z};
-      sim_ring[i] = scan.points[i].ring;
+    run["skipped"] = jskipped;
+    if (jframes.empty()) {
+      run["status"] = "failed";
+      io::WriteFileAtomically((out / "run.json").string(), run.dump(1) + "\n");
+      throw io::InputError(o.root + ": no frame could be replayed (every one skipped)");
     }
-    PrepareOutput(out, o.overwrite);  // after the input has been read and checked
-    {
-      io::PointCloud simulated;
-      simulated.xyz = sim_xyz;
-      simulated.field_names = {"intensity"};
-      simulated.field_values.assign(1, std::vector<double>(scan.points.size()));
-      for (std::size_t i = 0; i < scan.points.size(); ++i) simulated.field_values[0][i] = scan.points[i].intensity / 255.0;
-      io::WriteKittiBin((out / (o.frame + "-sim.bin")).string(), simulated);
+    eval::AttachEstimates(&cars, real_eval.records(), sim_eval.records(), eo.methods);
+    const eval::TwinSummary summary = eval::SummarizeTwin(cars, eo.methods, twin_params);
+    run["status"] = "complete";
+    run["cars"] = cars.size();
+    run["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
+    io::WriteFileAtomically((out / "replay.txt").string(), text);
+    io::WriteFileAtomically((out / "twin.json").string(), eval::TwinJson(cars, summary, jframes, run).dump(1) + "\n");
+    std::string why;
+    if (!eval::WriteTwinPlots((out / "plots").string(), cars, summary, &why)) {
+      std::cerr << "velopose replay-kitti: warning: no plots: " << why << "\n";
     }
-    nlohmann::json report = {{"command", "replay-kitti"}, {"root", fs::absolute(o.root).string()}, {"frame", o.frame},
-                             {"return_model", o.return_model}, {"calibration", o.calibration}, {"seed", o.seed},
-                             {"sensor_height", height}, {"firings_per_revolution", firings}, {"rate_hz", params.rate_hz}, {"paint", o.paint}};
-    std::ostringstream text;
-    char line[256];
-    std::snprintf(line, sizeof line, "frame %s, sensor %.3f m above the ground, %.0f firings per revolution (%.2f Hz), return model %s\n",
-                  o.frame.c_str(), height, firings, params.rate_hz, o.return_model.c_str());
-    text << line << "car  type  range_m  paint  real  sim  ratio\n";
-    nlohmann::json jcars = nlohmann::json::array();
-    for (std::size_t k = 0; k < cars.size(); ++k) {
-      std::size_t simulated = 0;
-      for (const Eigen::Vector3f& p : sim_xyz) simulated += io::InKittiBox(cars[k].box, p, o.grow, o.above_bottom);
-      const std::size_t real = cars[k].points.size();
-      const double ratio = real > 0 ? static_cast<double>(simulated) / static_cast<double>(real) : 0.0;
-      const double range = std::hypot(cars[k].box.x, cars[k].box.y);
-      std::snprintf(line, sizeof line, "%d  %s  %.1f  %.2f  %zu  %zu  %.2f\n", cars[k].label_index,
-                    cars[k].label.type.c_str(), range, paints[k], real, simulated, ratio);
-      text << line;
-      // Where on the car: points per tenth of the box height, real and simulated.
-      std::vector<int> real_bands(10, 0), sim_bands(10, 0);
-      auto band = [&](const Eigen::Vector3f& p) {
-        return std::clamp(static_cast<int>((p.z() - cars[k].box.z_bottom) / cars[k].box.height * 10), 0, 9);
-      };
-      for (const Eigen::Vector3f& p : cars[k].points) ++real_bands[static_cast<std::size_t>(band(p))];
-      for (const Eigen::Vector3f& p : sim_xyz) {
-        if (io::InKittiBox(cars[k].box, p, o.grow, o.above_bottom)) ++sim_bands[static_cast<std::size_t>(band(p))];
-      }
-      text << "   by tenth of the height, real:";
-      for (int b : real_bands) text << " " << b;
-      text << "; simulated:";
-      for (int b : sim_bands) text << " " << b;
-      text << "\n";
-      jcars.push_back({{"label", cars[k].label_index}, {"type", cars[k].label.type}, {"range", range},
-                       {"paint", paints[k]}, {"real", real}, {"sim", simulated}, {"ratio", ratio},
-                       {"real_by_height", real_bands}, {"sim_by_height", sim_bands}});
-    }
-    report["cars"] = jcars;
-
-    // Per ring: ground returns in the 0.5-degree azimuth bins where the real ground is in view:
-    // the real ring returned from nothing but the ground there, and the ring below it returned
-    // from the ground on the same bearing. That leaves out what the empty world cannot show:
-    // buildings, parked and labelled cars, the recording car's own shadow and its antenna masts,
-    // which hide a bearing on consecutive rings, while a ring's own drop-outs stay in.
-    eval::GroundPlane flat;
-    flat.found = true;
-    flat.c = -height;
-    RingCounts real_count, sim_count;
-    const RingBins real = Classify(cloud.xyz, ring, plane, &real_count);
-    Classify(sim_xyz, sim_ring, flat, &sim_count);
-    text << "ring  elevation_deg  ground_range_m  open_bins  real_ground  sim_ground  ratio\n";
-    nlohmann::json jrings = nlohmann::json::array();
-    for (const sim::Beam& b : model.beams()) {
-      const std::size_t r = static_cast<std::size_t>(b.ring);
-      const double ground_range = b.elevation < 0 ? height / std::tan(-b.elevation) : INFINITY;
-      std::size_t open = 0, real_ground = 0, sim_ground = 0;
-      for (std::size_t k = 0; k < static_cast<std::size_t>(kBins); ++k) {
-        // Open: the real ring hit nothing but ground here, and the next lower ring (nearer ground
-        // on the same bearing) returned from the ground, so nothing stands in front.
-        if (real[r][k] == 2 || (r == 0 ? real[r][k] != 1 : real[r - 1][k] != 1)) continue;
-        ++open;
-        real_ground += real_count[r][k];
-        sim_ground += sim_count[r][k];
-      }
-      const bool compared = ground_range <= o.max_ground_range;
-      const double ratio = real_ground > 0 ? static_cast<double>(sim_ground) / static_cast<double>(real_ground) : 0.0;
-      std::snprintf(line, sizeof line, "%zu  %.2f  %.1f  %zu  %zu  %zu  %.2f%s\n", r, b.elevation * 180 / M_PI,
-                    std::isfinite(ground_range) ? ground_range : -1.0, open, real_ground, sim_ground, ratio,
-                    compared ? "" : "  (not compared)");
-      text << line;
-      jrings.push_back({{"ring", r}, {"elevation_deg", b.elevation * 180 / M_PI},
-                        {"ground_range", std::isfinite(ground_range) ? ground_range : -1.0}, {"open_bins", open},
-                        {"real", real_ground}, {"sim", sim_ground}, {"ratio", ratio}, {"compared", compared}});
-    }
-    report["rings"] = jrings;
-    io::WriteFileAtomically((out / "run.json").string(), report.dump(1) + "\n");
-    io::WriteFileAtomically((out / "replay.txt").string(), text.str());
-    std::cout << text.str();
+    const std::string title = "velopose replay-kitti " + o.root;
+    eval::WriteTwinReport((out / "report.md").string(), title, cars, summary, run);
+    io::WriteFileAtomically((out / "run.json").string(), run.dump(1) + "\n");
+    std::cout << title << ": " << jframes.size() << " frames" << (jskipped.empty() ? "" : " (" + std::to_string(jskipped.size()) + " skipped)")
+              << ", " << cars.size() << " cars; " << (out / "report.md").string()
+              << "\n\n"
+              << eval::TwinTables(summary);
     return kExitOk;
   } catch (const io::InputError& e) {
     std::cerr << "velopose replay-kitti: " << e.what() << "\n";
@@ -330,15 +478,33 @@ int RunReplay(const ReplayOptions& o) {
 
 void AddReplayKittiCommand(CLI::App& app, Runner* run) {
   auto o = std::make_shared<ReplayOptions>();
+  o->eval.methods.clear();  // every registered method
   CLI::App* cmd = app.add_subcommand(
       "replay-kitti",
-      "Check the sensor model against a real KITTI scan: each labelled Car/Van of FRAME as a static box in an\n"
-      "empty world, the sensor at the height of the frame's ground plane, one simulated spin; prints per car\n"
-      "the real and simulated points inside its box and per ring the real and simulated ground returns.\n"
-      "Writes DIR/replay.txt, DIR/run.json and the simulated scan, DIR/FRAME-sim.bin (KITTI format).");
-  cmd->add_option("root", o->root, "KITTI object folder (e.g. .../training)")->required();
-  cmd->add_option("frame", o->frame, "Frame id, e.g. 000003")->required();
+      "Check the sensor model against real KITTI scans (object or tracking layout), and the twin check: each\n"
+      "labelled Car/Van of every FRAME (all when none is named) as a static vehicle in an empty world, the sensor\n"
+      "at the height of the frame's ground plane, one simulated spin; per car the real and simulated points inside\n"
+      "its box (the simulated ones where the real scan does not hide them), per ring the real and simulated ground\n"
+      "returns; every car estimated by every method on its real and on its replica's points. Writes DIR/twin.json,\n"
+      "report.md, replay.txt, run.json and plots/.");
+  cmd->add_option("root", o->root, "KITTI folder (e.g. .../training), object or tracking layout")->required();
+  cmd->add_option("frames", o->frames,
+                  "Frames, e.g. 000003, or in the tracking layout 0000/000100, 000100 or 100 (default: every frame)");
   cmd->add_option("--out", o->out, "Output folder")->required();
+  cmd->add_option("--body", o->body, "What each replica vehicle is traced as: shaped (a body of its type) or box")
+      ->check(CLI::IsMember({"shaped", "box"}))
+      ->capture_default_str();
+  {
+    std::string known;
+    for (const std::string& n : estimator::EstimatorNames()) known += (known.empty() ? "" : ", ") + n;
+    cmd->add_option("--methods", o->eval.methods,
+                    "Methods to run, comma-separated (default: every one: " + known + "), or exec:PROGRAM")
+        ->delimiter(',');
+  }
+  cmd->add_option("--min-points", o->eval.min_points, "Clusters (real or replica) with fewer points are not estimated")
+      ->check(CLI::Range(1, 1000000))
+      ->capture_default_str();
+  cmd->add_option("--params", o->eval.params_file, "YAML file of estimator parameters (velopose estimate --print-params)");
   cmd->add_option("--return-model", o->return_model, "ideal or calibrated")
       ->check(CLI::IsMember({"ideal", "calibrated"}))
       ->capture_default_str();
@@ -363,9 +529,10 @@ void AddReplayKittiCommand(CLI::App& app, Runner* run) {
                   "KEY=VALUE on the calibrated model (repeatable): reflectivity_ref, range_ref, fading_sigma,\n"
                   "incidence_exponent, ground_incidence_exponent, upper_block_gain, lower_block_gain,\n"
                   "glass_return_probability, asphalt, trim, glass, glass_from, glass_to, trim_to");
-  cmd->add_option("--seed", o->seed, "Seed of the scan's random draws")->capture_default_str();
+  cmd->add_option("--seed", o->seed, "Seed of the scans' random draws and of the estimators")->capture_default_str();
   cmd->add_option("--threads", o->threads, "Threads (0 = all cores)")->capture_default_str();
   cmd->add_flag("--overwrite", o->overwrite, "Replace an earlier replay's output folder");
+  cmd->add_flag("--keep-scans", o->keep_scans, "Also write each frame's simulated scan, DIR/sim/FRAME.bin (KITTI format)");
   cmd->callback([o, run]() { *run = [o]() { return RunReplay(*o); }; });
 }
 
