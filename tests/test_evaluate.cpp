@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 
 #include <cmath>
+#include <set>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -335,6 +336,54 @@ TEST_F(Evaluate, KittiFramesAreEstimated) {
   // The sized model fits these short cars (4.4 and 4.2 m) better than the paper's fixed 4.8 m.
   EXPECT_LT(s["lfm-sized"]["position_error_mean"].get<double>(), 0.35);
   EXPECT_LT(s["lfm-sized"]["orientation_error_mean"].get<double>(), 0.15);
+  // The frame numbers are the file names': a frame named alone gets the estimates it gets among all.
+  const fs::path one = dir_ / "k3";
+  ASSERT_EQ(Velopose("evaluate-kitti " + root.string() + " 000003 --out " + one.string()).exit_code, 0);
+  auto rows = [](const fs::path& csv, const std::string& frame) {
+    std::ifstream in(csv);
+    std::string line, kept;
+    while (std::getline(in, line)) {
+      if (line.rfind(frame + ",", 0) == 0) kept += line.substr(0, line.rfind(',')) + "\n";  // without time_ms
+    }
+    return kept;
+  };
+  EXPECT_FALSE(rows(one / "objects.csv", "3").empty());
+  EXPECT_EQ(rows(one / "objects.csv", "3"), rows(out / "objects.csv", "3"));
+}
+
+// The real tracking sequence (../shared/data/kitti-tracking, KITTI's tracking layout): named frames,
+// numbered as their files, each vehicle named by its track.
+TEST_F(Evaluate, KittiTrackingFramesAreEstimated) {
+  const fs::path root = fs::path(VELOPOSE_SOURCE_DIR) / ".." / "shared" / "data" / "kitti-tracking" / "training";
+  if (!fs::exists(root)) GTEST_SKIP() << root << " is absent: the KITTI tracking sequence is not on this machine";
+  const fs::path out = dir_ / "t";
+  const Result r = Velopose("evaluate-kitti " + root.string() + " 100 0000/000130 --types Car,Van --methods lfm,lfm-sized "
+                            "--out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json s = Summary(out);
+  EXPECT_EQ(s["run"]["layout"], "tracking");
+  EXPECT_GE(s["methods"]["lfm"]["count"].get<int>(), 8);
+  EXPECT_LT(s["methods"]["lfm-sized"]["position_error_mean"].get<double>(), 1.0);
+  std::ifstream in(out / "objects.csv");
+  std::string line;
+  std::getline(in, line);
+  std::set<std::string> frames, tracks;
+  while (std::getline(in, line)) {
+    std::stringstream row(line);
+    std::string frame, id, sumo;
+    std::getline(row, frame, ',');
+    std::getline(row, id, ',');
+    std::getline(row, sumo, ',');
+    frames.insert(frame);
+    tracks.insert(sumo);
+    EXPECT_EQ(sumo, "0000:" + std::to_string(std::stoi(id) - 1)) << line;  // the track id, and id = track + 1
+  }
+  EXPECT_EQ(frames, (std::set<std::string>{"100", "130"}));
+  EXPECT_GE(tracks.size(), 5u);
+  // A frame the sequence has not: exit 2 naming it.
+  const Result bad = Velopose("evaluate-kitti " + root.string() + " 000099 --out " + (dir_ / "bad").string());
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("no frame '000099'"), std::string::npos) << bad.err;
 }
 
 }  // namespace

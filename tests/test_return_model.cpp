@@ -1,6 +1,7 @@
 // The calibrated return model (issue 9): the received signal's monotonicity, the glass band's
 // return rate, determinism with the seed, the ideal model left as it was, and the replay of the
 // real KITTI frames in ../shared/data/kitti against the targets (docs/sensor.md).
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -240,45 +241,111 @@ TEST(ReturnModel, ReplayBadInputIsAOneLineErrorWithExitCode2) {
   const fs::path out = fs::temp_directory_path() / ("velopose_replay_bad_" + std::to_string(::getpid()));
   testing::Result r = testing::Velopose("replay-kitti /nonexistent/kitti 000002 --out " + out.string());
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("/nonexistent/kitti/velodyne/000002.bin"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("/nonexistent/kitti: not a directory"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(out));  // nothing written
   r = testing::Velopose("replay-kitti /nonexistent/kitti 000002 --out " + out.string() + " --set glass=2");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("materials.glass"), std::string::npos) << r.err;
+  r = testing::Velopose("replay-kitti /nonexistent/kitti --out " + out.string() + " --methods nope");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("nope"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+nlohmann::json ReadJson(const fs::path& file) {
+  std::ifstream in(file);
+  return nlohmann::json::parse(in);
 }
 
 // The replay of the two real frames (issue 9's targets): every labelled car with at least 20 real
-// points within 0.75-1.33 of them, and every ring that meets the ground within 60 m within
-// 0.8-1.25 of the real ground returns.
+// points within 0.75-1.33 of them (the simulated points counted where the real scan does not hide
+// them), and every ring that meets the ground within 60 m within 0.8-1.25 of the real ground returns.
 TEST(ReturnModel, ReplayOfTheKittiFramesMeetsTheTargets) {
   const fs::path root = fs::path(VELOPOSE_SOURCE_DIR) / ".." / "shared" / "data" / "kitti" / "training";
   if (!fs::exists(root / "velodyne" / "000002.bin")) {
     GTEST_SKIP() << root << " is absent: the replay of the real KITTI frames is not checked";
   }
-  for (const std::string frame : {"000002", "000003"}) {
-    const fs::path out = fs::temp_directory_path() / ("velopose_replay_" + std::to_string(::getpid()) + "_" + frame);
-    fs::remove_all(out);
-    const testing::Result r = testing::Velopose("replay-kitti " + root.string() + " " + frame + " --out " + out.string());
-    ASSERT_EQ(r.exit_code, 0) << r.err;
-    std::ifstream in(out / "run.json");
-    const nlohmann::json j = nlohmann::json::parse(in);
-    int cars = 0, rings = 0;
-    for (const auto& c : j.at("cars")) {
-      if (c.at("real").get<int>() < 20) continue;
-      ++cars;
-      EXPECT_GE(c.at("ratio").get<double>(), 0.75) << frame << " car " << c.dump();
-      EXPECT_LE(c.at("ratio").get<double>(), 1.33) << frame << " car " << c.dump();
-    }
-    for (const auto& g : j.at("rings")) {
+  const fs::path out = fs::temp_directory_path() / ("velopose_replay_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  const testing::Result r = testing::Velopose("replay-kitti " + root.string() + " --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = ReadJson(out / "twin.json");
+  ASSERT_EQ(j.at("frames").size(), 2u);
+  std::map<std::string, int> cars, rings;
+  for (const auto& c : j.at("cars")) {
+    if (c.at("real").get<int>() < 20) continue;
+    const std::string frame = c.at("frame");
+    ++cars[frame];
+    EXPECT_GE(c.at("ratio").get<double>(), 0.75) << frame << " car " << c.dump();
+    EXPECT_LE(c.at("ratio").get<double>(), 1.33) << frame << " car " << c.dump();
+  }
+  for (const auto& f : j.at("frames")) {
+    const std::string frame = f.at("frame");
+    for (const auto& g : f.at("rings")) {
       if (!g.at("compared").get<bool>()) continue;
-      ++rings;
+      ++rings[frame];
       EXPECT_GE(g.at("ratio").get<double>(), 0.8) << frame << " ring " << g.dump();
       EXPECT_LE(g.at("ratio").get<double>(), 1.25) << frame << " ring " << g.dump();
     }
-    EXPECT_EQ(cars, 1) << frame;  // the README: one car each
-    EXPECT_GE(rings, 40) << frame;
-    fs::remove_all(out);
   }
+  for (const std::string frame : {"000002", "000003"}) {
+    EXPECT_EQ(cars[frame], 1) << frame;  // the README: one car each
+    EXPECT_GE(rings[frame], 40) << frame;
+  }
+  fs::remove_all(out);
+}
+
+// The twin check on the real tracking sequence (../shared/data/kitti-tracking), three of its frames,
+// the last of which is a truncated scan: each car of the two whole frames estimated on its real and
+// its replica's points; the same files, byte for byte, on one thread and on all.
+TEST(ReturnModel, ReplayOfTrackingFramesIsATwinCheck) {
+  const fs::path root = fs::path(VELOPOSE_SOURCE_DIR) / ".." / "shared" / "data" / "kitti-tracking" / "training";
+  if (!fs::exists(root / "label_02" / "0000.txt")) {
+    GTEST_SKIP() << root << " is absent: the twin check of the tracking sequence is not run";
+  }
+  const fs::path out = fs::temp_directory_path() / ("velopose_twin_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  const std::string args = "replay-kitti " + root.string() + " 100 0000/000120 000153 --methods lfm,lshape --body box";
+  const testing::Result r = testing::Velopose(args + " --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("warning: frame 0000/000153 skipped"), std::string::npos) << r.err;
+  EXPECT_NE(r.out.find("| lfm |"), std::string::npos) << r.out;
+  const nlohmann::json j = ReadJson(out / "twin.json");
+  ASSERT_EQ(j.at("frames").size(), 2u);
+  EXPECT_EQ(j.at("frames")[1].at("frame"), "0000/000120");
+  EXPECT_EQ(j.at("run").at("layout"), "tracking");
+  EXPECT_EQ(j.at("run").at("body"), "box");
+  EXPECT_EQ(j.at("run").at("skipped")[0].at("frame"), "0000/000153");
+  std::size_t estimated = 0;
+  for (const auto& c : j.at("cars")) {
+    EXPECT_GE(c.at("track_id").get<int>(), 0) << c.dump();
+    EXPECT_LE(c.at("sim").get<int>(), c.at("sim_without_real_occluders").get<int>()) << c.dump();
+    if (c.at("methods").contains("lfm") && c.at("methods").at("lfm").contains("sim")) {
+      ++estimated;
+      EXPECT_TRUE(c.at("methods").at("lshape").contains("real")) << c.dump();
+    }
+  }
+  // Frames 100 and 120 hold 2 and 5 cars and vans, each with 100+ real points at 8-38 m.
+  EXPECT_EQ(j.at("cars").size(), 7u);
+  EXPECT_EQ(estimated, 7u);
+  const nlohmann::json& lfm = j.at("methods").at("lfm");
+  EXPECT_EQ(lfm.at("pairs").get<std::size_t>(), 7u);
+  EXPECT_GT(lfm.at("real_position_error_mean").get<double>(), 0.0);
+  EXPECT_LT(lfm.at("real_position_error_mean").get<double>(), 2.0);
+  EXPECT_TRUE(fs::exists(out / "report.md"));
+  EXPECT_TRUE(fs::exists(out / "replay.txt"));
+  if (std::system("command -v gnuplot > /dev/null 2>&1") == 0) EXPECT_TRUE(fs::exists(out / "plots" / "counts.png"));
+  // One thread: the same cars, counts and estimates.
+  const fs::path one = out.string() + "_1";
+  fs::remove_all(one);
+  ASSERT_EQ(testing::Velopose(args + " --threads 1 --out " + one.string()).exit_code, 0);
+  const nlohmann::json k = ReadJson(one / "twin.json");
+  EXPECT_EQ(k.at("cars"), j.at("cars"));
+  EXPECT_EQ(k.at("methods"), j.at("methods"));
+  EXPECT_EQ(testing::FileBytes(one / "replay.txt"), testing::FileBytes(out / "replay.txt"));
+  fs::remove_all(out);
+  fs::remove_all(one);
 }
 
 }  // namespace
