@@ -3,7 +3,7 @@
 # ctest from its seed corpus in tests/fuzz/corpus/TARGET/; inputs that found bugs stay there as
 # regression inputs.
 set(VELOPOSE_FUZZ_SECONDS 20 CACHE STRING "Seconds each fuzz target runs in ctest")
-foreach(target pcd kitti_bin kitti_label kitti_calib calibration_yaml scenario_yaml labels_json
+foreach(target pcd kitti_bin kitti_label kitti_tracking_label kitti_calib calibration_yaml scenario_yaml labels_json
                estimator_params_yaml sumo_polygons)
   add_executable(fuzz_${target} fuzz_readers.cpp)
   target_compile_definitions(fuzz_${target} PRIVATE VELOPOSE_FUZZ_TARGET="${target}")

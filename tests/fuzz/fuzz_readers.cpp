@@ -49,6 +49,8 @@ void Read(const std::uint8_t* data, std::size_t size) {
     (void)ReadKittiBin(Write("cloud.bin", data, size));
   } else if (t == "kitti_label") {
     (void)ReadKittiLabels(Write("label.txt", data, size));
+  } else if (t == "kitti_tracking_label") {
+    (void)ReadKittiTrackingLabels(Write("label_02.txt", data, size));
   } else if (t == "kitti_calib") {
     (void)ReadKittiCalib(Write("calib.txt", data, size));
   } else if (t == "calibration_yaml") {
