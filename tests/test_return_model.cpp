@@ -1,4 +1,4 @@
-// The calibrated return model (issue 9): the received signal's monotonicity, the glass band's
+// The calibrated return model: the received signal's monotonicity, the glass band's
 // return rate, determinism with the seed, the ideal model left as it was, and the replay of the
 // real KITTI frames in ../shared/data/kitti against the targets (docs/sensor.md).
 #include <algorithm>
@@ -209,7 +209,9 @@ TEST(ReturnModel, ScenarioSelectsTheModelAndTheAppearanceByType) {
   fs::create_directories(dir);
   auto write = [&](const std::string& yaml) { std::ofstream(dir / "scenario.yaml") << yaml; };
   write("static_vehicles: [{id: a, pose: [5, 0, 0]}]\n");
-  EXPECT_EQ(io::LoadScenario(dir.string()).return_model, ReturnModelKind::kIdeal);  // the default
+  EXPECT_EQ(io::LoadScenario(dir.string()).return_model, ReturnModelKind::kCalibrated);  // the default
+  write("sensor: {return_model: ideal}\n");
+  EXPECT_EQ(io::LoadScenario(dir.string()).return_model, ReturnModelKind::kIdeal);
   write("sensor: {return_model: calibrated}\n"
         "appearance:\n"
         "  default: {paints: [[0.6, 1], [0.1, 3]]}\n"
@@ -235,6 +237,39 @@ TEST(ReturnModel, ScenarioSelectsTheModelAndTheAppearanceByType) {
     EXPECT_NE(std::string(e.what()).find("glass_from"), std::string::npos) << e.what();
   }
   fs::remove_all(dir);
+}
+
+// The scenarios' default (calibrated) returns ground on every ring that meets it within the
+// sensor's range in an open world, as a real S2 does; the ideal rule loses the rings past ~20 m.
+TEST(ReturnModel, EveryRingBelowTheHorizonReturnsGroundInAnOpenSceneByDefault) {
+  const fs::path dir = fs::temp_directory_path() / ("velopose_open_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "scenario.yaml") << "frames: 1\n";
+  const io::ScenarioConfig sc = io::LoadScenario(dir.string());
+  fs::remove_all(dir);
+  ASSERT_EQ(sc.return_model, ReturnModelKind::kCalibrated);
+  auto rings_with_ground = [](ReturnModelKind kind, int* expected) {
+    Hdl64eParams p;
+    p.returns.kind = kind;
+    const Hdl64eModel model(io::LoadCalibration("64e_s2-nominal"), p);
+    StaticWorld world;  // an open world: the ground alone, asphalt under the calibrated model
+    if (kind == ReturnModelKind::kCalibrated) world.ground_reflectivity = p.returns.materials.asphalt;
+    Hdl64eScanner scanner(model, world);
+    WorldState s;
+    const Scan scan = scanner.Spin(s, s, 3);
+    const std::vector<int> ring_of = model.calibration().RingOfLaser();
+    *expected = 0;
+    for (const LaserCalibration& l : model.calibration().lasers) {
+      *expected += l.vert_correction < 0 && p.mount_height / std::tan(-l.vert_correction) < 0.95 * p.max_range;
+    }
+    std::map<int, int> per_ring;
+    for (const ScanPoint& q : scan.points) ++per_ring[q.ring];
+    return static_cast<int>(per_ring.size());
+  };
+  int expected = 0;
+  EXPECT_EQ(rings_with_ground(ReturnModelKind::kCalibrated, &expected), expected);
+  EXPECT_GE(expected, 52);
+  EXPECT_LT(rings_with_ground(ReturnModelKind::kIdeal, &expected), expected - 5);
 }
 
 TEST(ReturnModel, ReplayBadInputIsAOneLineErrorWithExitCode2) {

@@ -17,7 +17,7 @@ for set in object:kitti tracking:kitti-tracking; do
     continue
   fi
   echo "== velopose replay-kitti $root --out out/twin-$name $*"
-  start=$(date +%s.%N)
+  SECONDS=0
   "$velopose" replay-kitti "$root" --out "out/twin-$name" --overwrite "$@"
-  echo "(wall time $(echo "$(date +%s.%N) - $start" | bc) s)"
+  echo "(wall time ${SECONDS} s)"
 done

@@ -30,7 +30,7 @@ struct MaterialReflectivities {
   double lane_paint = 0.45;  // white road marking (not retro-reflective)
   double facade = 0.35;      // building walls: concrete, brick, plaster
   double trim = 0.06;        // tyres, black plastic bumpers and sills
-  double glass = 0.03;       // effective, of what returns through or from a pane (see glass_return_probability)
+  double glass = 0.06;       // effective, of what returns through or from a pane (see glass_return_probability)
 };
 
 struct ReturnModelParams {
