@@ -44,6 +44,7 @@ namespace fs = std::filesystem;
 struct EvaluateOptions {
   std::string scenario;
   std::string return_model;  // empty: the scenario's sensor.return_model
+  std::string body;          // empty: the scenario's appearance.<type>.body
   EvaluationOptions eval;
   int frames = 0;  // 0 = the scenario's
   std::optional<std::uint64_t> seed;
@@ -175,6 +176,7 @@ int RunEvaluate(const EvaluateOptions& o) {
     if (!o.return_model.empty() && !sim::ParseReturnModelKind(o.return_model, &sc.return_model)) {
       throw io::InputError("--return-model: expected ideal or calibrated, got '" + o.return_model + "'");
     }
+    if (!o.body.empty()) io::SetBodies(&sc, o.body, "--body");
     const int frames = o.frames > 0 ? o.frames : sc.frames;
     const std::uint64_t seed = o.seed.value_or(sc.seed);
     if (seed > 2147483647ull) throw io::InputError("--seed: must be in [0, 2147483647] (SUMO's)");
@@ -190,7 +192,7 @@ int RunEvaluate(const EvaluateOptions& o) {
     const nlohmann::json manifest = {{"command", "evaluate"},
                                      {"scenario", sc.dir},
                                      {"seed", seed},
-                                     {"return_model", sim::ToString(sc.return_model)},
+                                     {"return_model", sim::ToString(sc.return_model)}, {"bodies", io::BodiesOf(sc)},
                                      {"frames_asked", frames},
                                      {"methods", o.eval.methods},
                                      {"segmentation", o.segmentation},
@@ -207,7 +209,7 @@ int RunEvaluate(const EvaluateOptions& o) {
     }
     io::CreateOutputFolder((out / "records").string());
     io::WriteFileAtomically((out / "records" / "manifest.json").string(), manifest.dump(1) + "\n");
-    nlohmann::json run = {{"command", "evaluate"},  {"scenario", sc.dir},         {"seed", seed}, {"return_model", sim::ToString(sc.return_model)},
+    nlohmann::json run = {{"command", "evaluate"},  {"scenario", sc.dir},         {"seed", seed}, {"return_model", sim::ToString(sc.return_model)}, {"bodies", io::BodiesOf(sc)},
                           {"frames_asked", frames}, {"segmentation", o.segmentation}, {"methods", o.eval.methods},
                           {"min_points", o.eval.min_points}, {"status", "running"}};
     io::WriteFileAtomically((out / "run.json").string(), run.dump(1) + "\n");
@@ -392,6 +394,9 @@ void AddEvaluateCommand(CLI::App& app, Runner* run) {
   AddEvaluationOptions(cmd, &o->eval);
   cmd->add_option("--frames", o->frames, "Number of scans (default: the scenario's)")->check(CLI::Range(1, 10000000));
   cmd->add_option("--seed", o->seed, "Seed of SUMO, the sensor and the estimators (default: the scenario's)");
+  cmd->add_option("--body", o->body,
+                  "shaped, box, or a class (sedan, hatchback, van, truck, bus): every vehicle's body "
+                  "(default: the scenario's appearance.<type>.body, else shaped)");
   cmd->add_option("--return-model", o->return_model,
                   "ideal or calibrated: the sensor's return model (default: the scenario's sensor.return_model, else calibrated)")
       ->check(CLI::IsMember({"ideal", "calibrated"}));

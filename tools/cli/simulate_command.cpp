@@ -33,6 +33,7 @@ namespace fs = std::filesystem;
 struct SimulateOptions {
   std::string scenario;
   std::string return_model;  // empty: the scenario's sensor.return_model
+  std::string body;          // empty: the scenario's appearance.<type>.body
   std::string out;
   int frames = 0;  // 0 = the scenario's
   std::optional<std::uint64_t> seed;
@@ -68,7 +69,7 @@ void RunOne(const io::ScenarioConfig& sc, const SimulateOptions& o, std::uint64_
   if (kitti) io::CreateOutputFolder((out / "kitti" / "velodyne").string());
   // What the run is; a resumed run must be the same run.
   const nlohmann::json what = {{"scenario", sc.dir}, {"seed", seed}, {"frames_asked", frames}, {"formats", o.formats},
-                               {"return_model", sim::ToString(sc.return_model)}};
+                               {"return_model", sim::ToString(sc.return_model)}, {"bodies", io::BodiesOf(sc)}};
   const fs::path run_file = out / "run.json";
   if (fs::exists(run_file)) {  // only when resuming: otherwise the folder was empty
     std::ifstream in(run_file);
@@ -142,6 +143,7 @@ int RunSimulate(const SimulateOptions& o) {
     if (!o.return_model.empty() && !sim::ParseReturnModelKind(o.return_model, &sc.return_model)) {
       throw io::InputError("--return-model: expected ideal or calibrated, got '" + o.return_model + "'");
     }
+    if (!o.body.empty()) io::SetBodies(&sc, o.body, "--body");
     const int frames = o.frames > 0 ? o.frames : sc.frames;
     // Seeds: one run into DIR, or with --seeds A..B one into DIR/seed_S per seed, of which
     // --shard i/n takes every n-th from the i-th: disjoint shards whose union is the whole.
@@ -214,6 +216,9 @@ void AddSimulateCommand(CLI::App& app, Runner* run) {
   cmd->add_option("--out", o->out, "Output folder")->required();
   cmd->add_option("--frames", o->frames, "Number of scans (default: the scenario's)")->check(CLI::Range(1, 10000000));
   cmd->add_option("--seed", o->seed, "Seed of SUMO and of the sensor's noise, 0-2147483647 (default: the scenario's)");
+  cmd->add_option("--body", o->body,
+                  "shaped, box, or a class (sedan, hatchback, van, truck, bus): every vehicle's body "
+                  "(default: the scenario's appearance.<type>.body, else shaped)");
   cmd->add_option("--return-model", o->return_model,
                   "ideal or calibrated: the sensor's return model (default: the scenario's sensor.return_model, else calibrated)")
       ->check(CLI::IsMember({"ideal", "calibrated"}));

@@ -71,6 +71,20 @@ sim::BodyShape ScenarioConfig::BodyOf(const sim::VehicleBox& v) const {
   return sim::BodyShapeFor(v.vclass, v.type, v.length, v.width, v.height);
 }
 
+void SetBodies(ScenarioConfig* c, const std::string& body, const std::string& what) {
+  sim::BodyShape shape;
+  if (body != "shaped" && !sim::ParseBodyShape(body, &shape)) {
+    throw InputError(what + ": expected shaped, box, sedan, hatchback, van, truck or bus, got '" + body + "'");
+  }
+  c->bodies = {{"default", body}};
+}
+
+std::map<std::string, std::string> BodiesOf(const ScenarioConfig& c) {
+  std::map<std::string, std::string> b = c.bodies;
+  b.emplace("default", "shaped");
+  return b;
+}
+
 ScenarioConfig LoadScenario(const std::string& dir) {
   ScenarioConfig c;
   std::error_code ec;

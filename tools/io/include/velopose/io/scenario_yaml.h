@@ -58,6 +58,12 @@ struct ScenarioConfig {
   std::uint64_t seed = 1;
 };
 
+// Every vehicle type traced as `body` ("shaped", "box" or a class name), the scenario's per-type
+// settings replaced; `what` names the option in the error (InputError) for another value.
+void SetBodies(ScenarioConfig* c, const std::string& body, const std::string& what);
+// The bodies as run.json records them: {"default": "shaped"} or the per-type settings.
+std::map<std::string, std::string> BodiesOf(const ScenarioConfig& c);
+
 // Reads DIR/scenario.yaml. Throws InputError naming the file, the line and the key for
 // anything missing, mistyped, unknown or pointing at a file that does not exist.
 ScenarioConfig LoadScenario(const std::string& dir);
