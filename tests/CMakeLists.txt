@@ -85,8 +85,15 @@ set_tests_properties(find_package_user_method PROPERTIES TIMEOUT 300)
 # The regression-gate example a user copies (tools/examples/regression_gate/), run as its own
 # ctest project against this build. Its baseline was made by the Release build: a sanitizer or
 # other compiler build may differ in the last digits, so it runs in plain builds only.
+# Its nested project is configured with this build's generator and make program: a minimal Debian
+# root has ninja-build (tools/setup-debian.sh) and no make. example_regression_gate_configures_without_path
+# configures it with an empty PATH, so a tool looked up by name (make, for the default generator)
+# fails it.
+set(VELOPOSE_GATE_CONFIGURE "'${CMAKE_COMMAND}' -G '${CMAKE_GENERATOR}' -DCMAKE_MAKE_PROGRAM='${CMAKE_MAKE_PROGRAM}' -S '${PROJECT_SOURCE_DIR}/tools/examples/regression_gate' -DVELOPOSE='$<TARGET_FILE:velopose>' -DVELOPOSE_SCENARIOS='${PROJECT_SOURCE_DIR}/scenarios'")
+add_test(NAME example_regression_gate_configures_without_path
+         COMMAND sh -c "rm -rf '${CMAKE_CURRENT_BINARY_DIR}/regression_gate_nopath' && PATH=/nonexistent ${VELOPOSE_GATE_CONFIGURE} -B '${CMAKE_CURRENT_BINARY_DIR}/regression_gate_nopath' > /dev/null")
 if(NOT CMAKE_CXX_FLAGS MATCHES "sanitize")
   add_test(NAME example_regression_gate
-           COMMAND sh -c "cmake -S '${PROJECT_SOURCE_DIR}/tools/examples/regression_gate' -B '${CMAKE_CURRENT_BINARY_DIR}/regression_gate' -DVELOPOSE='$<TARGET_FILE:velopose>' -DVELOPOSE_SCENARIOS='${PROJECT_SOURCE_DIR}/scenarios' > /dev/null && ctest --test-dir '${CMAKE_CURRENT_BINARY_DIR}/regression_gate' --output-on-failure")
+           COMMAND sh -c "${VELOPOSE_GATE_CONFIGURE} -B '${CMAKE_CURRENT_BINARY_DIR}/regression_gate' > /dev/null && '${CMAKE_CTEST_COMMAND}' --test-dir '${CMAKE_CURRENT_BINARY_DIR}/regression_gate' --output-on-failure")
   set_tests_properties(example_regression_gate PROPERTIES TIMEOUT 300)
 endif()

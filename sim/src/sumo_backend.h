@@ -32,7 +32,7 @@ class SumoBackend {
 
 // Starts SUMO in process with the command line `cmd` ("sumo", "-c", ...).
 std::unique_ptr<SumoBackend> StartLibsumo(const std::vector<std::string>& cmd);
-// Connects to a SUMO listening on localhost:port (started with --remote-port port).
+// Connects to a SUMO listening on 127.0.0.1:port (started with --remote-port port).
 std::unique_ptr<SumoBackend> ConnectTraci(int port);
 
 }  // namespace velopose::sim

@@ -7,7 +7,8 @@
 namespace velopose::sim {
 
 std::unique_ptr<SumoBackend> ConnectTraci(int port) {
-  libtraci::Simulation::init(port, 10);
+  // The loopback address, not "localhost": a minimal root without /etc/hosts cannot resolve it.
+  libtraci::Simulation::init(port, 10, "127.0.0.1");
   return std::make_unique<Backend>();
 }
 
