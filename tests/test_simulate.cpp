@@ -9,6 +9,8 @@
 #include <regex>
 #include <array>
 #include <cmath>
+#include <cstdlib>
+#include <iostream>
 #include <sstream>
 
 #include <gtest/gtest.h>
@@ -238,8 +240,15 @@ TEST_F(Simulate, TraciDrivesASumoStartedElsewhere) {
                            " --seed 1 --no-step-log true --no-warnings true --xml-validation never --remote-port " +
                            std::to_string(port) + " > " + (dir_ / "sumo.log").string() + " 2>&1 &";
   ASSERT_EQ(std::system(sumo.c_str()), 0);
-  const Result r = Velopose("simulate " + scenario_ + " --frames 3 --out " + remote.string() + " --traci-port " +
-                            std::to_string(port));
+  // Where it can, velopose runs in a mount namespace whose /etc/hosts is empty, as on a minimal
+  // root that has none: the connection must not depend on resolving a name.
+  const std::string args = "simulate " + scenario_ + " --frames 3 --out " + remote.string() + " --traci-port " +
+                           std::to_string(port);
+  const bool no_hosts = std::system("unshare -rm sh -c 'mount --bind /dev/null /etc/hosts' >/dev/null 2>&1") == 0;
+  if (!no_hosts) std::cerr << "no user namespaces (unshare -rm): run with the machine's /etc/hosts\n";
+  const Result r = no_hosts ? velopose::testing::Shell("unshare -rm sh -c 'mount --bind /dev/null /etc/hosts && exec " +
+                                                      std::string(VELOPOSE_BINARY) + " " + args + "'")
+                            : Velopose(args);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   for (const char* f : {"labels/000000.json", "labels/000002.json", "scans/000001.pcd"}) {
     EXPECT_TRUE(Bytes(in_process / f) == Bytes(remote / f)) << f;
@@ -317,6 +326,78 @@ std::map<long, std::map<std::string, std::array<double, 3>>> Fcd(const std::stri
   return at;
 }
 
+// Every pose of every label of a SUMO run against SUMO's own FCD output of the same config and
+// seed, at the times the labels give: the vehicles' poses at their reference times and at the
+// spin's end, and the sensor (on the ego's centre) at the spin's start and end; run.json's
+// time_start is the first labels' one.
+std::string LabelsName(int k) {
+  char name[16];
+  std::snprintf(name, sizeof name, "%06d", k);
+  return name;
+}
+
+TEST_F(Simulate, EveryLabelledPoseIsSumosFcdAtTheLabelledTime) {
+  const fs::path out = dir_ / "cr";
+  const int frames = 30;
+  ASSERT_EQ(Velopose("simulate " + scenario_ + " --out " + out.string() + " --frames " + std::to_string(frames) +
+                     " --format none").exit_code,
+            0);
+  const auto last = velopose::io::ReadLabelsJson((out / "labels" / (LabelsName(frames - 1) + ".json")).string());
+  const auto fcd = Fcd(scenario_ + "/crossroads.sumocfg", (out / "net" / "crossroads.net.xml").string(), last.time_end + 0.3);
+  // SUMO's pose of vehicle `id` (length `length`) at t, between the FCD records around it.
+  auto sumo_pose = [&](const std::string& id, double length, double t, velopose::sim::PlanarPose* pose) {
+    const long before = static_cast<long>(std::floor(t * 10 + 1e-6));
+    const double s = std::max(0.0, t * 10 - before);
+    if (!fcd.count(before) || !fcd.at(before).count(id)) return false;
+    const auto& a = fcd.at(before).at(id);
+    const auto pa = velopose::sim::PoseFromSumo(a[0], a[1], a[2], length);
+    if (s < 1e-6) {
+      *pose = pa;
+      return true;
+    }
+    if (!fcd.count(before + 1) || !fcd.at(before + 1).count(id)) return false;
+    const auto& b = fcd.at(before + 1).at(id);
+    *pose = velopose::sim::Interpolate(pa, velopose::sim::PoseFromSumo(b[0], b[1], b[2], length), s);
+    return true;
+  };
+  const double kMetres = 0.05, kRadians = 0.5 * M_PI / 180;
+  auto expect_near = [&](const velopose::sim::PlanarPose& got, const velopose::sim::PlanarPose& want, const std::string& what) {
+    EXPECT_LT(std::hypot(got.x - want.x, got.y - want.y), kMetres)
+        << what << ": (" << got.x << ", " << got.y << ") vs SUMO's (" << want.x << ", " << want.y << ")";
+    EXPECT_LT(std::abs(std::remainder(got.yaw - want.yaw, 2 * M_PI)), kRadians) << what;
+  };
+  std::ifstream run_in(out / "run.json");
+  const std::string run((std::istreambuf_iterator<char>(run_in)), {});
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(run, m, std::regex("\"time_start\": ([-0-9.e]+)"))) << run;
+  int compared = 0;
+  for (int k = 0; k < frames; ++k) {
+    const auto truth = velopose::io::ReadLabelsJson((out / "labels" / (LabelsName(k) + ".json")).string());
+    if (k == 0) {
+      EXPECT_NEAR(std::stod(m[1]), truth.time_start, 1e-9);
+    }
+    const std::string at = "frame " + std::to_string(k) + " ";
+    velopose::sim::PlanarPose want;
+    ASSERT_TRUE(sumo_pose("ego", 4.9, truth.time_start, &want)) << at << truth.time_start;
+    expect_near({truth.sensor_pose_world.x, truth.sensor_pose_world.y, truth.sensor_pose_world.yaw}, want, at + "sensor");
+    ASSERT_TRUE(sumo_pose("ego", 4.9, truth.time_end, &want)) << at << truth.time_end;
+    expect_near({truth.sensor_pose_end_world.x, truth.sensor_pose_end_world.y, truth.sensor_pose_end_world.yaw}, want,
+                at + "sensor end");
+    for (const auto& o : truth.objects) {
+      if (!sumo_pose(o.sumo_id, o.length, truth.time_end, &want)) {
+        ADD_FAILURE() << at << o.sumo_id << ": not in SUMO's FCD at " << truth.time_end;
+        continue;
+      }
+      expect_near(o.pose_end_world, want, at + o.sumo_id + " end");
+      if (sumo_pose(o.sumo_id, o.length, truth.time_start + o.reference_time, &want)) {
+        expect_near(o.pose_world, want, at + o.sumo_id);
+      }
+      ++compared;
+    }
+  }
+  EXPECT_GT(compared, 100);
+}
+
 TEST_F(Simulate, CrossroadsLabelsMatchSumosPositions) {
   const fs::path out = dir_ / "cr";
   ASSERT_EQ(Velopose("simulate " + scenario_ + " --out " + out.string() + " --frames 100 --format none").exit_code, 0);
@@ -325,10 +406,10 @@ TEST_F(Simulate, CrossroadsLabelsMatchSumosPositions) {
   int compared = 0;
   for (const auto& o : truth.objects) {
     if (o.num_points == 0) continue;
-    // libsumo's clock at t is SUMO's FCD record stamped t - 0.1 s (see test_sumo_traffic.cpp).
+    // The labels' clock is SUMO's FCD clock (see test_sumo_traffic.cpp).
     const double t = truth.time_start + o.reference_time;
-    const long before = static_cast<long>(std::floor(t * 10 + 1e-9)) - 1;
-    const double s = t * 10 - 1 - before;
+    const long before = static_cast<long>(std::floor(t * 10 + 1e-9));
+    const double s = t * 10 - before;
     ASSERT_TRUE(fcd.count(before) && fcd.count(before + 1)) << t;
     if (!fcd.at(before).count(o.sumo_id) || !fcd.at(before + 1).count(o.sumo_id)) continue;
     const auto& a = fcd.at(before).at(o.sumo_id);

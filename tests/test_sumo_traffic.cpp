@@ -62,9 +62,8 @@ TEST(SumoTraffic, CrossroadsMatchesSumosOwnRecord) {
   ASSERT_GT(fcd.size(), 10u);
   SumoTraffic traffic({kConfig, kNet, 3, "ego", {}});
   EXPECT_NEAR(traffic.step_length(), 0.1, 1e-12);
-  // SUMO stamps its FCD records with the time a step began; libsumo's clock reads the time it
-  // ended: the record at 30.0 s is libsumo's state at 30.1 s.
-  const WorldState w = traffic.At(30.1);
+  // SumoTraffic's clock is SUMO's as its outputs write it: the FCD record at 30.0 s is At(30.0).
+  const WorldState w = traffic.At(30.0);
   ASSERT_EQ(w.vehicles.size() + (traffic.ego_present() ? 1 : 0), fcd.size());
   std::set<std::string> types;
   for (const VehicleBox& v : w.vehicles) {

@@ -88,7 +88,10 @@ std::vector<Building> SumoTraffic::Buildings() const {
 
 SumoTraffic::Snapshot SumoTraffic::Read() {
   Snapshot s;
-  s.time = backend_->Time();
+  // SUMO's clock as its own outputs (FCD and the others) write it: libsumo and TraCI report the
+  // time the next step begins, and the positions as that step's movements left them, which SUMO's
+  // outputs stamp with the time of the step that made them, one step length earlier.
+  s.time = backend_->Time() - step_;
   for (const SumoVehicleState& st : backend_->Vehicles()) {
     const PlanarPose pose = PoseFromSumo(st.x, st.y, st.angle, st.length);
     if (st.id == options_.ego_vehicle) {

@@ -47,7 +47,8 @@ class SumoTraffic {
   SumoTraffic(const SumoTraffic&) = delete;
   SumoTraffic& operator=(const SumoTraffic&) = delete;
 
-  // The world at time t [s] (t must not go back before the previous call's step): vehicles
+  // The world at time t [s] on SUMO's clock as SUMO's own outputs write it (the FCD record
+  // stamped t holds the same positions; t must not go back before the previous call's step): vehicles
   // interpolated between the SUMO steps around t, in SUMO's own order; ids are assigned in order
   // of first appearance (1, 2, ...), so the same run gives the same ids. Steps SUMO as needed.
   WorldState At(double t);
