@@ -107,15 +107,87 @@ TEST(Cli, BadFilesGetAnErrorLineTheOthersStillRun) {
   fs::remove_all(dir);
 }
 
+// Bytes that are not UTF-8, in a file's contents, a header key, ASCII data or the file's name: the
+// file gets an error line (or, read fine, an ok line) that is valid JSON naming it, the files
+// after it are estimated, and the exit code says an input was bad.
+TEST(Cli, BytesThatAreNotUtf8AreAnErrorLineAndTheOtherFilesRun) {
+  const fs::path dir = fs::temp_directory_path() / ("velopose_cli_utf8_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::string noise;
+  for (int i = 0; i < 200; ++i) noise += static_cast<char>((i * 97 + 13) % 256);
+  std::ofstream(dir / "noise.pcd", std::ios::binary) << noise;
+  std::ofstream(dir / "key.pcd", std::ios::binary) << "FI\xC9LDS x y z\nSIZE 4 4 4\nTYPE F F F\nPOINTS 1\nDATA ascii\n1 2 3\n";
+  std::ofstream(dir / "data.pcd", std::ios::binary) << "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nPOINTS 1\nDATA ascii\n1 2 3\xE9\n";
+  const fs::path latin1 = dir / "caf\xE9.pcd";
+  fs::copy_file(kExamples + "/car_corner_15m.pcd", latin1);
+  const std::string good = kExamples + "/car_broadside_8m.pcd";
+  const Result r = Velopose("estimate " + good + " " + (dir / "noise.pcd").string() + " " + (dir / "key.pcd").string() +
+                            " " + (dir / "data.pcd").string() + " '" + latin1.string() + "' " + kExamples +
+                            "/car_corner_15m.pcd");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_EQ(r.err.find("internal error"), std::string::npos) << r.err;
+  std::vector<nlohmann::json> lines;
+  ASSERT_NO_THROW(lines = Lines(r.out)) << r.out;
+  ASSERT_EQ(lines.size(), 6u) << r.out;
+  EXPECT_EQ(lines[0]["status"], "ok");
+  for (int i : {1, 2, 3}) {
+    EXPECT_EQ(lines[i]["status"], "error") << lines[i].dump();
+    const std::string file = lines[i]["file"];
+    EXPECT_EQ(lines[i]["reason"].get<std::string>().rfind(file + ":", 0), 0u) << lines[i].dump();
+  }
+  EXPECT_NE(lines[2]["reason"].get<std::string>().find("FI\\xC9LDS"), std::string::npos) << lines[2].dump();
+  EXPECT_NE(lines[3]["reason"].get<std::string>().find("not a number: '3\\xE9'"), std::string::npos) << lines[3].dump();
+  EXPECT_EQ(lines[4]["status"], "ok") << lines[4].dump();
+  EXPECT_EQ(lines[4]["file"], (dir / "caf\\xE9.pcd").string());
+  EXPECT_EQ(lines[5]["status"], "ok");
+  fs::remove_all(dir);
+}
+
+// Input that is not what it is named: a folder named x.bin, a PCD named .bin, points no sensor
+// returns. Each is an error naming the file (and the point), never an estimate.
+TEST(Cli, AFolderAPcdNamedBinAndImpossiblePointsAreErrors) {
+  const fs::path dir = fs::temp_directory_path() / ("velopose_cli_wrong_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir / "x.bin");
+  std::string pcd = velopose::testing::FileBytes(kExamples + "/car_corner_15m.pcd");
+  pcd.resize((pcd.size() + 15) / 16 * 16, '\n');
+  std::ofstream(dir / "pcd.bin", std::ios::binary) << pcd;
+  std::ofstream(dir / "nan.pcd") << "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nPOINTS 3\nDATA ascii\n10 0 0\n10 1 nan\n11 1 0\n";
+  std::ofstream(dir / "inf.pcd") << "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nPOINTS 2\nDATA ascii\n10 0 0\n1e39 1 0\n";
+  std::ofstream(dir / "far.pcd") << "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nPOINTS 3\nDATA ascii\n10 0 0\n10 1 0\n1200 1 0\n";
+  const float far[8] = {10, 0, 0, 0, -113, 5000, 0, 0};
+  std::ofstream(dir / "far.bin", std::ios::binary).write(reinterpret_cast<const char*>(far), sizeof far);
+  const Result r = Velopose("estimate " + (dir / "x.bin").string() + " " + (dir / "pcd.bin").string() + " " +
+                            (dir / "nan.pcd").string() + " " + (dir / "inf.pcd").string() + " " +
+                            (dir / "far.pcd").string() + " " + (dir / "far.bin").string());
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  const std::vector<nlohmann::json> lines = Lines(r.out);
+  ASSERT_EQ(lines.size(), 6u) << r.out;
+  const std::vector<std::string> expected = {
+      (dir / "x.bin").string() + ": is a folder, expected a file",
+      (dir / "pcd.bin").string() + ": starts with a PCD header ('# .PCD')",
+      (dir / "nan.pcd").string() + ": point 1 (10, 1, nan) is not finite",
+      (dir / "inf.pcd").string() + ": point 1 (inf, 1, 0) is not finite",
+      (dir / "far.pcd").string() + ": point 2 (1200, 1, 0) is farther than 1000 m",
+      (dir / "far.bin").string() + ": point 1 (-113, 5000, 0) is farther than 1000 m"};
+  for (std::size_t i = 0; i < expected.size(); ++i) {
+    EXPECT_EQ(lines[i]["status"], "error") << lines[i].dump();
+    EXPECT_EQ(lines[i]["reason"].get<std::string>().rfind(expected[i], 0), 0u) << lines[i].dump();
+    EXPECT_FALSE(lines[i].contains("x")) << lines[i].dump();
+  }
+  fs::remove_all(dir);
+}
+
 TEST(Cli, TooFewPointsIsAnErrorLineWithAReason) {
   const fs::path path = fs::temp_directory_path() / ("velopose_cli_two_" + std::to_string(::getpid()) + ".pcd");
-  std::ofstream(path) << "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nPOINTS 2\nDATA ascii\n10 0 0\n10 1 nan\n";
+  std::ofstream(path) << "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nPOINTS 2\nDATA ascii\n10 0 0\n10 1 0\n";
   const Result r = Velopose("estimate " + path.string());
   const std::vector<nlohmann::json> lines = Lines(r.out);
   ASSERT_EQ(lines.size(), 1u);
   EXPECT_EQ(lines[0]["status"], "error");
-  EXPECT_EQ(lines[0]["reason"], "too_few_points: needs at least 3 valid points, got 1 (1 dropped as non-finite or too far)");
-  EXPECT_EQ(lines[0]["num_dropped"], 1);
+  EXPECT_EQ(lines[0]["reason"], "too_few_points: needs at least 3 valid points, got 2");
+  EXPECT_EQ(lines[0]["num_dropped"], 0);
   EXPECT_EQ(r.exit_code, 0);  // the file was fine; the cluster simply has no pose
   fs::remove(path);
 }

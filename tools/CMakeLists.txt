@@ -7,6 +7,7 @@ add_library(velopose_io
   io/src/atomic_file.cpp
   io/src/calibration_yaml.cpp
   io/src/estimator_params_yaml.cpp
+  io/src/input_file.cpp
   io/src/kitti_object.cpp
   io/src/point_cloud.cpp
   io/src/scan_io.cpp

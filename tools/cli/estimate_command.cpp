@@ -12,6 +12,7 @@
 #include "velopose/estimator/pose_estimator.h"
 #include "velopose/estimator/virtual_scan.h"
 #include "velopose/io/estimator_params_yaml.h"
+#include "velopose/io/input_file.h"
 #include "velopose/io/point_cloud.h"
 
 namespace velopose::cli {
@@ -28,6 +29,12 @@ struct EstimateOptions {
 
 // JSON has no NaN or Inf: write null for them.
 nlohmann::json Number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+// One line of JSON; a byte that is not UTF-8 (none is left by ValidUtf8) would be replaced, never
+// an exception that ends the run.
+std::string Dump(const nlohmann::json& line) {
+  return line.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+}
 
 int RunEstimate(const EstimateOptions& o) {
   estimator::EstimatorParams params;
@@ -60,15 +67,15 @@ int RunEstimate(const EstimateOptions& o) {
   int exit_code = kExitOk;
   for (const std::string& path : o.clouds) {
     nlohmann::json line;
-    line["file"] = path;
+    line["file"] = io::ValidUtf8(path);  // JSON is UTF-8: any other byte is written as \xNN
     line["method"] = est->name();
     estimator::Cluster cluster;
     try {
       cluster.points = io::ReadCloud(path).xyz;
     } catch (const io::InputError& e) {
       line["status"] = "error";
-      line["reason"] = e.what();
-      std::cout << line.dump() << std::endl;
+      line["reason"] = io::ValidUtf8(e.what());
+      std::cout << Dump(line) << std::endl;
       exit_code = kExitBadInput;
       continue;
     }
@@ -86,7 +93,7 @@ int RunEstimate(const EstimateOptions& o) {
     const estimator::PoseEstimate e = est->Estimate(cluster, rng);
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     line["status"] = e.ok() ? "ok" : "error";
-    line["reason"] = e.ok() ? std::string() : std::string(estimator::ToString(e.status)) + ": " + e.reason;
+    line["reason"] = e.ok() ? std::string() : io::ValidUtf8(std::string(estimator::ToString(e.status)) + ": " + e.reason);
     if (e.ok()) {
       line["x"] = Number(e.pose.x);
       line["y"] = Number(e.pose.y);
@@ -97,7 +104,7 @@ int RunEstimate(const EstimateOptions& o) {
     line["num_dropped"] = e.num_dropped;
     line["num_used"] = e.num_used;
     line["elapsed_ms"] = ms;
-    std::cout << line.dump() << std::endl;
+    std::cout << Dump(line) << std::endl;
   }
   return exit_code;
 }

@@ -5,6 +5,9 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "velopose/io/input_file.h"
+#include "yaml_keys.h"
+
 namespace velopose::io {
 namespace {
 
@@ -41,6 +44,7 @@ sim::Hdl64eCalibration LoadCalibration(const std::string& name_or_path) {
     if (fs::exists(bundled, ec)) path = bundled.string();
   }
   YAML::Node root;
+  if (fs::exists(path, ec)) RequireFile(path, "a calibration file");
   try {
     root = YAML::LoadFile(path);
   } catch (const YAML::BadFile&) {
@@ -49,6 +53,7 @@ sim::Hdl64eCalibration LoadCalibration(const std::string& name_or_path) {
   } catch (const YAML::Exception& e) {
     throw InputError(path + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
   }
+  CheckUniqueKeys(root, path);
   if (!root.IsMap() || !root["lasers"] || !root["lasers"].IsSequence()) {
     throw InputError(path + ": expected a velopose_pointcloud calibration: a mapping with a 'lasers' list");
   }

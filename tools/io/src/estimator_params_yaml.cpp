@@ -8,6 +8,9 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "velopose/io/input_file.h"
+#include "yaml_keys.h"
+
 namespace velopose::io {
 namespace {
 
@@ -219,6 +222,7 @@ std::string Where(const std::string& path, const YAML::Node& n, const std::strin
 
 EstimatorParams LoadEstimatorParams(const std::string& path, EstimatorParams params) {
   YAML::Node root;
+  RequireFile(path, "a parameter file");
   try {
     root = YAML::LoadFile(path);
   } catch (const YAML::BadFile&) {
@@ -226,6 +230,7 @@ EstimatorParams LoadEstimatorParams(const std::string& path, EstimatorParams par
   } catch (const YAML::Exception& e) {
     throw InputError(path + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
   }
+  CheckUniqueKeys(root, path);
   if (root.IsNull()) return params;  // an empty file keeps every default
   if (!root.IsMap()) throw InputError(path + ": expected a mapping of parameter names to values");
   std::vector<Binding> bindings = Bindings(params);

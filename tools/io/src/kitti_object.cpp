@@ -13,6 +13,7 @@
 
 #include <Eigen/LU>
 
+#include "velopose/io/input_file.h"
 #include "velopose/io/point_cloud.h"
 
 namespace velopose::io {
@@ -30,6 +31,7 @@ std::vector<std::string> Tokens(const std::string& line) {
 }
 
 std::ifstream Open(const std::string& path) {
+  RequireFile(path);
   std::ifstream in(path);
   if (!in) throw InputError(path + ": cannot open: " + std::strerror(errno));
   return in;

@@ -1,6 +1,7 @@
 #include "velopose/io/point_cloud.h"
 
 #include "velopose/io/atomic_file.h"
+#include "velopose/io/input_file.h"
 
 #include <cerrno>
 #include <cmath>
@@ -15,6 +16,7 @@ namespace velopose::io {
 namespace {
 
 std::string ReadWholeFile(const std::string& path) {
+  RequireFile(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open: " + std::strerror(errno));
   std::ostringstream buffer;
@@ -69,6 +71,38 @@ double DecodeBinary(const char* p, const PcdFieldSpec& f) {
         case 4: { std::int32_t v; std::memcpy(&v, p, 4); return v; }
         default: { std::int64_t v; std::memcpy(&v, p, 8); return static_cast<double>(v); }
       }
+  }
+}
+
+}  // namespace
+
+void CheckPointRanges(const PointCloud& cloud, const std::string& path) {
+  for (std::size_t i = 0; i < cloud.xyz.size(); ++i) {
+    const Eigen::Vector3f& p = cloud.xyz[i];
+    if (!p.allFinite() || p.cast<double>().norm() > kMaxPointRange) {
+      char xyz[96];
+      std::snprintf(xyz, sizeof xyz, "(%g, %g, %g)", p.x(), p.y(), p.z());
+      throw InputError(path + ": point " + std::to_string(i) + " " + xyz +
+                       (p.allFinite() ? " is farther than " + std::to_string(static_cast<int>(kMaxPointRange)) + " m"
+                                      : std::string(" is not finite")) +
+                       ": no sensor returns it (is the file in another format or unit?)");
+    }
+  }
+}
+
+namespace {
+
+// A KITTI .bin's first bytes and size: not a PCD, a whole number of points.
+void CheckKittiBinHead(const std::string& path, const std::string& head, std::uint64_t size) {
+  for (const char* pcd : {"# .PCD", "VERSION"}) {
+    if (head.compare(0, std::strlen(pcd), pcd) == 0) {
+      throw InputError(path + ": starts with a PCD header ('" + pcd +
+                       "'), not KITTI float32 points: name it .pcd to read it as one");
+    }
+  }
+  if (size % 16 != 0) {
+    throw InputError(path + ": KITTI .bin size " + std::to_string(size) +
+                     " bytes is not a multiple of 16 (float32 x, y, z, reflectance per point)");
   }
 }
 
@@ -253,10 +287,7 @@ PointCloud ReadPcd(const std::string& path) {
 
 PointCloud ReadKittiBin(const std::string& path) {
   const std::string data = ReadWholeFile(path);
-  if (data.size() % 16 != 0) {
-    throw InputError(path + ": KITTI .bin size " + std::to_string(data.size()) +
-                     " bytes is not a multiple of 16 (float32 x, y, z, reflectance per point)");
-  }
+  CheckKittiBinHead(path, data, data.size());
   const std::size_t n = data.size() / 16;
   PointCloud cloud;
   cloud.xyz.resize(n);
@@ -271,14 +302,32 @@ PointCloud ReadKittiBin(const std::string& path) {
   return cloud;
 }
 
+void CheckKittiBin(const std::string& path) {
+  RequireFile(path);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open: " + std::strerror(errno));
+  std::string head(16, '\0');
+  in.read(&head[0], 16);
+  head.resize(static_cast<std::size_t>(in.gcount()));
+  in.seekg(0, std::ios::end);
+  CheckKittiBinHead(path, head, static_cast<std::uint64_t>(in.tellg()));
+}
+
 PointCloud ReadCloud(const std::string& path) {
   auto ends_with = [&](const char* s) {
     const std::size_t n = std::strlen(s);
     return path.size() >= n && path.compare(path.size() - n, n, s) == 0;
   };
-  if (ends_with(".pcd")) return ReadPcd(path);
-  if (ends_with(".bin")) return ReadKittiBin(path);
-  throw InputError(path + ": unknown cloud format: expected a .pcd or a KITTI .bin file");
+  PointCloud cloud;
+  if (ends_with(".pcd")) {
+    cloud = ReadPcd(path);
+  } else if (ends_with(".bin")) {
+    cloud = ReadKittiBin(path);
+  } else {
+    throw InputError(path + ": unknown cloud format: expected a .pcd or a KITTI .bin file");
+  }
+  CheckPointRanges(cloud, path);
+  return cloud;
 }
 
 void WritePcd(const std::string& path, const PointCloud& cloud, PcdEncoding encoding) {

@@ -6,6 +6,9 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "velopose/io/input_file.h"
+#include "yaml_keys.h"
+
 namespace velopose::io {
 namespace {
 
@@ -73,6 +76,7 @@ ScenarioConfig LoadScenario(const std::string& dir) {
   const Reader r{(fs::path(c.dir) / "scenario.yaml").string()};
   if (!fs::is_directory(dir)) throw InputError(dir + ": not a scenario folder");
   YAML::Node root;
+  if (fs::exists(r.path)) RequireFile(r.path, "a scenario.yaml");
   try {
     root = YAML::LoadFile(r.path);
   } catch (const YAML::BadFile&) {
@@ -80,6 +84,7 @@ ScenarioConfig LoadScenario(const std::string& dir) {
   } catch (const YAML::Exception& e) {
     throw InputError(r.path + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
   }
+  CheckUniqueKeys(root, r.path);
   if (!root.IsMap()) throw InputError(r.path + ": expected a mapping");
   r.OnlyKeys(root, "", {"sumo", "sensor", "ego", "static_vehicles", "start_time", "frames", "seed", "buildings", "appearance"});
   if (const YAML::Node s = root["sumo"]) {

@@ -11,6 +11,9 @@
 
 namespace velopose::io {
 
+// Farther than this from the sensor no point can be [m]: the readers refuse such points.
+constexpr double kMaxPointRange = 1000.0;
+
 // A cloud as read: xyz always, every other field the file had as a named column of doubles.
 struct PointCloud {
   std::vector<Eigen::Vector3f> xyz;
@@ -26,10 +29,21 @@ struct PointCloud {
 PointCloud ReadPcd(const std::string& path);
 
 // Reads a KITTI velodyne scan: float32 x, y, z, reflectance per point; reflectance becomes the
-// field "intensity". Throws InputError when the size is not a multiple of 16 bytes.
+// field "intensity". Throws InputError when the size is not a multiple of 16 bytes, when the file
+// starts with a PCD header, and when it is a folder.
 PointCloud ReadKittiBin(const std::string& path);
 
-// Dispatches on the extension: .pcd or .bin.
+// What ReadKittiBin checks without reading the points: a file (not a folder), a size that is a
+// multiple of 16, no PCD header. Throws InputError as ReadKittiBin does.
+void CheckKittiBin(const std::string& path);
+
+// Throws InputError naming the file and the point's index for the first point no sensor returns:
+// not finite (NaN, inf) or farther than kMaxPointRange from the origin. Such a point means the
+// file is not what it claims to be (another format, another unit, a corrupt write).
+void CheckPointRanges(const PointCloud& cloud, const std::string& path);
+
+// A cluster or scan as sensor data: dispatches on the extension (.pcd or .bin), then
+// CheckPointRanges.
 PointCloud ReadCloud(const std::string& path);
 
 enum class PcdEncoding { kAscii, kBinary };
