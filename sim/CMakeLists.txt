@@ -14,7 +14,8 @@ add_library(velopose_sim
   src/sumo_backend_libtraci.cpp
   src/sumo_traffic.cpp
   src/trajectory.cpp
-  src/types.cpp)
+  src/types.cpp
+  src/versions.cpp)
 add_library(velopose::sim ALIAS velopose_sim)
 target_include_directories(velopose_sim PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

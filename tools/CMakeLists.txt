@@ -28,11 +28,13 @@ add_executable(velopose
   cli/scenario_runner.cpp
   cli/evaluate_command.cpp
   cli/evaluation.cpp
+  cli/output_folder.cpp
   cli/render_command.cpp
   cli/replay_command.cpp)
 # Plugins (velopose --plugin LIB) resolve velopose's symbols, its estimator registry among them,
 # against the executable itself.
 set_target_properties(velopose PROPERTIES ENABLE_EXPORTS ON)
+target_compile_definitions(velopose PRIVATE VELOPOSE_VERSION="${PROJECT_VERSION}")
 target_link_libraries(velopose PRIVATE ${CMAKE_DL_LIBS})
 target_link_libraries(velopose PRIVATE velopose::estimator velopose::sim velopose::io velopose::eval TBB::tbb CLI11::CLI11
                       nlohmann_json::nlohmann_json velopose_warnings)

@@ -18,7 +18,36 @@ constexpr int kExitInternal = 1;
 constexpr int kExitBadInput = 2;
 constexpr int kExitRegression = 3;  // evaluate --baseline: a metric worse than its tolerance
 
+// The version `velopose --version` prints and run.json records.
+constexpr const char* kVersion = VELOPOSE_VERSION;
+
 using Runner = std::function<int()>;
+
+// A CLI11 check for a whole number in [lo, hi] that says so: "expected WHAT, a whole number from
+// LO to HI, got 'TEXT'" (`what`: "the number of scans", ...).
+inline CLI::Validator WholeNumber(long long lo, long long hi, const std::string& what) {
+  return CLI::Validator(
+      [=](std::string& text) {
+        std::size_t used = 0;
+        long long v = 0;
+        bool ok = !text.empty() && text.find_first_not_of("+-0123456789") == std::string::npos;
+        try {
+          v = ok ? std::stoll(text, &used) : 0;
+        } catch (const std::exception&) {
+          ok = false;
+        }
+        if (ok && used == text.size() && v >= lo && v <= hi) return std::string();
+        return "expected " + what + ", a whole number from " + std::to_string(lo) + " to " + std::to_string(hi) +
+               ", got '" + text + "'";
+      },
+      "INT in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+}
+
+// --threads: 0 (every core) up to kMaxThreads.
+constexpr int kMaxThreads = 1024;
+inline CLI::Validator ThreadCount() {
+  return WholeNumber(0, kMaxThreads, "the number of threads (0: every core)");
+}
 
 // The file stem of frame k in a run folder: 000012 (scans/, labels/, render's PNGs).
 inline std::string FrameName(int k) {

@@ -24,6 +24,7 @@
 #include "commands.h"
 #include "render_command.h"
 #include "evaluation.h"
+#include "output_folder.h"
 #include "scenario_runner.h"
 #include "velopose/estimator/virtual_scan.h"
 #include "velopose/eval/report.h"
@@ -198,71 +199,84 @@ int RunEvaluate(const EvaluateOptions& o) {
                                      {"params", io::EstimatorParamsToYaml(ep.estimator)},
                                      {"keep_scans", keep_scans},
                                      {"timing", !o.no_timing}};
+    // Every input is read and checked (the sensor, SUMO started on its network, built in a
+    // staging folder) before anything is written into the output folder.
+    const OutputFolder folder{out, "evaluate", {"run.json", "records", "summary.json", "objects.csv", "report.md", "plots",
+                                                "comparison.json", "scans", "labels", "net", "worst"}};
     int resume_from = 0;
+    bool replace = false;
     if (o.resume) {
       resume_from = PrepareResume(out, manifest, frames);
     } else {
-      PrepareOutput(out, o.overwrite);
+      replace = CheckOutputFolder(folder, o.overwrite, "pass --overwrite to replace it, --resume to finish it");
     }
+    const StagingFolder staging;
+    ScenarioRunner runner(sc, seed, staging.path(), 0);
+    ClaimOutputFolder(folder, replace);
     io::CreateOutputFolder((out / "records").string());
     io::WriteFileAtomically((out / "records" / "manifest.json").string(), manifest.dump(1) + "\n");
     nlohmann::json run = {{"command", "evaluate"},  {"scenario", sc.dir},         {"seed", seed}, {"return_model", sim::ToString(sc.return_model)},
                           {"frames_asked", frames}, {"segmentation", o.segmentation}, {"methods", o.eval.methods},
                           {"min_points", o.eval.min_points}, {"status", "running"}};
     io::WriteFileAtomically((out / "run.json").string(), run.dump(1) + "\n");
-    ScenarioRunner runner(sc, seed, out / "net", 0);
-    if (keep_scans) {
-      io::CreateOutputFolder((out / "scans").string());
-      io::CreateOutputFolder((out / "labels").string());
-    }
-    eval::SegmentationParams seg;
-    seg.mode = o.segmentation == "clusters" ? eval::Segmentation::kClusters : eval::Segmentation::kOracle;
+    try {
+      staging.MoveInto(out / "net");
+      if (keep_scans) {
+        io::CreateOutputFolder((out / "scans").string());
+        io::CreateOutputFolder((out / "labels").string());
+      }
+      eval::SegmentationParams seg;
+      seg.mode = o.segmentation == "clusters" ? eval::Segmentation::kClusters : eval::Segmentation::kOracle;
 
-    std::optional<tbb::global_control> limit;
-    if (o.threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, o.threads);
-    const bool progress = ::isatty(STDERR_FILENO);
-    sim::Scan scan;
-    int done = 0;
-    for (int k = 0; k < frames; ++k) {
-      const bool stored = k < resume_from;
-      if (!runner.Frame(k, stored ? nullptr : &scan, o.threads)) {
-        std::cerr << "velopose evaluate: the ego left the network after " << k << " frames\n";
-        break;
-      }
-      if (stored) {
-        evaluator.AddRecords(ReadRecords(RecordsFile(out, k)));
-      } else {
-        if (keep_scans) {
-          io::WriteScanPcd((out / "scans" / (FrameName(k) + ".pcd")).string(), scan);
-          io::WriteLabelsJson((out / "labels" / (FrameName(k) + ".json")).string(), scan.truth);
+      std::optional<tbb::global_control> limit;
+      if (o.threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, o.threads);
+      const bool progress = ::isatty(STDERR_FILENO);
+      sim::Scan scan;
+      int done = 0;
+      for (int k = 0; k < frames; ++k) {
+        const bool stored = k < resume_from;
+        if (!runner.Frame(k, stored ? nullptr : &scan, o.threads)) {
+          std::cerr << "velopose evaluate: the ego left the network after " << k << " frames\n";
+          break;
         }
-        const std::size_t before = evaluator.records().size();
-        evaluator.AddScan(scan, seg, seed, k);
-        nlohmann::json records = nlohmann::json::array();
-        for (std::size_t i = before; i < evaluator.records().size(); ++i) {
-          records.push_back(eval::RecordToJson(evaluator.records()[i]));
+        if (stored) {
+          evaluator.AddRecords(ReadRecords(RecordsFile(out, k)));
+        } else {
+          if (keep_scans) {
+            io::WriteScanPcd((out / "scans" / (FrameName(k) + ".pcd")).string(), scan);
+            io::WriteLabelsJson((out / "labels" / (FrameName(k) + ".json")).string(), scan.truth);
+          }
+          const std::size_t before = evaluator.records().size();
+          evaluator.AddScan(scan, seg, seed, k);
+          nlohmann::json records = nlohmann::json::array();
+          for (std::size_t i = before; i < evaluator.records().size(); ++i) {
+            records.push_back(eval::RecordToJson(evaluator.records()[i]));
+          }
+          // Last: marks the frame complete.
+          io::WriteFileAtomically(RecordsFile(out, k).string(),
+                                  nlohmann::json{{"frame", k}, {"records", records}}.dump() + "\n");
         }
-        // Last: marks the frame complete.
-        io::WriteFileAtomically(RecordsFile(out, k).string(),
-                                nlohmann::json{{"frame", k}, {"records", records}}.dump() + "\n");
+        ++done;
+        if (progress) {
+          std::fprintf(stderr, "\r%s: frame %d/%d, %zu estimates   ", sc.name.c_str(), k + 1, frames,
+                       evaluator.records().size());
+        }
       }
-      ++done;
-      if (progress) {
-        std::fprintf(stderr, "\r%s: frame %d/%d, %zu estimates   ", sc.name.c_str(), k + 1, frames,
-                     evaluator.records().size());
+      if (progress) std::fprintf(stderr, "\n");
+      run["frames"] = done;
+      run["status"] = "complete";
+      if (!o.no_timing) {
+        run["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
       }
+      // The run's own run.json first: the renderer reads the scenario from it.
+      io::WriteFileAtomically((out / "run.json").string(), run.dump(1) + "\n");
+      return FinishEvaluation(out, evaluator, "velopose evaluate " + sc.name, run, "velopose evaluate", gate,
+                              worst > 0 ? std::function<std::string()>([&] { return RenderWorst(out, evaluator, worst); })
+                                        : nullptr);
+    } catch (const std::exception& e) {  // after writing: run.json says the run failed, and why
+      MarkRunFailed(out / "run.json", run, e.what());
+      throw;
     }
-    if (progress) std::fprintf(stderr, "\n");
-    run["frames"] = done;
-    run["status"] = "complete";
-    if (!o.no_timing) {
-      run["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
-    }
-    // The run's own run.json first: the renderer reads the scenario from it.
-    io::WriteFileAtomically((out / "run.json").string(), run.dump(1) + "\n");
-    return FinishEvaluation(out, evaluator, "velopose evaluate " + sc.name, run, "velopose evaluate", gate,
-                            worst > 0 ? std::function<std::string()>([&] { return RenderWorst(out, evaluator, worst); })
-                                      : nullptr);
   } catch (const io::InputError& e) {
     std::cerr << "velopose evaluate: " << e.what() << "\n";
     return kExitBadInput;
@@ -296,72 +310,88 @@ int RunEvaluateKitti(const EvaluateKittiOptions& o) {
     eval::Evaluator evaluator(MakeEvaluatorParams(o.eval));
     const Gate gate = LoadGate(o.eval);
     const fs::path out(o.eval.out);
-    PrepareOutput(out, o.overwrite);
+    // Every label and calibration read, every scan checked as far as it can be without reading
+    // its points, before anything is written.
+    for (const std::string& f : frames) {
+      const fs::path r(o.root);
+      io::CheckKittiBin((r / "velodyne" / (f + ".bin")).string());
+      io::ReadKittiLabels((r / "label_2" / (f + ".txt")).string());
+      io::ReadKittiCalib((r / "calib" / (f + ".txt")).string());
+    }
+    const OutputFolder folder{out, "evaluate-kitti",
+                              {"run.json", "summary.json", "objects.csv", "report.md", "plots", "comparison.json"}};
+    ClaimOutputFolder(folder, CheckOutputFolder(folder, o.overwrite, "pass --overwrite to replace it"));
     nlohmann::json run = {{"command", "evaluate-kitti"}, {"root", fs::absolute(o.root).string()},
                           {"frames_asked", frames.size()}, {"types", o.types}, {"grow", o.grow},
                           {"above_bottom", o.above_bottom}, {"methods", o.eval.methods},
                           {"min_points", o.eval.min_points}, {"seed", o.seed}, {"status", "running"}};
     io::WriteFileAtomically((out / "run.json").string(), run.dump(1) + "\n");
-    std::optional<tbb::global_control> limit;
-    if (o.threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, o.threads);
-    const bool progress = ::isatty(STDERR_FILENO);
-    nlohmann::json per_frame = nlohmann::json::array();
-    for (std::size_t k = 0; k < frames.size(); ++k) {
-      const io::PointCloud cloud = io::ReadKittiBin((fs::path(o.root) / "velodyne" / (frames[k] + ".bin")).string());
-      std::vector<sim::ScanPoint> pts(cloud.xyz.size());
-      for (std::size_t i = 0; i < pts.size(); ++i) {
-        pts[i] = {cloud.xyz[i].x(), cloud.xyz[i].y(), cloud.xyz[i].z(), 0.0f, 0, 0.0f, 0};
-      }
-      estimator::Rng rng(eval::EstimateSeed(o.seed, static_cast<int>(k), 0xFFFFFFFFu, 254));
-      eval::GroundFilterParams gp;
-      const eval::GroundPlane plane = eval::FitGround(pts, gp, rng);
-      const std::vector<bool> ground = eval::GroundMask(pts, plane, gp);
-      std::vector<Eigen::Vector3f> obstacles;
-      for (std::size_t i = 0; i < pts.size(); ++i) {
-        if (!ground[i]) obstacles.push_back(cloud.xyz[i]);
-      }
-      std::vector<eval::LabelledCluster> clusters;
-      for (const io::KittiCarCluster& car : io::KittiFrameCars(o.root, frames[k], o.types, o.grow, o.above_bottom)) {
-        eval::LabelledCluster c;
-        c.truth.id = static_cast<std::uint32_t>(car.label_index + 1);
-        c.truth.sumo_id = frames[k] + ":" + std::to_string(car.label_index);
-        c.truth.type = car.label.type;
-        c.truth.length = car.box.length;
-        c.truth.width = car.box.width;
-        c.truth.height = car.box.height;
-        c.truth.pose = {car.box.x, car.box.y, car.box.yaw};
-        c.truth.range = std::hypot(car.box.x, car.box.y);
-        c.truth.num_points = car.points.size();
-        c.points = car.points;
-        // The ground under the car: the median height of the ground points around it (roads
-        // slope: one plane for the whole scan is off by decimetres at 35 m), else the plane.
-        std::vector<float> around;
-        const double reach = 0.5 * std::max(car.box.length, car.box.width) + 3.0;
+    try {
+      std::optional<tbb::global_control> limit;
+      if (o.threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, o.threads);
+      const bool progress = ::isatty(STDERR_FILENO);
+      nlohmann::json per_frame = nlohmann::json::array();
+      for (std::size_t k = 0; k < frames.size(); ++k) {
+        const io::PointCloud cloud = io::ReadKittiBin((fs::path(o.root) / "velodyne" / (frames[k] + ".bin")).string());
+      io::CheckPointRanges(cloud, (fs::path(o.root) / "velodyne" / (frames[k] + ".bin")).string());
+        std::vector<sim::ScanPoint> pts(cloud.xyz.size());
         for (std::size_t i = 0; i < pts.size(); ++i) {
-          if (ground[i] && std::hypot(pts[i].x - car.box.x, pts[i].y - car.box.y) <= reach) around.push_back(pts[i].z);
+          pts[i] = {cloud.xyz[i].x(), cloud.xyz[i].y(), cloud.xyz[i].z(), 0.0f, 0, 0.0f, 0};
         }
-        if (around.size() >= 5) {
-          std::nth_element(around.begin(), around.begin() + around.size() / 2, around.end());
-          c.ground_z = around[around.size() / 2];
-        } else if (plane.found) {
-          c.ground_z = plane.a * car.box.x + plane.b * car.box.y + plane.c;
+        estimator::Rng rng(eval::EstimateSeed(o.seed, static_cast<int>(k), 0xFFFFFFFFu, 254));
+        eval::GroundFilterParams gp;
+        const eval::GroundPlane plane = eval::FitGround(pts, gp, rng);
+        const std::vector<bool> ground = eval::GroundMask(pts, plane, gp);
+        std::vector<Eigen::Vector3f> obstacles;
+        for (std::size_t i = 0; i < pts.size(); ++i) {
+          if (!ground[i]) obstacles.push_back(cloud.xyz[i]);
         }
-        per_frame.push_back({{"frame", frames[k]}, {"label", car.label_index}, {"type", car.label.type},
-                             {"range", c.truth.range}, {"points", car.points.size()}});
-        clusters.push_back(std::move(c));
+        std::vector<eval::LabelledCluster> clusters;
+        for (const io::KittiCarCluster& car : io::KittiFrameCars(o.root, frames[k], o.types, o.grow, o.above_bottom)) {
+          eval::LabelledCluster c;
+          c.truth.id = static_cast<std::uint32_t>(car.label_index + 1);
+          c.truth.sumo_id = frames[k] + ":" + std::to_string(car.label_index);
+          c.truth.type = car.label.type;
+          c.truth.length = car.box.length;
+          c.truth.width = car.box.width;
+          c.truth.height = car.box.height;
+          c.truth.pose = {car.box.x, car.box.y, car.box.yaw};
+          c.truth.range = std::hypot(car.box.x, car.box.y);
+          c.truth.num_points = car.points.size();
+          c.points = car.points;
+          // The ground under the car: the median height of the ground points around it (roads
+          // slope: one plane for the whole scan is off by decimetres at 35 m), else the plane.
+          std::vector<float> around;
+          const double reach = 0.5 * std::max(car.box.length, car.box.width) + 3.0;
+          for (std::size_t i = 0; i < pts.size(); ++i) {
+            if (ground[i] && std::hypot(pts[i].x - car.box.x, pts[i].y - car.box.y) <= reach) around.push_back(pts[i].z);
+          }
+          if (around.size() >= 5) {
+            std::nth_element(around.begin(), around.begin() + around.size() / 2, around.end());
+            c.ground_z = around[around.size() / 2];
+          } else if (plane.found) {
+            c.ground_z = plane.a * car.box.x + plane.b * car.box.y + plane.c;
+          }
+          per_frame.push_back({{"frame", frames[k]}, {"label", car.label_index}, {"type", car.label.type},
+                               {"range", c.truth.range}, {"points", car.points.size()}});
+          clusters.push_back(std::move(c));
+        }
+        // The sensor height for the virtual scan's slice: the fitted ground below the sensor.
+        const double sensor_height = plane.found ? -plane.c : 1.73;
+        evaluator.AddClusters(clusters, obstacles, sensor_height, o.seed, static_cast<int>(k));
+        if (progress) std::fprintf(stderr, "\rKITTI: frame %zu/%zu   ", k + 1, frames.size());
       }
-      // The sensor height for the virtual scan's slice: the fitted ground below the sensor.
-      const double sensor_height = plane.found ? -plane.c : 1.73;
-      evaluator.AddClusters(clusters, obstacles, sensor_height, o.seed, static_cast<int>(k));
-      if (progress) std::fprintf(stderr, "\rKITTI: frame %zu/%zu   ", k + 1, frames.size());
+      if (progress) std::fprintf(stderr, "\n");
+      run["frames"] = frames.size();
+      run["clusters"] = per_frame;
+      run["status"] = "complete";
+      run["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
+      io::WriteFileAtomically((out / "run.json").string(), run.dump(1) + "\n");
+      return FinishEvaluation(out, evaluator, "velopose evaluate-kitti " + o.root, run, "velopose evaluate-kitti", gate);
+    } catch (const std::exception& e) {  // after writing: run.json says the run failed, and why
+      MarkRunFailed(out / "run.json", run, e.what());
+      throw;
     }
-    if (progress) std::fprintf(stderr, "\n");
-    run["frames"] = frames.size();
-    run["clusters"] = per_frame;
-    run["status"] = "complete";
-    run["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
-    io::WriteFileAtomically((out / "run.json").string(), run.dump(1) + "\n");
-    return FinishEvaluation(out, evaluator, "velopose evaluate-kitti " + o.root, run, "velopose evaluate-kitti", gate);
   } catch (const io::InputError& e) {
     std::cerr << "velopose evaluate-kitti: " << e.what() << "\n";
     return kExitBadInput;
@@ -393,7 +423,9 @@ void AddEvaluateKittiCommand(CLI::App& app, Runner* run) {
       ->check(CLI::Range(-1.0, 2.0))
       ->capture_default_str();
   cmd->add_option("--seed", o->seed, "Seed of the estimators")->capture_default_str();
-  cmd->add_option("--threads", o->threads, "Threads (0 = all cores)")->capture_default_str();
+  cmd->add_option("--threads", o->threads, "Threads (0 = all cores)")
+      ->check(ThreadCount())
+      ->capture_default_str();
   cmd->add_flag("--overwrite", o->overwrite, "Replace an earlier evaluation's output folder");
   cmd->callback([o, run]() { *run = [o]() { return RunEvaluateKitti(*o); }; });
 }
@@ -408,7 +440,8 @@ void AddEvaluateCommand(CLI::App& app, Runner* run) {
   cmd->add_option("scenario", o->scenario, "Scenario folder (holds scenario.yaml)")->required();
   cmd->add_option("--out", o->eval.out, "Output folder")->required();
   AddEvaluationOptions(cmd, &o->eval);
-  cmd->add_option("--frames", o->frames, "Number of scans (default: the scenario's)")->check(CLI::Range(1, 10000000));
+  cmd->add_option("--frames", o->frames, "Number of scans (default: the scenario's)")
+      ->check(WholeNumber(1, 10000000, "the number of scans"));
   cmd->add_option("--seed", o->seed, "Seed of SUMO, the sensor and the estimators (default: the scenario's)");
   cmd->add_option("--return-model", o->return_model,
                   "ideal or calibrated: the sensor's return model (default: the scenario's sensor.return_model, else ideal)")
@@ -419,6 +452,7 @@ void AddEvaluateCommand(CLI::App& app, Runner* run) {
       ->check(CLI::IsMember({"oracle", "clusters"}))
       ->capture_default_str();
   cmd->add_option("--threads", o->threads, "Threads (0 = all cores; the output does not depend on it)")
+      ->check(ThreadCount())
       ->capture_default_str();
   cmd->add_flag("--keep-scans", o->keep_scans, "Also write DIR/scans/*.pcd and DIR/labels/*.json (for render)");
   CLI::Option* overwrite = cmd->add_flag("--overwrite", o->overwrite, "Replace an earlier evaluation's output folder");

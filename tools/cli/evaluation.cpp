@@ -10,6 +10,7 @@
 #include "velopose/io/atomic_file.h"
 #include "velopose/io/errors.h"
 #include "velopose/io/estimator_params_yaml.h"
+#include "velopose/io/input_file.h"
 
 namespace velopose::cli {
 
@@ -34,7 +35,7 @@ void AddEvaluationOptions(CLI::App* cmd, EvaluationOptions* o) {
       ->check(CLI::Range(0.001, 3600.0))
       ->capture_default_str();
   cmd->add_option("--min-points", o->min_points, "Vehicles with fewer points are not estimated")
-      ->check(CLI::Range(1, 1000000))
+      ->check(WholeNumber(1, 1000000, "the fewest points a vehicle is estimated from"))
       ->capture_default_str();
   cmd->add_option("--params", o->params_file, "YAML file of estimator parameters (velopose estimate --print-params)");
   cmd->add_option("--baseline", o->baseline,
@@ -51,6 +52,8 @@ Gate LoadGate(const EvaluationOptions& o) {
     return g;
   }
   g.enabled = true;
+  io::RequireFile(o.baseline, "a summary.json (--baseline)");
+  if (!o.tolerance.empty()) io::RequireFile(o.tolerance, "a tolerance YAML file (--tolerance)");
   std::ifstream in(o.baseline);
   if (!in) throw io::InputError(o.baseline + ": cannot open the baseline");
   g.baseline = nlohmann::json::parse(in, nullptr, false);
@@ -97,6 +100,18 @@ int FinishEvaluation(const fs::path& out, const eval::Evaluator& evaluator, cons
               << "(more --frames, a lower --min-points, or a scenario with vehicles in view)\n";
   }
   const auto summary = eval::Summarize(evaluator.records());
+  for (const auto& [method, s] : summary) {  // its metrics are null: say why, and whose
+    if (s.overall.count == 0 || s.overall.ok > 0) continue;
+    std::string reason;
+    for (const eval::EstimateRecord& r : evaluator.records()) {
+      if (r.method == method && !r.estimate.ok()) {
+        reason = std::string(estimator::ToString(r.estimate.status)) + (r.estimate.reason.empty() ? "" : ": " + r.estimate.reason);
+        break;
+      }
+    }
+    std::cerr << who << ": warning: method " << method << ": every one of its " << s.overall.count
+              << " estimates failed (the first: " << reason << "); its errors are null in summary.json\n";
+  }
   eval::WriteObjectsCsv((out / "objects.csv").string(), evaluator.records());
   std::string why;
   if (!eval::WritePlots((out / "plots").string(), evaluator.records(), evaluator.methods(), &why)) {

@@ -1,6 +1,7 @@
 // velopose: the command line. Thin: parse, hand over to a subcommand, map errors to exit codes.
 #include <dlfcn.h>
 
+#include <algorithm>
 #include <csignal>
 #include <cstdlib>
 #include <exception>
@@ -10,6 +11,10 @@
 #include <vector>
 
 #include "commands.h"
+#include "velopose/sim/versions.h"
+#ifdef VELOPOSE_HAVE_RENDER
+#include "velopose/render/renderer.h"
+#endif
 
 namespace {
 
@@ -32,6 +37,61 @@ std::vector<std::string> Plugins(int argc, char** argv) {
     if (a.rfind("--plugin=", 0) == 0) libs.push_back(a.substr(9));
   }
   return libs;
+}
+
+// velopose --version: this version (the one run.json records) and the libraries found.
+std::string Versions() {
+  std::string v = std::string("velopose ") + velopose::cli::kVersion + "\nEmbree " + velopose::sim::EmbreeVersion() +
+                  "\n" + velopose::sim::SumoVersion();
+#ifdef VELOPOSE_HAVE_RENDER
+  v += "\nOSMesa: OpenGL " + velopose::render::GlVersion();
+#else
+  v += "\nOSMesa: not built (VELOPOSE_BUILD_RENDER=OFF)";
+#endif
+  return v;
+}
+
+// The first word that is not an option (nor --plugin's value) when it is not a subcommand: the
+// one line naming it, the nearest subcommand and the others. Empty when there is none.
+std::string UnknownSubcommand(const CLI::App& app, int argc, char** argv) {
+  std::vector<std::string> names;
+  for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) names.push_back(sub->get_name());
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--plugin") {
+      ++i;
+      continue;
+    }
+    if (!a.empty() && a[0] == '-') continue;
+    for (const std::string& n : names) {
+      if (a == n) return "";
+    }
+    // The nearest name by edit distance (a typo is a letter or two away).
+    auto distance = [](const std::string& x, const std::string& y) {
+      std::vector<std::size_t> row(y.size() + 1);
+      for (std::size_t j = 0; j <= y.size(); ++j) row[j] = j;
+      for (std::size_t i2 = 1; i2 <= x.size(); ++i2) {
+        std::size_t diag = row[0];
+        row[0] = i2;
+        for (std::size_t j = 1; j <= y.size(); ++j) {
+          const std::size_t up = row[j];
+          row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (x[i2 - 1] == y[j - 1] ? 0 : 1)});
+          diag = up;
+        }
+      }
+      return row[y.size()];
+    };
+    std::string nearest, all;
+    std::size_t best = 3;  // further than 2 edits is no typo
+    for (const std::string& n : names) {
+      all += (all.empty() ? "" : ", ") + n;
+      const std::size_t d = distance(a, n);
+      if (d < best) best = d, nearest = n;
+    }
+    return "velopose: unknown command '" + a + "'" + (nearest.empty() ? "" : " (did you mean " + nearest + "?)") +
+           "; the commands are " + all + " (see --help)";
+  }
+  return "";
 }
 
 }  // namespace
@@ -63,6 +123,11 @@ int main(int argc, char** argv) {
   velopose::cli::AddEvaluateKittiCommand(app, &run);
   velopose::cli::AddRenderCommand(app, &run);
   velopose::cli::AddReplayKittiCommand(app, &run);
+  app.set_version_flag("--version", Versions, "Print velopose's version and the Embree, SUMO and OSMesa versions found");
+  if (const std::string unknown = UnknownSubcommand(app, argc, argv); !unknown.empty()) {
+    std::cerr << unknown << "\n";
+    return velopose::cli::kExitBadInput;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -364,7 +364,9 @@ void AddReplayKittiCommand(CLI::App& app, Runner* run) {
                   "incidence_exponent, ground_incidence_exponent, upper_block_gain, lower_block_gain,\n"
                   "glass_return_probability, asphalt, trim, glass, glass_from, glass_to, trim_to");
   cmd->add_option("--seed", o->seed, "Seed of the scan's random draws")->capture_default_str();
-  cmd->add_option("--threads", o->threads, "Threads (0 = all cores)")->capture_default_str();
+  cmd->add_option("--threads", o->threads, "Threads (0 = all cores)")
+      ->check(ThreadCount())
+      ->capture_default_str();
   cmd->add_flag("--overwrite", o->overwrite, "Replace an earlier replay's output folder");
   cmd->callback([o, run]() { *run = [o]() { return RunReplay(*o); }; });
 }

@@ -1,6 +1,8 @@
 #include "scenario_runner.h"
 
 #include <cstdlib>
+#include <fstream>
+#include <string>
 
 #include "velopose/io/atomic_file.h"
 #include "velopose/io/calibration_yaml.h"
@@ -30,7 +32,15 @@ std::string BuildNetwork(const io::ScenarioConfig& c, const fs::path& dir) {
   fs::rename(tmp_log, log, ec);
   if (!ok) {
     fs::remove(tmp_net, ec);
-    throw io::InputError(c.sumo_nodes + ", " + c.sumo_edges + ": netconvert failed (see " + log.string() + ")");
+    // The log's first error says what was wrong (the network is built before the output folder
+    // is written, in a folder that is removed).
+    std::ifstream in(log);
+    std::string first;
+    for (std::string line; first.empty() && std::getline(in, line);) {
+      if (line.rfind("Error:", 0) == 0) first = line;
+    }
+    throw io::InputError(c.sumo_nodes + ", " + c.sumo_edges + ": netconvert failed" +
+                         (first.empty() ? std::string() : ": " + first));
   }
   fs::rename(tmp_net, net);
   return net.string();

@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "output_folder.h"
 #include "scenario_runner.h"
 #include "velopose/io/atomic_file.h"
 #include "velopose/io/calibration_yaml.h"
@@ -53,24 +54,24 @@ int CompleteFrames(const fs::path& out, int frames) {
   return k;
 }
 
-// One run of the scenario with one seed into `out`. `resume_from` frames already on disk are
+// One run of the scenario with one seed into `folder` (its earlier output replaced when
+// `replace`). `resume_from` frames already on disk are
 // not written again (the traffic is replayed to reach them, so the rest is the same bytes).
-void RunOne(const io::ScenarioConfig& sc, const SimulateOptions& o, std::uint64_t seed, const fs::path& out, int frames,
-            int resume_from) {
+void RunOne(const io::ScenarioConfig& sc, const SimulateOptions& o, std::uint64_t seed, const OutputFolder& folder,
+            int frames, int resume_from, bool replace) {
+  const fs::path& out = folder.dir;
   const auto t_begin = std::chrono::steady_clock::now();
   const bool pcd = std::find(o.formats.begin(), o.formats.end(), "pcd") != o.formats.end();
   const bool kitti = std::find(o.formats.begin(), o.formats.end(), "kitti") != o.formats.end();
-  // The sensor and the traffic first: a bad calibration, sensor key or SUMO file fails before
-  // anything is written.
-  ScenarioRunner runner(sc, seed, out / "net", o.traci_port);
-  io::CreateOutputFolder((out / "scans").string());
-  io::CreateOutputFolder((out / "labels").string());
-  if (kitti) io::CreateOutputFolder((out / "kitti" / "velodyne").string());
+  // The sensor and the traffic first (the network built in a staging folder): a bad
+  // calibration, sensor key or SUMO file fails before anything is written.
+  const StagingFolder staging;
+  ScenarioRunner runner(sc, seed, staging.path(), o.traci_port);
   // What the run is; a resumed run must be the same run.
   const nlohmann::json what = {{"scenario", sc.dir}, {"seed", seed}, {"frames_asked", frames}, {"formats", o.formats},
                                {"return_model", sim::ToString(sc.return_model)}};
   const fs::path run_file = out / "run.json";
-  if (fs::exists(run_file)) {  // only when resuming: otherwise the folder was empty
+  if (resume_from > 0 || (o.resume && fs::exists(run_file))) {  // only when resuming
     std::ifstream in(run_file);
     nlohmann::json before = nlohmann::json::parse(in, nullptr, false);
     for (const auto& [key, value] : what.items()) {
@@ -80,44 +81,55 @@ void RunOne(const io::ScenarioConfig& sc, const SimulateOptions& o, std::uint64_
       }
     }
   }
+  ClaimOutputFolder(folder, replace);
   if (o.resume) io::RemoveTemporaries(out.string());  // what a killed run was writing
   nlohmann::json run = what;
+  run["command"] = "simulate";
   run["status"] = "running";
   io::WriteFileAtomically(run_file.string(), run.dump(1) + "\n");
+  try {
+    staging.MoveInto(out / "net");
+    io::CreateOutputFolder((out / "scans").string());
+    io::CreateOutputFolder((out / "labels").string());
+    if (kitti) io::CreateOutputFolder((out / "kitti" / "velodyne").string());
 
-  const double t0 = runner.time_start();
-  const bool progress = ::isatty(STDERR_FILENO);
-  sim::Scan scan;
-  int written = resume_from;
-  for (int k = 0; k < frames; ++k) {
-    const double t = runner.frame_time(k);
-    if (!runner.Frame(k, k < resume_from ? nullptr : &scan, o.threads)) {
-      std::cerr << "velopose simulate: the ego left the network at t = " << t << " s after " << k << " frames\n";
-      break;
+    const double t0 = runner.time_start();
+    const bool progress = ::isatty(STDERR_FILENO);
+    sim::Scan scan;
+    int written = resume_from;
+    for (int k = 0; k < frames; ++k) {
+      const double t = runner.frame_time(k);
+      if (!runner.Frame(k, k < resume_from ? nullptr : &scan, o.threads)) {
+        std::cerr << "velopose simulate: the ego left the network at t = " << t << " s after " << k << " frames\n";
+        break;
+      }
+      if (k < resume_from) continue;  // on disk already
+      const std::string name = FrameName(k);
+      if (pcd) io::WriteScanPcd((out / "scans" / (name + ".pcd")).string(), scan);
+      if (kitti) io::WriteScanKittiBin((out / "kitti" / "velodyne" / (name + ".bin")).string(), scan);
+      io::WriteLabelsJson((out / "labels" / (name + ".json")).string(), scan.truth);  // last: marks the frame complete
+      ++written;
+      if (progress) {
+        std::fprintf(stderr, "\r%s seed %llu: frame %d/%d (t = %.1f s, %zu points)   ", sc.name.c_str(),
+                     static_cast<unsigned long long>(seed), k + 1, frames, t, scan.points.size());
+      }
     }
-    if (k < resume_from) continue;  // on disk already
-    const std::string name = FrameName(k);
-    if (pcd) io::WriteScanPcd((out / "scans" / (name + ".pcd")).string(), scan);
-    if (kitti) io::WriteScanKittiBin((out / "kitti" / "velodyne" / (name + ".bin")).string(), scan);
-    io::WriteLabelsJson((out / "labels" / (name + ".json")).string(), scan.truth);  // last: marks the frame complete
-    ++written;
-    if (progress) {
-      std::fprintf(stderr, "\r%s seed %llu: frame %d/%d (t = %.1f s, %zu points)   ", sc.name.c_str(),
-                   static_cast<unsigned long long>(seed), k + 1, frames, t, scan.points.size());
-    }
+    if (progress) std::fprintf(stderr, "\n");
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
+    run["status"] = "complete";
+    run["frames"] = written;
+    run["time_start"] = t0;
+    run["rate_hz"] = sc.rate_hz;
+    run["calibration"] = runner.model().calibration().name;
+    run["version"] = kVersion;
+    run["seconds"] = seconds;
+    io::WriteFileAtomically(run_file.string(), run.dump(1) + "\n");
+    std::cout << sc.name << " seed " << seed << ": " << written << " frames in " << out.string() << " (" << seconds
+              << " s)\n";
+  } catch (const std::exception& e) {  // after writing: run.json says the run failed, and why
+    MarkRunFailed(run_file, run, e.what());
+    throw;
   }
-  if (progress) std::fprintf(stderr, "\n");
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
-  run["status"] = "complete";
-  run["frames"] = written;
-  run["time_start"] = t0;
-  run["rate_hz"] = sc.rate_hz;
-  run["calibration"] = runner.model().calibration().name;
-  run["version"] = "0.1.0";
-  run["seconds"] = seconds;
-  io::WriteFileAtomically(run_file.string(), run.dump(1) + "\n");
-  std::cout << sc.name << " seed " << seed << ": " << written << " frames in " << out.string() << " (" << seconds
-            << " s)\n";
 }
 
 constexpr std::uint64_t kMaxSeed = 2147483647;  // SUMO takes an int
@@ -165,28 +177,21 @@ int RunSimulate(const SimulateOptions& o) {
       }
     }
     for (const auto& [seed, out] : runs) {
+      const OutputFolder folder{out, "simulate", {"run.json", "scans", "labels", "kitti", "net"}};
       int resume_from = 0;
-      if (fs::exists(out) && !fs::is_empty(out)) {
-        if (o.resume) {
-          resume_from = CompleteFrames(out, frames);
-        } else if (!o.overwrite) {
-          std::cerr << "velopose simulate: " << out.string()
-                    << ": exists and is not empty (pass --overwrite to replace it, --resume to finish it)\n";
-          return kExitBadInput;
-        } else {
-          // Only ever delete an earlier run's output, never a folder of something else.
-          std::error_code ec;
-          const fs::path canon = fs::weakly_canonical(out, ec);
-          if (!fs::exists(out / "run.json") || canon == fs::path(sc.dir) ||
-              fs::path(sc.dir).string().rfind(canon.string() + "/", 0) == 0) {
-            std::cerr << "velopose simulate: " << out.string()
-                      << ": not a velopose simulate output (no run.json), or holds the scenario: refusing to delete it\n";
-            return kExitBadInput;
-          }
-          fs::remove_all(out);
+      bool replace = false;
+      if (o.resume && fs::is_directory(out) && !fs::is_empty(out)) {
+        resume_from = CompleteFrames(out, frames);
+      } else {
+        // Never a folder that holds the scenario.
+        std::error_code ec;
+        const fs::path canon = fs::weakly_canonical(out, ec);
+        if (fs::exists(out) && (canon == fs::path(sc.dir) || fs::path(sc.dir).string().rfind(canon.string() + "/", 0) == 0)) {
+          throw io::InputError(out.string() + ": holds the scenario: refusing to write into it");
         }
+        replace = CheckOutputFolder(folder, o.overwrite, "pass --overwrite to replace it, --resume to finish it");
       }
-      RunOne(sc, o, seed, out, frames, resume_from);
+      RunOne(sc, o, seed, folder, frames, resume_from, replace);
     }
     return kExitOk;
   } catch (const io::InputError& e) {
@@ -212,7 +217,8 @@ void AddSimulateCommand(CLI::App& app, Runner* run) {
       "DIR/kitti/velodyne/NNNNNN.bin with --format kitti, and DIR/run.json. docs/formats.md has the formats.");
   cmd->add_option("scenario", o->scenario, "Scenario folder (holds scenario.yaml)")->required();
   cmd->add_option("--out", o->out, "Output folder")->required();
-  cmd->add_option("--frames", o->frames, "Number of scans (default: the scenario's)")->check(CLI::Range(1, 10000000));
+  cmd->add_option("--frames", o->frames, "Number of scans (default: the scenario's)")
+      ->check(WholeNumber(1, 10000000, "the number of scans"));
   cmd->add_option("--seed", o->seed, "Seed of SUMO and of the sensor's noise, 0-2147483647 (default: the scenario's)");
   cmd->add_option("--return-model", o->return_model,
                   "ideal or calibrated: the sensor's return model (default: the scenario's sensor.return_model, else ideal)")
@@ -222,6 +228,7 @@ void AddSimulateCommand(CLI::App& app, Runner* run) {
       ->check(CLI::IsMember({"pcd", "kitti", "none"}))
       ->capture_default_str();
   cmd->add_option("--threads", o->threads, "Ray-casting threads (0 = all cores; the output does not depend on it)")
+      ->check(ThreadCount())
       ->capture_default_str();
   cmd->add_flag("--overwrite", o->overwrite, "Replace a non-empty output folder");
   cmd->add_flag("--resume", o->resume,

@@ -484,4 +484,17 @@ Image Renderer::Render(const RenderScene& scene, const RenderParams& params) {
   return image;
 }
 
+std::string GlVersion() {
+  OSMesaContext context = OSMesaCreateContextExt(OSMESA_RGBA, 24, 0, 0, nullptr);
+  if (!context) return "not available (OSMesaCreateContextExt failed)";
+  std::array<unsigned char, 4> pixel{};
+  std::string version = "not available (OSMesaMakeCurrent failed)";
+  if (OSMesaMakeCurrent(context, pixel.data(), GL_UNSIGNED_BYTE, 1, 1)) {
+    const auto* v = reinterpret_cast<const char*>(glGetString(GL_VERSION));
+    version = v ? v : "unknown";
+  }
+  OSMesaDestroyContext(context);
+  return version;
+}
+
 }  // namespace velopose::render

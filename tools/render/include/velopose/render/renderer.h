@@ -105,6 +105,10 @@ class Renderer {
   std::unique_ptr<Impl> impl_;
 };
 
+// OpenGL's version string of an OSMesa context ("4.5 (Compatibility Profile) Mesa 22.3.6"), or
+// why there is none.
+std::string GlVersion();
+
 // PNG bytes of the image (OpenCV imgcodecs); write them with io::WriteFileAtomically.
 std::string EncodePng(const Image& image);
 
