@@ -7,7 +7,10 @@
 #include <tbb/global_control.h>
 
 #include "support/synthetic_cluster.h"
+#include "velopose/estimator/point_preparation.h"
+#include "velopose/eval/baseline.h"
 #include "velopose/eval/evaluator.h"
+#include "velopose/eval/exec_estimator.h"
 #include "velopose/eval/metrics.h"
 #include "velopose/eval/report.h"
 #include "velopose/eval/segmentation.h"
@@ -190,6 +193,204 @@ TEST(Evaluator, TooFewPointsAreNotEstimatedAndBadParamsNameTheField) {
   } catch (const std::invalid_argument& ex) {
     EXPECT_NE(std::string(ex.what()).find("nope"), std::string::npos) << ex.what();
   }
+}
+
+}  // namespace
+}  // namespace velopose::eval
+
+namespace velopose::eval {
+namespace {
+
+// Every estimate of a method failed: its errors are the metrics of an empty set, null in JSON
+// and "-" in the table, never a perfect 0.
+TEST(Metrics, AMethodWhoseEveryEstimateFailedHasNullErrors) {
+  std::vector<EstimateRecord> rs = {Record("exec:x", 5, false, "car", 0, 0, estimator::Status::kError),
+                                    Record("exec:x", 15, false, "car", 0, 0, estimator::Status::kError),
+                                    Record("lfm", 5, false, "car", 0.1, 1 * kDeg)};
+  const auto s = Summarize(rs);
+  const MetricSet& m = s.at("exec:x").overall;
+  EXPECT_EQ(m.count, 2u);
+  EXPECT_EQ(m.ok, 0u);
+  for (double v : {m.position_error_mean, m.position_error_var, m.position_error_median, m.position_error_p95,
+                   m.orientation_error_mean, m.orientation_error_var, m.orientation_error_median,
+                   m.orientation_error_p95, m.orientation_under_5deg}) {
+    EXPECT_TRUE(std::isnan(v)) << v;
+  }
+  EXPECT_EQ(m.within_0p5m_10deg, 0.0);  // a share of the estimates asked for: none was within
+  const nlohmann::json j = SummaryJson(s, {{"seed", 1}});
+  EXPECT_TRUE(j["methods"]["exec:x"]["position_error_mean"].is_null()) << j["methods"]["exec:x"].dump();
+  EXPECT_TRUE(j["methods"]["exec:x"]["orientation_under_5deg"].is_null());
+  EXPECT_NEAR(j["methods"]["lfm"]["position_error_mean"].get<double>(), 0.1, 1e-9);
+  const std::string table = TableMarkdown(s, {"lfm", "exec:x"});
+  const std::string row = table.substr(table.find("| exec:x"));
+  EXPECT_EQ(row.find("0.0000"), std::string::npos) << table;
+  EXPECT_NE(row.find(" - "), std::string::npos) << table;
+}
+
+nlohmann::json Bucket(double count, double failures, double pos_mean, double under5) {
+  nlohmann::json b = {{"count", count},
+                      {"failures", failures},
+                      {"position_error_mean", pos_mean},
+                      {"position_error_p95", pos_mean * 2},
+                      {"orientation_error_mean", 0.01},
+                      {"orientation_error_p95", 0.02},
+                      {"orientation_under_5deg", under5},
+                      {"within_0p5m_10deg", 0.9},
+                      {"time_median_ms", 2.0},
+                      {"time_p95_ms", 4.0}};
+  if (!std::isfinite(pos_mean)) b["position_error_mean"] = b["position_error_p95"] = nullptr;
+  if (!std::isfinite(under5)) b["orientation_under_5deg"] = nullptr;
+  return b;
+}
+
+nlohmann::json Summary(const std::map<std::string, nlohmann::json>& methods) {
+  nlohmann::json s = {{"methods", nlohmann::json::object()}};
+  for (const auto& [name, b] : methods) {
+    nlohmann::json m = b;
+    m["by_range"] = {{"0-10", b}};
+    s["methods"][name] = m;
+  }
+  return s;
+}
+
+const ComparisonRow* Row(const Comparison& c, const std::string& method, const std::string& bucket,
+                         const std::string& metric) {
+  for (const ComparisonRow& r : c.rows) {
+    if (r.method == method && r.bucket == bucket && r.metric == metric) return &r;
+  }
+  return nullptr;
+}
+
+TEST(CompareSummaries, SameBetterWorseWithinToleranceAndBeyond) {
+  const nlohmann::json base = Summary({{"lfm", Bucket(100, 5, 0.10, 0.95)}});
+  Comparison c = CompareSummaries(base, base, DefaultTolerances());
+  EXPECT_EQ(c.regressions, 0);
+  ASSERT_NE(Row(c, "lfm", "overall", "position_error_mean"), nullptr);
+  EXPECT_EQ(Row(c, "lfm", "overall", "position_error_mean")->verdict, "same");
+  EXPECT_NE(Row(c, "lfm", "by_range/0-10", "position_error_mean"), nullptr);
+  // 0.005 m worse: within the default 0.01 m; 0.05 m worse: beyond it, in both buckets.
+  c = CompareSummaries(base, Summary({{"lfm", Bucket(100, 5, 0.105, 0.95)}}), DefaultTolerances());
+  EXPECT_EQ(c.regressions, 0);
+  EXPECT_EQ(Row(c, "lfm", "overall", "position_error_mean")->verdict, "worse (within tolerance)");
+  c = CompareSummaries(base, Summary({{"lfm", Bucket(100, 5, 0.15, 0.97)}}), DefaultTolerances());
+  EXPECT_EQ(Row(c, "lfm", "overall", "position_error_mean")->verdict, "WORSE");
+  EXPECT_NEAR(Row(c, "lfm", "overall", "position_error_mean")->delta, 0.05, 1e-12);
+  EXPECT_EQ(Row(c, "lfm", "overall", "orientation_under_5deg")->verdict, "better");  // higher is better
+  EXPECT_EQ(c.regressions, 4);  // mean and p95, overall and by range
+  // A different count is another run; more failures is a worse failure rate.
+  c = CompareSummaries(base, Summary({{"lfm", Bucket(101, 5, 0.10, 0.95)}}), DefaultTolerances());
+  EXPECT_TRUE(Row(c, "lfm", "overall", "count")->fails);
+  c = CompareSummaries(base, Summary({{"lfm", Bucket(100, 10, 0.10, 0.95)}}), DefaultTolerances());
+  EXPECT_EQ(Row(c, "lfm", "overall", "failure_rate")->verdict, "WORSE");
+  // Times are reported, not gated.
+  nlohmann::json slow = Summary({{"lfm", Bucket(100, 5, 0.10, 0.95)}});
+  slow["methods"]["lfm"]["time_median_ms"] = 200.0;
+  c = CompareSummaries(base, slow, DefaultTolerances());
+  EXPECT_EQ(c.regressions, 0);
+  EXPECT_EQ(Row(c, "lfm", "overall", "time_median_ms")->verdict, "worse (within tolerance)");
+}
+
+TEST(CompareSummaries, AMetricThatBecameNullIsARegression) {
+  const nlohmann::json base = Summary({{"exec:x", Bucket(100, 5, 0.10, 0.95)}});
+  const nlohmann::json now = Summary({{"exec:x", Bucket(100, 100, std::nan(""), std::nan(""))}});
+  const Comparison c = CompareSummaries(base, now, DefaultTolerances());
+  const ComparisonRow* r = Row(c, "exec:x", "overall", "position_error_mean");
+  ASSERT_NE(r, nullptr);
+  EXPECT_TRUE(r->fails);
+  EXPECT_EQ(r->verdict, "null (no ok estimate)");
+  EXPECT_TRUE(Row(c, "exec:x", "overall", "orientation_under_5deg")->fails);
+  EXPECT_TRUE(Row(c, "exec:x", "overall", "failure_rate")->fails);
+  EXPECT_TRUE(ToJson(c)["rows"][0].contains("current"));
+  EXPECT_FALSE(ToJson(c)["passed"].get<bool>());
+  // A metric null in the baseline and a number now is no regression.
+  EXPECT_EQ(Row(CompareSummaries(now, now, DefaultTolerances()), "exec:x", "overall", "position_error_mean"), nullptr);
+}
+
+TEST(CompareSummaries, AMethodGoneIsARegressionANewOneIsNot) {
+  const nlohmann::json base = Summary({{"lfm", Bucket(100, 5, 0.10, 0.95)}, {"lshape", Bucket(100, 5, 0.2, 0.9)}});
+  const Comparison c = CompareSummaries(base, Summary({{"lfm", Bucket(100, 5, 0.10, 0.95)}, {"pca", Bucket(1, 0, 1, 1)}}),
+                                        DefaultTolerances());
+  EXPECT_EQ(c.regressions, 1);
+  EXPECT_EQ(Row(c, "lshape", "overall", "(method)")->verdict, "missing");
+  EXPECT_EQ(Row(c, "pca", "overall", "(method)")->verdict, "new");
+  EXPECT_THROW(CompareSummaries(nlohmann::json::object(), base, DefaultTolerances()), std::runtime_error);
+}
+
+TEST(ExecAnswer, ParsesTheProtocolsAnswersAndRefusesTheRest) {
+  estimator::PoseEstimate e;
+  ASSERT_TRUE(ParseExecAnswer(R"({"status": "ok", "x": 10.9, "y": 3.6, "yaw": 3.4, "length": 4.4, "width": 1.8, "score": 2})", &e));
+  EXPECT_TRUE(e.ok());
+  EXPECT_NEAR(e.pose.yaw, 3.4 - M_PI, 1e-12);  // modulo pi, into (-pi/2, pi/2]
+  EXPECT_TRUE(e.has_size);
+  EXPECT_EQ(e.score, 2);
+  e = {};
+  ASSERT_TRUE(ParseExecAnswer(R"({"status": "not_visible", "reason": "no ray on it"})", &e));
+  EXPECT_EQ(e.status, estimator::Status::kNotVisible);
+  EXPECT_EQ(e.reason, "no ray on it");
+  for (const std::string bad : {"", "[1]", R"({"status": "ok", "x": 1, "y": 2})", R"({"status": "fine"})",
+                                R"({"status": "ok", "x": 1, "y": 2, "yaw": 0, "length": 4})",
+                                R"({"status": "ok", "x": 1, "y": 2, "yaw": 0, "length": 0, "width": 1.8})",
+                                R"({"status": "ok", "x": 1, "y": 2, "yaw": 0, "length": -4, "width": 1.8})"}) {
+    e = {};
+    EXPECT_FALSE(ParseExecAnswer(bad, &e)) << bad;
+    EXPECT_FALSE(e.ok()) << bad;
+    EXPECT_EQ(e.reason.rfind("exec: malformed answer (", 0), 0u) << e.reason;
+  }
+}
+
+// The malformed line is quoted in the reason, cut at 80 bytes: whatever its bytes, and wherever
+// the cut falls, the reason is valid UTF-8 (it goes into the records' JSON).
+TEST(ExecAnswer, AMalformedLineIsQuotedAsValidUtf8) {
+  std::string line = "\xE9t\xE9 ";
+  for (int i = 0; i < 60; ++i) line += "\xE2\x82\xAC";  // euro signs: 3 bytes each, the cut falls inside one
+  estimator::PoseEstimate e;
+  EXPECT_FALSE(ParseExecAnswer(line, &e));
+  EXPECT_NO_THROW((void)nlohmann::json(e.reason).dump()) << e.reason;
+  EXPECT_EQ(e.reason.rfind("exec: malformed answer (not a JSON object): \\xE9t\\xE9 \xE2\x82\xAC", 0), 0u) << e.reason;
+  EXPECT_EQ(e.reason.substr(e.reason.size() - 3), "...");
+}
+
+TEST(PreparePoints, DropsMergesWeighsAndThins) {
+  estimator::Cluster c;
+  c.sensor_origin = {100, 0};
+  const float nan = std::nanf("");
+  c.points = {{100.15f, 0.01f, 0}, {100.01f, 0.01f, 5}, {nan, 0, 0}, {100.05f, 0.02f, 0}, {100 + 2e4f, 0, 0},
+              {99.95f, -0.05f, 0}};
+  // Dropped: the NaN and the point 2e4 m from the sensor (max_abs_coordinate is about the sensor).
+  estimator::PreparedPoints p = estimator::PreparePoints(c, 0.1, 1e4, 1.0);
+  EXPECT_EQ(p.num_dropped, 2u);
+  EXPECT_EQ(p.num_valid, 4u);
+  EXPECT_EQ(p.num_thinned, 0u);
+  // Cells sorted by (cx, cy): (-1, -1) holds one point, (0, 0) two (their centroid), (1, 0) one;
+  // weights count^1 scaled to a mean of 1.
+  ASSERT_EQ(p.points.size(), 3u);
+  EXPECT_NEAR(p.points.x[0], 99.95, 1e-4);
+  EXPECT_NEAR(p.points.y[0], -0.05, 1e-6);
+  EXPECT_NEAR(p.points.x[1], 100.03, 1e-4);
+  EXPECT_NEAR(p.points.y[1], 0.015, 1e-6);
+  EXPECT_NEAR(p.points.x[2], 100.15, 1e-4);
+  EXPECT_NEAR(p.points.weight[0], 0.75, 1e-6);
+  EXPECT_NEAR(p.points.weight[1], 1.5, 1e-6);
+  EXPECT_NEAR(p.points.weight[2], 0.75, 1e-6);
+  // Exponent 0: every cell weighs the same.
+  p = estimator::PreparePoints(c, 0.1, 1e4, 0.0);
+  for (float w : p.points.weight) EXPECT_NEAR(w, 1.0, 1e-6);
+  // No grid: the valid points in input order, each weighing 1.
+  p = estimator::PreparePoints(c, 0.0, 1e4);
+  ASSERT_EQ(p.points.size(), 4u);
+  EXPECT_NEAR(p.points.x[1], 100.01, 1e-4);
+  EXPECT_NEAR(p.points.x[3], 99.95, 1e-4);
+  // A tighter bound drops more.
+  EXPECT_EQ(estimator::PreparePoints(c, 0.0, 0.1).num_dropped, 3u);
+  // Ten valid points, at most three: every ceil(10 / 3) = 4th, the 0th, 4th and 8th.
+  estimator::Cluster many;
+  for (int i = 0; i < 10; ++i) many.points.push_back({static_cast<float>(i), 0, 0});
+  p = estimator::PreparePoints(many, 0.0, 1e4, 1.0, 3);
+  ASSERT_EQ(p.points.size(), 3u);
+  EXPECT_EQ(p.num_thinned, 7u);
+  EXPECT_EQ(p.points.x[0], 0.f);
+  EXPECT_EQ(p.points.x[1], 4.f);
+  EXPECT_EQ(p.points.x[2], 8.f);
 }
 
 }  // namespace

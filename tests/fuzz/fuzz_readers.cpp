@@ -1,6 +1,7 @@
-// libFuzzer targets for every reader of files made by other tools (issue 8). One source, one
-// binary per reader (VELOPOSE_FUZZ_TARGET selects it). The readers take paths, so each input is
-// written to a file first. Expected failures are io::InputError (a one-line message); anything
+// libFuzzer targets for every reader of files made by other tools, and for the parser of the
+// exec: protocol's answers (another program's output). One source, one binary per target
+// (VELOPOSE_FUZZ_TARGET selects it). The readers take paths, so each input is written to a file
+// first. Expected failures are io::InputError (a one-line message); anything
 // else escaping a reader, a crash, a sanitizer report, a timeout or running out of the memory
 // limit is a finding.
 #include <unistd.h>
@@ -11,6 +12,12 @@
 #include <fstream>
 #include <string>
 
+#include <cmath>
+#include <cstdlib>
+
+#include <nlohmann/json.hpp>
+
+#include "velopose/eval/exec_estimator.h"
 #include "velopose/io/calibration_yaml.h"
 #include "velopose/io/errors.h"
 #include "velopose/io/estimator_params_yaml.h"
@@ -40,6 +47,30 @@ std::string Write(const std::string& name, const std::uint8_t* data, std::size_t
   return p.string();
 }
 
+// The exec: protocol's parser reads another program's output line: whatever the line, it answers
+// true with a usable estimate or false with a reason, and the reason can be written as JSON (the
+// records are). Anything else aborts: a finding.
+void ParseAnswer(const std::uint8_t* data, std::size_t size) {
+  const std::string line(reinterpret_cast<const char*>(data), size);
+  velopose::estimator::PoseEstimate e;
+  const bool ok = velopose::eval::ParseExecAnswer(line, &e);
+  (void)nlohmann::json(e.reason).dump();  // throws on bytes that are not UTF-8
+  if (ok && e.ok()) {
+    if (!std::isfinite(e.pose.x) || !std::isfinite(e.pose.y) || !(e.pose.yaw > -M_PI_2 - 1e-9 && e.pose.yaw <= M_PI_2 + 1e-9)) {
+      std::fprintf(stderr, "ParseExecAnswer: ok with an unusable pose\n");
+      std::abort();
+    }
+    if (e.has_size && !(std::isfinite(e.length) && std::isfinite(e.width) && e.length > 0 && e.width > 0)) {
+      std::fprintf(stderr, "ParseExecAnswer: ok with an unusable size\n");
+      std::abort();
+    }
+  }
+  if (!ok && e.ok()) {
+    std::fprintf(stderr, "ParseExecAnswer: false with status ok\n");
+    std::abort();
+  }
+}
+
 void Read(const std::uint8_t* data, std::size_t size) {
   using namespace velopose::io;
   const std::string t = VELOPOSE_FUZZ_TARGET;
@@ -62,6 +93,8 @@ void Read(const std::uint8_t* data, std::size_t size) {
     (void)ReadLabelsJson(Write("labels.json", data, size));
   } else if (t == "estimator_params_yaml") {
     (void)LoadEstimatorParams(Write("params.yaml", data, size));
+  } else if (t == "exec_answer") {
+    ParseAnswer(data, size);
   } else if (t == "sumo_polygons") {
     (void)ReadSumoBuildings(Write("buildings.poly.xml", data, size));
   } else {

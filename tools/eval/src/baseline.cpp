@@ -173,7 +173,10 @@ Comparison CompareSummaries(const nlohmann::json& baseline, const nlohmann::json
         if (!Value(*ob, info.name, &ov)) continue;  // e.g. errors of a bucket without ok estimates
         r.baseline = ov;
         if (nb == new_b.end() || !Value(*nb->second, info.name, &nv)) {
-          r.verdict = "missing";
+          // null: the metric of an empty set (no estimate of the bucket was ok).
+          const bool null = nb != new_b.end() && nb->second->contains(info.name) && (*nb->second)[info.name].is_null();
+          r.verdict = null ? "null (no ok estimate)" : "missing";
+          r.current = std::nan("");
           r.fails = r.tolerance.gated;
           c.regressions += r.fails;
           c.rows.push_back(r);

@@ -15,6 +15,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "velopose/io/input_file.h"
+
 extern char** environ;
 
 namespace velopose::eval {
@@ -111,7 +113,9 @@ bool ParseExecAnswer(const std::string& line, estimator::PoseEstimate* e) {
   const nlohmann::json a = nlohmann::json::parse(line, nullptr, false);
   auto bad = [&](const std::string& why) {
     e->status = estimator::Status::kError;
-    std::string shown = line.size() > 80 ? line.substr(0, 80) + "..." : line;
+    // The line as valid UTF-8 (its bytes may be anything, and the cut may fall inside a character):
+    // the reason goes into JSON records.
+    const std::string shown = io::ValidUtf8(line.size() > 80 ? line.substr(0, 80) : line) + (line.size() > 80 ? "..." : "");
     e->reason = "exec: malformed answer (" + why + "): " + shown;
     return false;
   };
@@ -131,9 +135,13 @@ bool ParseExecAnswer(const std::string& line, estimator::PoseEstimate* e) {
       if (!a.contains("length") || !a.contains("width") || !a["length"].is_number() || !a["width"].is_number()) {
         return bad("\"length\" and \"width\" come together, as numbers");
       }
+      const double length = a["length"].get<double>(), width = a["width"].get<double>();
+      if (!(std::isfinite(length) && std::isfinite(width) && length > 0 && width > 0)) {
+        return bad("\"length\" and \"width\" must be finite and > 0");
+      }
       e->has_size = true;
-      e->length = a["length"].get<double>();
-      e->width = a["width"].get<double>();
+      e->length = length;
+      e->width = width;
     }
     if (a.contains("score") && a["score"].is_number()) e->score = a["score"].get<double>();
     return true;

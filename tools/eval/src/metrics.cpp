@@ -7,15 +7,17 @@
 namespace velopose::eval {
 namespace {
 
-// Nearest-rank quantile (0 for an empty set).
+constexpr double kNone = std::numeric_limits<double>::quiet_NaN();  // a metric of an empty set
+
+// Nearest-rank quantile (NaN for an empty set).
 double Quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
+  if (v.empty()) return kNone;
   std::sort(v.begin(), v.end());
   return v[static_cast<std::size_t>(std::lround(q * static_cast<double>(v.size() - 1)))];
 }
 
 void MeanVar(const std::vector<double>& v, double* mean, double* var) {
-  *mean = *var = 0.0;
+  *mean = *var = kNone;
   if (v.empty()) return;
   double s = 0;
   for (const double x : v) s += x;
@@ -67,8 +69,8 @@ MetricSet Compute(const std::vector<const EstimateRecord*>& records) {
   m.position_error_p95 = Quantile(pos, 0.95);
   m.orientation_error_median = Quantile(ori, 0.5);
   m.orientation_error_p95 = Quantile(ori, 0.95);
-  m.orientation_under_5deg = m.ok > 0 ? static_cast<double>(under5) / static_cast<double>(m.ok) : 0.0;
-  m.within_0p5m_10deg = m.count > 0 ? static_cast<double>(within) / static_cast<double>(m.count) : 0.0;
+  m.orientation_under_5deg = m.ok > 0 ? static_cast<double>(under5) / static_cast<double>(m.ok) : kNone;
+  m.within_0p5m_10deg = m.count > 0 ? static_cast<double>(within) / static_cast<double>(m.count) : kNone;
   // No measured time (evaluate --no-timing): NaN, written as null, never as a zero.
   m.time_median_ms = ms.empty() ? std::numeric_limits<double>::quiet_NaN() : Quantile(ms, 0.5);
   m.time_p95_ms = ms.empty() ? std::numeric_limits<double>::quiet_NaN() : Quantile(ms, 0.95);

@@ -28,7 +28,7 @@ std::string Fixed(double v, int digits) {
   return o.str();
 }
 
-std::string Percent(double share) { return Fixed(100.0 * share, 1) + " %"; }
+std::string Percent(double share) { return std::isfinite(share) ? Fixed(100.0 * share, 1) + " %" : "-"; }
 
 // A CSV field: quoted when it holds a separator, a quote or a line break.
 std::string Csv(const std::string& s) {

@@ -49,7 +49,9 @@ struct ComparisonRow {
   std::string method, bucket, metric;  // bucket: "overall", "by_range/0-10", ...
   double baseline = 0, current = 0, delta = 0;  // delta > 0: worse
   Tolerance tolerance;
-  std::string verdict;  // "same", "better", "worse (within tolerance)", "WORSE", "missing", "new"
+  // "same", "better", "worse (within tolerance)", "WORSE", "missing", "null (no ok estimate)" (a
+  // number in the baseline, the metric of an empty set now: fails when gated), "new"
+  std::string verdict;
   bool fails = false;
 };
 

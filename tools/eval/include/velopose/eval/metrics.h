@@ -33,7 +33,8 @@ struct EstimateRecord {
 void ScoreRecord(EstimateRecord* r);
 
 // What Table I reports, and what a regression gate wants. Errors are over the ok estimates;
-// `failures` counts the rest (not_visible among them).
+// `failures` counts the rest (not_visible among them). A metric of an empty set (the errors and
+// orientation_under_5deg when no estimate is ok) is NaN: null in JSON, "-" in the tables.
 struct MetricSet {
   std::size_t count = 0;        // estimates asked for
   std::size_t ok = 0;
