@@ -267,8 +267,8 @@ TEST_F(Errors, OverwriteReplacesOnlyTheSameCommandsOutputAndKeepsTheUsersFiles) 
   Result r = Velopose("evaluate " + sc + " --out " + sim.string() + " --overwrite --methods lshape");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_EQ(r.err, "velopose evaluate: " + sim.string() +
-                       ": holds a velopose simulate output (run.json), not a evaluate output: evaluate replaces only "
-                       "its own; give another --out\n");
+                       ": holds the output of velopose simulate (run.json), not of evaluate: evaluate replaces only "
+                       "its own output; give another --out\n");
   for (const char* f : {"notes.txt", "analysis/a.csv", "scans/000000.pcd", "labels/000000.json", "run.json"}) {
     EXPECT_TRUE(fs::exists(sim / f)) << f;
   }
@@ -292,7 +292,7 @@ TEST_F(Errors, OverwriteReplacesOnlyTheSameCommandsOutputAndKeepsTheUsersFiles) 
   // Neither replaces the other's.
   r = Velopose("simulate " + sc + " --out " + eval.string() + " --overwrite");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("holds a velopose evaluate output (run.json), not a simulate output"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("holds the output of velopose evaluate (run.json), not of simulate"), std::string::npos) << r.err;
   EXPECT_TRUE(fs::exists(eval / "summary.json"));
 }
 

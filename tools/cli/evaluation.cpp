@@ -78,20 +78,6 @@ eval::EvaluatorParams MakeEvaluatorParams(const EvaluationOptions& o) {
   return p;
 }
 
-void PrepareOutput(const fs::path& out, bool overwrite) {
-  if (fs::exists(out) && !fs::is_directory(out)) throw io::InputError(out.string() + ": exists and is not a folder");
-  if (fs::exists(out) && !fs::is_empty(out)) {
-    if (!overwrite) {
-      throw io::InputError(out.string() + ": exists and is not empty (pass --overwrite to replace it)");
-    }
-    if (!fs::exists(out / "run.json")) {
-      throw io::InputError(out.string() + ": not a velopose output (no run.json): refusing to delete it");
-    }
-    fs::remove_all(out);
-  }
-  io::CreateOutputFolder(out.string());
-}
-
 int FinishEvaluation(const fs::path& out, const eval::Evaluator& evaluator, const std::string& title,
                      const nlohmann::json& run, const std::string& who, const Gate& gate,
                      const std::function<std::string()>& extra) {

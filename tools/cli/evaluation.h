@@ -32,10 +32,6 @@ void AddEvaluationOptions(CLI::App* cmd, EvaluationOptions* o);
 // for an unknown method or invalid parameters.
 eval::EvaluatorParams MakeEvaluatorParams(const EvaluationOptions& o);
 
-// Creates `out`. A non-empty folder is an error unless `overwrite` and it holds an earlier
-// velopose output (run.json), which is then deleted. Throws io::InputError.
-void PrepareOutput(const std::filesystem::path& out, bool overwrite);
-
 // The gate's inputs, read before the run so a bad file fails first (io::InputError).
 struct Gate {
   bool enabled = false;

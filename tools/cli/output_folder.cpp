@@ -33,9 +33,10 @@ bool CheckOutputFolder(const OutputFolder& f, bool overwrite, const std::string&
   const nlohmann::json run = nlohmann::json::parse(in, nullptr, false);
   const std::string command = RunCommand(run);
   if (command != f.command) {
-    throw io::InputError(dir + ": holds " + (command.empty() ? std::string("something else") : "a velopose " + command + " output") +
-                         " (run.json), not a " + f.command + " output: " + f.command +
-                         " replaces only its own; give another --out");
+    throw io::InputError(dir + ": holds " +
+                         (command.empty() ? std::string("a run.json of no velopose command")
+                                          : "the output of velopose " + command + " (run.json)") +
+                         ", not of " + f.command + ": " + f.command + " replaces only its own output; give another --out");
   }
   const bool failed = run.contains("status") && run["status"] == "failed";
   if (!overwrite && !failed) throw io::InputError(dir + ": exists and is not empty (" + advice + ")");

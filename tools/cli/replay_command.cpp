@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "output_folder.h"
 #include "evaluation.h"
 #include "velopose/eval/segmentation.h"
 #include "velopose/io/atomic_file.h"
@@ -230,7 +231,9 @@ int RunReplay(const ReplayOptions& o) {
       sim_xyz[i] = {scan.points[i].x, scan.points[i].y, scan.points[i].z};
       sim_ring[i] = scan.points[i].ring;
     }
-    PrepareOutput(out, o.overwrite);  // after the input has been read and checked
+    // After the input has been read and checked.
+    const OutputFolder folder{out, "replay-kitti", {"run.json", "replay.txt", o.frame + "-sim.bin"}};
+    ClaimOutputFolder(folder, CheckOutputFolder(folder, o.overwrite, "pass --overwrite to replace it"));
     {
       io::PointCloud simulated;
       simulated.xyz = sim_xyz;
