@@ -3,7 +3,8 @@
 #  1. the Release build (build/), as users run it;
 #  2. the same suite built by clang with AddressSanitizer and UndefinedBehaviorSanitizer
 #     (build-asan/; any report fails the test it happens in), plus the libFuzzer targets of every
-#     reader, each for VELOPOSE_FUZZ_SECONDS (20) from its seed corpus (tests/fuzz/).
+#     reader and of the exec: answer parser, each for VELOPOSE_FUZZ_SECONDS (20) from its seed
+#     corpus (tests/fuzz/).
 # `tools/test.sh --quick` runs only the first.
 set -euo pipefail
 cd "$(dirname "$0")/.."
