@@ -24,6 +24,7 @@
 #include "commands.h"
 #include "render_command.h"
 #include "evaluation.h"
+#include "output_folder.h"
 #include "scenario_runner.h"
 #include "velopose/estimator/virtual_scan.h"
 #include "velopose/eval/kitti_scan.h"
@@ -201,71 +202,84 @@ int RunEvaluate(const EvaluateOptions& o) {
                                      {"params", io::EstimatorParamsToYaml(ep.estimator)},
                                      {"keep_scans", keep_scans},
                                      {"timing", !o.no_timing}};
+    // Every input is read and checked (the sensor, SUMO started on its network, built in a
+    // staging folder) before anything is written into the output folder.
+    const OutputFolder folder{out, "evaluate", {"run.json", "records", "summary.json", "objects.csv", "report.md", "plots",
+                                                "comparison.json", "scans", "labels", "net", "worst"}};
     int resume_from = 0;
+    bool replace = false;
     if (o.resume) {
       resume_from = PrepareResume(out, manifest, frames);
     } else {
-      PrepareOutput(out, o.overwrite);
+      replace = CheckOutputFolder(folder, o.overwrite, "pass --overwrite to replace it, --resume to finish it");
     }
+    const StagingFolder staging;
+    ScenarioRunner runner(sc, seed, staging.path(), 0);
+    ClaimOutputFolder(folder, replace);
     io::CreateOutputFolder((out / "records").string());
     io::WriteFileAtomically((out / "records" / "manifest.json").string(), manifest.dump(1) + "\n");
     nlohmann::json run = {{"command", "evaluate"},  {"scenario", sc.dir},         {"seed", seed}, {"return_model", sim::ToString(sc.return_model)}, {"bodies", io::BodiesOf(sc)},
                           {"frames_asked", frames}, {"segmentation", o.segmentation}, {"methods", o.eval.methods},
                           {"min_points", o.eval.min_points}, {"status", "running"}};
     io::WriteFileAtomically((out / "run.json").string(), run.dump(1) + "\n");
-    ScenarioRunner runner(sc, seed, out / "net", 0);
-    if (keep_scans) {
-      io::CreateOutputFolder((out / "scans").string());
-      io::CreateOutputFolder((out / "labels").string());
-    }
-    eval::SegmentationParams seg;
-    seg.mode = o.segmentation == "clusters" ? eval::Segmentation::kClusters : eval::Segmentation::kOracle;
+    try {
+      staging.MoveInto(out / "net");
+      if (keep_scans) {
+        io::CreateOutputFolder((out / "scans").string());
+        io::CreateOutputFolder((out / "labels").string());
+      }
+      eval::SegmentationParams seg;
+      seg.mode = o.segmentation == "clusters" ? eval::Segmentation::kClusters : eval::Segmentation::kOracle;
 
-    std::optional<tbb::global_control> limit;
-    if (o.threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, o.threads);
-    const bool progress = ::isatty(STDERR_FILENO);
-    sim::Scan scan;
-    int done = 0;
-    for (int k = 0; k < frames; ++k) {
-      const bool stored = k < resume_from;
-      if (!runner.Frame(k, stored ? nullptr : &scan, o.threads)) {
-        std::cerr << "velopose evaluate: the ego left the network after " << k << " frames\n";
-        break;
-      }
-      if (stored) {
-        evaluator.AddRecords(ReadRecords(RecordsFile(out, k)));
-      } else {
-        if (keep_scans) {
-          io::WriteScanPcd((out / "scans" / (FrameName(k) + ".pcd")).string(), scan);
-          io::WriteLabelsJson((out / "labels" / (FrameName(k) + ".json")).string(), scan.truth);
+      std::optional<tbb::global_control> limit;
+      if (o.threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, o.threads);
+      const bool progress = ::isatty(STDERR_FILENO);
+      sim::Scan scan;
+      int done = 0;
+      for (int k = 0; k < frames; ++k) {
+        const bool stored = k < resume_from;
+        if (!runner.Frame(k, stored ? nullptr : &scan, o.threads)) {
+          std::cerr << "velopose evaluate: the ego left the network after " << k << " frames\n";
+          break;
         }
-        const std::size_t before = evaluator.records().size();
-        evaluator.AddScan(scan, seg, seed, k);
-        nlohmann::json records = nlohmann::json::array();
-        for (std::size_t i = before; i < evaluator.records().size(); ++i) {
-          records.push_back(eval::RecordToJson(evaluator.records()[i]));
+        if (stored) {
+          evaluator.AddRecords(ReadRecords(RecordsFile(out, k)));
+        } else {
+          if (keep_scans) {
+            io::WriteScanPcd((out / "scans" / (FrameName(k) + ".pcd")).string(), scan);
+            io::WriteLabelsJson((out / "labels" / (FrameName(k) + ".json")).string(), scan.truth);
+          }
+          const std::size_t before = evaluator.records().size();
+          evaluator.AddScan(scan, seg, seed, k);
+          nlohmann::json records = nlohmann::json::array();
+          for (std::size_t i = before; i < evaluator.records().size(); ++i) {
+            records.push_back(eval::RecordToJson(evaluator.records()[i]));
+          }
+          // Last: marks the frame complete.
+          io::WriteFileAtomically(RecordsFile(out, k).string(),
+                                  nlohmann::json{{"frame", k}, {"records", records}}.dump() + "\n");
         }
-        // Last: marks the frame complete.
-        io::WriteFileAtomically(RecordsFile(out, k).string(),
-                                nlohmann::json{{"frame", k}, {"records", records}}.dump() + "\n");
+        ++done;
+        if (progress) {
+          std::fprintf(stderr, "\r%s: frame %d/%d, %zu estimates   ", sc.name.c_str(), k + 1, frames,
+                       evaluator.records().size());
+        }
       }
-      ++done;
-      if (progress) {
-        std::fprintf(stderr, "\r%s: frame %d/%d, %zu estimates   ", sc.name.c_str(), k + 1, frames,
-                     evaluator.records().size());
+      if (progress) std::fprintf(stderr, "\n");
+      run["frames"] = done;
+      run["status"] = "complete";
+      if (!o.no_timing) {
+        run["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
       }
+      // The run's own run.json first: the renderer reads the scenario from it.
+      io::WriteFileAtomically((out / "run.json").string(), run.dump(1) + "\n");
+      return FinishEvaluation(out, evaluator, "velopose evaluate " + sc.name, run, "velopose evaluate", gate,
+                              worst > 0 ? std::function<std::string()>([&] { return RenderWorst(out, evaluator, worst); })
+                                        : nullptr);
+    } catch (const std::exception& e) {  // after writing: run.json says the run failed, and why
+      MarkRunFailed(out / "run.json", run, e.what());
+      throw;
     }
-    if (progress) std::fprintf(stderr, "\n");
-    run["frames"] = done;
-    run["status"] = "complete";
-    if (!o.no_timing) {
-      run["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
-    }
-    // The run's own run.json first: the renderer reads the scenario from it.
-    io::WriteFileAtomically((out / "run.json").string(), run.dump(1) + "\n");
-    return FinishEvaluation(out, evaluator, "velopose evaluate " + sc.name, run, "velopose evaluate", gate,
-                            worst > 0 ? std::function<std::string()>([&] { return RenderWorst(out, evaluator, worst); })
-                                      : nullptr);
   } catch (const io::InputError& e) {
     std::cerr << "velopose evaluate: " << e.what() << "\n";
     return kExitBadInput;
@@ -307,7 +321,16 @@ int RunEvaluateKitti(const EvaluateKittiOptions& o) {
     eval::Evaluator evaluator(MakeEvaluatorParams(o.eval));
     const Gate gate = LoadGate(o.eval);
     const fs::path out(o.eval.out);
-    PrepareOutput(out, o.overwrite);
+    // Every label and calibration read, every scan checked as far as it can be without reading
+    // its points, before anything is written.
+    for (const io::KittiFrame& f : frames) {
+      io::CheckKittiBin(root.VelodynePath(f));
+      root.Labels(f);
+      root.Calib(f);
+    }
+    const OutputFolder folder{out, "evaluate-kitti",
+                              {"run.json", "summary.json", "objects.csv", "report.md", "plots", "comparison.json"}};
+    ClaimOutputFolder(folder, CheckOutputFolder(folder, o.overwrite, "pass --overwrite to replace it"));
     std::vector<std::string> names;
     for (const io::KittiFrame& f : frames) names.push_back(f.name);
     nlohmann::json run = {{"command", "evaluate-kitti"}, {"root", fs::absolute(o.root).string()},
@@ -317,33 +340,39 @@ int RunEvaluateKitti(const EvaluateKittiOptions& o) {
                           {"min_points", o.eval.min_points}, {"seed", o.seed}, {"status", "running"}};
     if (!o.frames.empty()) run["frames_named"] = names;
     io::WriteFileAtomically((out / "run.json").string(), run.dump(1) + "\n");
-    std::optional<tbb::global_control> limit;
-    if (o.threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, o.threads);
-    const bool progress = ::isatty(STDERR_FILENO);
-    nlohmann::json per_frame = nlohmann::json::array();
-    for (std::size_t k = 0; k < frames.size(); ++k) {
-      const io::KittiFrame& f = frames[k];
-      const int record_frame = eval::KittiRecordFrame(f, k);
-      const io::PointCloud cloud = io::ReadKittiBin(root.VelodynePath(f));
-      const eval::ScanGround ground =
-          eval::FitScanGround(cloud.xyz, eval::EstimateSeed(o.seed, record_frame, 0xFFFFFFFFu, 254));
-      std::vector<eval::LabelledCluster> clusters;
-      for (const io::KittiCarCluster& car : io::KittiFrameCars(root, f, cloud.xyz, o.types, o.grow, o.above_bottom)) {
-        clusters.push_back(eval::KittiCluster(car, f, car.points, cloud.xyz, ground));
-        per_frame.push_back({{"frame", f.name}, {"label", car.label_index}, {"track_id", car.label.track_id},
-                             {"type", car.label.type}, {"range", clusters.back().truth.range},
-                             {"points", car.points.size()}});
+    try {
+      std::optional<tbb::global_control> limit;
+      if (o.threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, o.threads);
+      const bool progress = ::isatty(STDERR_FILENO);
+      nlohmann::json per_frame = nlohmann::json::array();
+      for (std::size_t k = 0; k < frames.size(); ++k) {
+        const io::KittiFrame& f = frames[k];
+        const int record_frame = eval::KittiRecordFrame(f, k);
+        const io::PointCloud cloud = io::ReadKittiBin(root.VelodynePath(f));
+        io::CheckPointRanges(cloud, root.VelodynePath(f));
+        const eval::ScanGround ground =
+            eval::FitScanGround(cloud.xyz, eval::EstimateSeed(o.seed, record_frame, 0xFFFFFFFFu, 254));
+        std::vector<eval::LabelledCluster> clusters;
+        for (const io::KittiCarCluster& car : io::KittiFrameCars(root, f, cloud.xyz, o.types, o.grow, o.above_bottom)) {
+          clusters.push_back(eval::KittiCluster(car, f, car.points, cloud.xyz, ground));
+          per_frame.push_back({{"frame", f.name}, {"label", car.label_index}, {"track_id", car.label.track_id},
+                               {"type", car.label.type}, {"range", clusters.back().truth.range},
+                               {"points", car.points.size()}});
+        }
+        evaluator.AddClusters(clusters, ground.obstacles, ground.sensor_height, o.seed, record_frame);
+        if (progress) std::fprintf(stderr, "\rKITTI: frame %zu/%zu   ", k + 1, frames.size());
       }
-      evaluator.AddClusters(clusters, ground.obstacles, ground.sensor_height, o.seed, record_frame);
-      if (progress) std::fprintf(stderr, "\rKITTI: frame %zu/%zu   ", k + 1, frames.size());
+      if (progress) std::fprintf(stderr, "\n");
+      run["frames"] = frames.size();
+      run["clusters"] = per_frame;
+      run["status"] = "complete";
+      run["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
+      io::WriteFileAtomically((out / "run.json").string(), run.dump(1) + "\n");
+      return FinishEvaluation(out, evaluator, "velopose evaluate-kitti " + o.root, run, "velopose evaluate-kitti", gate);
+    } catch (const std::exception& e) {  // after writing: run.json says the run failed, and why
+      MarkRunFailed(out / "run.json", run, e.what());
+      throw;
     }
-    if (progress) std::fprintf(stderr, "\n");
-    run["frames"] = frames.size();
-    run["clusters"] = per_frame;
-    run["status"] = "complete";
-    run["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
-    io::WriteFileAtomically((out / "run.json").string(), run.dump(1) + "\n");
-    return FinishEvaluation(out, evaluator, "velopose evaluate-kitti " + o.root, run, "velopose evaluate-kitti", gate);
   } catch (const io::InputError& e) {
     std::cerr << "velopose evaluate-kitti: " << e.what() << "\n";
     return kExitBadInput;
@@ -377,7 +406,9 @@ void AddEvaluateKittiCommand(CLI::App& app, Runner* run) {
       ->check(CLI::Range(-1.0, 2.0))
       ->capture_default_str();
   cmd->add_option("--seed", o->seed, "Seed of the estimators")->capture_default_str();
-  cmd->add_option("--threads", o->threads, "Threads (0 = all cores)")->capture_default_str();
+  cmd->add_option("--threads", o->threads, "Threads (0 = all cores)")
+      ->check(ThreadCount())
+      ->capture_default_str();
   cmd->add_flag("--overwrite", o->overwrite, "Replace an earlier evaluation's output folder");
   cmd->callback([o, run]() { *run = [o]() { return RunEvaluateKitti(*o); }; });
 }
@@ -392,7 +423,8 @@ void AddEvaluateCommand(CLI::App& app, Runner* run) {
   cmd->add_option("scenario", o->scenario, "Scenario folder (holds scenario.yaml)")->required();
   cmd->add_option("--out", o->eval.out, "Output folder")->required();
   AddEvaluationOptions(cmd, &o->eval);
-  cmd->add_option("--frames", o->frames, "Number of scans (default: the scenario's)")->check(CLI::Range(1, 10000000));
+  cmd->add_option("--frames", o->frames, "Number of scans (default: the scenario's)")
+      ->check(WholeNumber(1, 10000000, "the number of scans"));
   cmd->add_option("--seed", o->seed, "Seed of SUMO, the sensor and the estimators (default: the scenario's)");
   cmd->add_option("--body", o->body,
                   "shaped, box, or a class (sedan, hatchback, van, truck, bus): every vehicle's body "
@@ -406,6 +438,7 @@ void AddEvaluateCommand(CLI::App& app, Runner* run) {
       ->check(CLI::IsMember({"oracle", "clusters"}))
       ->capture_default_str();
   cmd->add_option("--threads", o->threads, "Threads (0 = all cores; the output does not depend on it)")
+      ->check(ThreadCount())
       ->capture_default_str();
   cmd->add_flag("--keep-scans", o->keep_scans, "Also write DIR/scans/*.pcd and DIR/labels/*.json (for render)");
   CLI::Option* overwrite = cmd->add_flag("--overwrite", o->overwrite, "Replace an earlier evaluation's output folder");

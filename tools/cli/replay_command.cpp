@@ -22,6 +22,7 @@
 #include <tbb/global_control.h>
 
 #include "commands.h"
+#include "output_folder.h"
 #include "evaluation.h"
 #include "velopose/eval/kitti_scan.h"
 #include "velopose/eval/segmentation.h"
@@ -375,6 +376,8 @@ std::optional<FrameReplay> ReplayFrame(const ReplayOptions& o, const io::KittiRo
 
 int RunReplay(const ReplayOptions& o) {
   const auto t_begin = std::chrono::steady_clock::now();
+  fs::path run_file;  // once written: a failure after it marks the run failed
+  nlohmann::json run_started;
   try {
     sim::ReturnModelKind kind;
     if (!sim::ParseReturnModelKind(o.return_model, &kind)) {
@@ -407,7 +410,9 @@ int RunReplay(const ReplayOptions& o) {
     if (frames.empty()) throw io::InputError(o.root + ": no frames in velodyne/");
     const sim::Hdl64eCalibration calibration = io::LoadCalibration(o.calibration);
     const fs::path out(o.out);
-    PrepareOutput(out, o.overwrite);  // after the options and the root have been checked
+    // After the options and the root have been checked.
+    const OutputFolder folder{out, "replay-kitti", {"run.json", "replay.txt", "twin.json", "report.md", "plots", "sim"}};
+    ClaimOutputFolder(folder, CheckOutputFolder(folder, o.overwrite, "pass --overwrite to replace it"));
     std::vector<std::string> names;
     for (const io::KittiFrame& f : frames) names.push_back(f.name);
     nlohmann::json run = {{"command", "replay-kitti"}, {"root", fs::absolute(o.root).string()},
@@ -417,6 +422,8 @@ int RunReplay(const ReplayOptions& o) {
                           {"paint", o.paint}, {"set", o.set}, {"methods", eo.methods}, {"min_points", eo.min_points},
                           {"seed", o.seed}, {"status", "running"}};
     io::WriteFileAtomically((out / "run.json").string(), run.dump(1) + "\n");
+    run_file = out / "run.json";
+    run_started = run;
     std::optional<tbb::global_control> limit;
     if (o.threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, o.threads);
 
@@ -466,9 +473,11 @@ int RunReplay(const ReplayOptions& o) {
               << eval::TwinTables(summary);
     return kExitOk;
   } catch (const io::InputError& e) {
+    if (!run_file.empty()) MarkRunFailed(run_file, run_started, e.what());
     std::cerr << "velopose replay-kitti: " << e.what() << "\n";
     return kExitBadInput;
   } catch (const std::invalid_argument& e) {
+    if (!run_file.empty()) MarkRunFailed(run_file, run_started, e.what());
     std::cerr << "velopose replay-kitti: " << e.what() << "\n";
     return kExitBadInput;
   }
@@ -530,7 +539,9 @@ void AddReplayKittiCommand(CLI::App& app, Runner* run) {
                   "incidence_exponent, ground_incidence_exponent, upper_block_gain, lower_block_gain,\n"
                   "glass_return_probability, asphalt, trim, glass, glass_from, glass_to, trim_to");
   cmd->add_option("--seed", o->seed, "Seed of the scans' random draws and of the estimators")->capture_default_str();
-  cmd->add_option("--threads", o->threads, "Threads (0 = all cores)")->capture_default_str();
+  cmd->add_option("--threads", o->threads, "Threads (0 = all cores)")
+      ->check(ThreadCount())
+      ->capture_default_str();
   cmd->add_flag("--overwrite", o->overwrite, "Replace an earlier replay's output folder");
   cmd->add_flag("--keep-scans", o->keep_scans, "Also write each frame's simulated scan, DIR/sim/FRAME.bin (KITTI format)");
   cmd->callback([o, run]() { *run = [o]() { return RunReplay(*o); }; });
