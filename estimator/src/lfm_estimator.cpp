@@ -231,7 +231,7 @@ std::size_t LikelihoodFieldEstimator::SeeThroughShift(const Cluster& cluster, co
   const RangeImage& image = *cluster.range_image;
   const double length = params_.model.length, width = params_.model.width;
   const Pose2 start = result->best;
-  int best_rays = SeeThroughRays(image, start, length, width, z_low, z_top, st.range_tolerance);
+  int best_rays = SeeThroughRays(image, start, length, width, z_low, z_top, st.range_tolerance, st.empty_rays);
   if (best_rays == 0) return 0;
   const int real = num_levels() - 1;
   // result->score is `start`'s score under the real model (ScalingSeriesResult).
@@ -253,7 +253,7 @@ std::size_t LikelihoodFieldEstimator::SeeThroughShift(const Cluster& cluster, co
         if (k == 0 || (best_rays == 0 && shift >= best_shift)) continue;  // cannot win
         ++evaluated;
         if (score(q, real) < floor) continue;
-        const int rays = SeeThroughRays(image, q, length, width, z_low, z_top, st.range_tolerance);
+        const int rays = SeeThroughRays(image, q, length, width, z_low, z_top, st.range_tolerance, st.empty_rays);
         if (rays < best_rays || (rays == best_rays && shift < best_shift)) {
           best_rays = rays;
           best = q;

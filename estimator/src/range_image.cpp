@@ -74,7 +74,7 @@ RangeImage BuildRangeImage(const std::vector<Eigen::Vector3f>& points, const std
 }
 
 int SeeThroughRays(const RangeImage& image, const Pose2& pose, double length, double width, double z_low,
-                   double z_high, double tolerance) {
+                   double z_high, double tolerance, bool count_empty) {
   if (image.num_bins <= 0 || image.num_rings <= 0 || !(z_high > z_low)) return 0;
   const double c = std::cos(pose.yaw), s = std::sin(pose.yaw);
   const double hl = 0.5 * length, hw = 0.5 * width;
@@ -135,7 +135,7 @@ int SeeThroughRays(const RangeImage& image, const Pose2& pose, double length, do
       const double a = image.bearing[cell];
       if (std::isfinite(r)) {
         see_through += through(a, te, r);  // the return's own bearing
-      } else {
+      } else if (count_empty) {
         // No return: the firing's bearing is somewhere in the bin; counted only when every
         // bearing of it crosses the box.
         see_through += through(a - half_bin, te, r) && through(a + half_bin, te, r);

@@ -209,6 +209,7 @@ std::vector<Binding> Bindings(EstimatorParams& p) {
       Bind("see_through", "margin", &st.margin),
       Bind("see_through", "height_margin", &st.height_margin),
       Bind("see_through", "range_tolerance", &st.range_tolerance),
+      Bind("see_through", "empty_rays", &st.empty_rays),
   };
 }
 

@@ -49,9 +49,9 @@ RangeImage BuildRangeImage(const std::vector<Eigen::Vector3f>& points, const std
 
 // The rays of `image` that cross the box (centre and yaw `pose`, `length` x `width`) at a height
 // in [z_low, z_high] (sensor frame) and return more than `tolerance` beyond where they leave
-// that part of it, or not at all. Rays that return more than `tolerance` before they reach it
-// are occluded and say nothing. 0 when the origin lies inside the box.
+// that part of it, or (when `count_empty`) not at all. Rays that return more than `tolerance`
+// before they reach it are occluded and say nothing. 0 when the origin lies inside the box.
 int SeeThroughRays(const RangeImage& image, const Pose2& pose, double length, double width, double z_low,
-                   double z_high, double tolerance);
+                   double z_high, double tolerance, bool count_empty = true);
 
 }  // namespace velopose::estimator
