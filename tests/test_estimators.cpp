@@ -33,7 +33,9 @@ Cluster WithVirtualScan(Cluster c) {
 }
 
 // The built-in methods (a test below registers one of its own).
-std::vector<std::string> BuiltIns() { return {"lfm", "lfm-sized", "petrovskaya", "lshape", "minarea", "pca"}; }
+std::vector<std::string> BuiltIns() {
+  return {"lfm", "lfm-sized", "petrovskaya", "lshape", "lshape-corrected", "minarea", "pca"};
+}
 
 std::unique_ptr<PoseEstimator> Make(const std::string& method) {
   std::string error;
@@ -94,9 +96,10 @@ INSTANTIATE_TEST_SUITE_P(Grid, EveryMethod,
 
 TEST(Estimators, NamesAreTheBuiltInMethodsInOrder) {
   const std::vector<std::string> names = EstimatorNames();
-  ASSERT_GE(names.size(), 7u);
-  EXPECT_EQ(std::vector<std::string>(names.begin(), names.begin() + 7),
-            (std::vector<std::string>{"lfm", "lfm-sized", "lfm-given-size", "petrovskaya", "lshape", "minarea", "pca"}));
+  ASSERT_GE(names.size(), 8u);
+  EXPECT_EQ(std::vector<std::string>(names.begin(), names.begin() + 8),
+            (std::vector<std::string>{"lfm", "lfm-sized", "lfm-given-size", "petrovskaya", "lshape", "lshape-corrected",
+                                      "minarea", "pca"}));
   std::string error;
   EXPECT_EQ(CreateEstimator("nope", EstimatorParams{}, &error), nullptr);
   EXPECT_NE(error.find("petrovskaya"), std::string::npos) << error;
@@ -155,7 +158,7 @@ TEST(Estimators, OnlyTheBoxFittersReportASize) {
     Rng rng(1);
     const PoseEstimate e = Make(m)->Estimate(c, rng);
     ASSERT_TRUE(e.ok()) << m << ": " << e.reason;
-    const bool sized = m == "lshape" || m == "minarea" || m == "lfm-sized" || m == "pca";
+    const bool sized = m == "lshape" || m == "lshape-corrected" || m == "minarea" || m == "lfm-sized" || m == "pca";
     EXPECT_EQ(e.has_size, sized) << m;
     if (sized) {
       // Seen from one side at 12.6 m: about the true extent (a heading off by a few degrees widens

@@ -38,10 +38,14 @@ const char* Name(Criterion c) {
   return c == Criterion::kVariance ? "variance" : c == Criterion::kArea ? "area" : "closeness";
 }
 
-EstimatorParams WithCriterion(Criterion c, double step_deg = 1.0) {
+// The L-shapes below are 2D outlines with no sensor to see them from: every point is fitted
+// (outline_bin_deg = 0). `refine` false: the paper's sweep alone.
+EstimatorParams WithCriterion(Criterion c, double step_deg = 1.0, bool refine = true) {
   EstimatorParams p;
   p.lshape.criterion = c;
   p.lshape.angle_step_deg = step_deg;
+  p.lshape.refine = refine;
+  p.lshape.outline_bin_deg = 0.0;
   return p;
 }
 
@@ -76,7 +80,7 @@ double CentreError(const PoseEstimate& e, const Pose2& truth) {
 // Headings on the 1-degree grid, including both ends of the sweep and a wrap past pi/2.
 TEST(LShapeEstimator, ExactLOnTheGridIsRecoveredExactly) {
   for (Criterion crit : {Criterion::kVariance, Criterion::kCloseness, Criterion::kArea}) {
-    const LShapeEstimator est(WithCriterion(crit));
+    const LShapeEstimator est(WithCriterion(crit, 1.0, false));
     for (double deg : {0.0, 1.0, 30.0, 45.0, 89.0, 90.0, 120.0, -1.0, -60.0}) {
       const Pose2 truth{12.0, -4.0, WrapHalfPi(deg * kDeg)};
       Rng rng(1);
@@ -104,7 +108,7 @@ TEST(LShapeEstimator, ExactLOnTheGridIsRecoveredExactly) {
 TEST(LShapeEstimator, ExactLOffTheGridIsWithinTheStep) {
   for (Criterion crit : {Criterion::kVariance, Criterion::kCloseness}) {
     for (double step : {1.0, 0.1}) {
-      const LShapeEstimator est(WithCriterion(crit, step));
+      const LShapeEstimator est(WithCriterion(crit, step, false));
       double worst_yaw = 0, worst_centre = 0;
       for (double deg : {0.3, 0.5, 0.77, 44.6, 45.5, 89.6, 89.95, -0.4, 67.25}) {
         const Pose2 truth{-8.0, 20.0, WrapHalfPi(deg * kDeg)};
@@ -203,12 +207,18 @@ TEST(LShapeEstimator, AreaCriterionOnANoisyLFindsTheDiagonalBox) {
 
 // One visible side (an end-on or broadside view): the rectangle degenerates to that segment,
 // yaw along it (the nearest grid angle), centre at its middle, width the segment's extent across
-// the grid angle, L sin(delta), or the noise's.
+// the grid angle, L sin(delta), or the noise's. Both edge choices: with the nearer edge taken
+// point by point, the noisy line's points split between the segment's two long edges, which
+// closeness rewards slightly turned (measured: 1.98 degrees at heading 17; per axis 0.06).
 TEST(LShapeEstimator, IShapeGivesYawAlongTheLine) {
+  for (const auto edges : {LShapeParams::Edges::kPerAxis, LShapeParams::Edges::kPerPoint})
   for (Criterion crit : {Criterion::kVariance, Criterion::kCloseness, Criterion::kArea}) {
-    const LShapeEstimator est(WithCriterion(crit));
+    EstimatorParams p = WithCriterion(crit);
+    p.lshape.edges = edges;
+    const LShapeEstimator est(p);
+    const bool loose = edges == LShapeParams::Edges::kPerPoint && crit == Criterion::kCloseness;
     for (double deg : {0.0, 17.0, 45.0, 90.0, -33.3, 89.8}) {
-      SCOPED_TRACE(std::string(Name(crit)) + " heading " + std::to_string(deg));
+      SCOPED_TRACE(std::string(Name(crit)) + (loose ? " per point" : "") + " heading " + std::to_string(deg));
       const Pose2 box{5.0, 9.0, WrapHalfPi(deg * kDeg)};
       // The box's -W/2 side, from x = -L/2 to L/2 in the box frame: its middle is (0, -W/2).
       const Pose2 middle{box.x + 0.5 * kWidth * std::sin(box.yaw), box.y - 0.5 * kWidth * std::cos(box.yaw), box.yaw};
@@ -220,11 +230,13 @@ TEST(LShapeEstimator, IShapeGivesYawAlongTheLine) {
       EXPECT_LT(CentreError(exact, middle), 1e-3);
       EXPECT_NEAR(exact.length, kLength, 1e-3);
       EXPECT_LT(exact.width, kLength * std::sin(delta) + 1e-3);
-      const PoseEstimate noisy = est.Estimate(LShape(box, 0.05, 0.02, &rng, false), rng);
+      const Cluster noisy_cluster = LShape(box, 0.05, 0.02, &rng, false);
+      const PoseEstimate noisy = est.Estimate(noisy_cluster, rng);
       ASSERT_TRUE(noisy.ok()) << noisy.reason;
-      EXPECT_LT(OrientationError(noisy.pose.yaw, box.yaw), 1.5 * kDeg);
+      const double noisy_delta = OrientationError(noisy.pose.yaw, box.yaw);
+      EXPECT_LT(noisy_delta, (loose ? 2.5 : 1.5) * kDeg);
       EXPECT_LT(CentreError(noisy, middle), 0.05);
-      EXPECT_LT(noisy.width, 0.16);  // +-2.5 sigma of 91 points, plus L sin(delta)
+      EXPECT_LT(noisy.width, (loose ? kLength * std::sin(noisy_delta) : 0.0) + 0.16);  // +-2.5 sigma of 91 points
     }
   }
 }
@@ -233,7 +245,7 @@ TEST(LShapeEstimator, IShapeGivesYawAlongTheLine) {
 TEST(LShapeEstimator, SweepCountsItsHeadings) {
   for (auto [step, angles] : {std::pair{1.0, 90u}, std::pair{0.1, 900u}, std::pair{0.7, 129u}, std::pair{10.0, 9u},
                               std::pair{7.0, 13u}}) {
-    const LShapeEstimator est(WithCriterion(Criterion::kVariance, step));
+    const LShapeEstimator est(WithCriterion(Criterion::kVariance, step, false));
     Rng rng(1);
     const PoseEstimate e = est.Estimate(LShape({0.0, 10.0, 0.3}), rng);
     ASSERT_TRUE(e.ok()) << e.reason;
@@ -465,6 +477,138 @@ TEST(LShapeEstimator, SyntheticCarsAt5To40m) {
   // Measured: 0.55 / 21.2 deg, 0.62 m: the min-area rectangle has the area criterion's weakness.
   const GridErrors m = OnTheGrid(MinAreaEstimator(EstimatorParams{}), "minarea");
   EXPECT_LT(Quantile(m.yaw_deg, 0.5), 1.0);
+}
+
+// The golden-section refinement finds headings between the sweep's: an exact L off the grid
+// comes out within 0.01 degrees (the sweep alone: up to half its 1-degree step), in about 12
+// more headings, and never with a worse criterion than the sweep's best.
+TEST(LShapeEstimator, RefinementFindsHeadingsBetweenTheSweepsSteps) {
+  for (Criterion crit : {Criterion::kVariance, Criterion::kCloseness}) {
+    const LShapeEstimator sweep(WithCriterion(crit, 1.0, false)), refined(WithCriterion(crit, 1.0, true));
+    double worst = 0, worst_sweep = 0;
+    for (double deg : {0.3, 0.5, 0.77, 44.6, 45.5, 89.6, 89.95, -0.4, 67.25}) {
+      SCOPED_TRACE(std::string(Name(crit)) + " heading " + std::to_string(deg));
+      const Pose2 truth{-8.0, 20.0, WrapHalfPi(deg * kDeg)};
+      Rng rng(1);
+      const PoseEstimate a = sweep.Estimate(LShape(truth), rng), b = refined.Estimate(LShape(truth), rng);
+      ASSERT_TRUE(a.ok() && b.ok());
+      EXPECT_GE(b.score, a.score);
+      EXPECT_GT(b.poses_evaluated, 90u);
+      EXPECT_LT(b.poses_evaluated, 90u + 20u);
+      worst = std::max(worst, OrientationError(b.pose.yaw, truth.yaw) / kDeg);
+      worst_sweep = std::max(worst_sweep, OrientationError(a.pose.yaw, truth.yaw) / kDeg);
+    }
+    std::printf("%s: worst yaw error, sweep alone %.3f deg, refined %.4f deg\n", Name(crit), worst_sweep, worst);
+    EXPECT_LT(worst, crit == Criterion::kVariance ? 0.01 : 0.15);  // closeness: its d0 floor makes plateaus
+    EXPECT_GT(worst_sweep, 0.3);
+  }
+}
+
+// The outline keeps the nearest point per bearing: of a box's two faces seen from the sensor
+// and points over its top, only the faces' points remain, one per bin.
+TEST(LShapeEstimator, OutlineKeepsTheNearFacesOnly) {
+  PointsXY pts;
+  auto add = [&](double x, double y) {
+    pts.x.push_back(static_cast<float>(x));
+    pts.y.push_back(static_cast<float>(y));
+    pts.weight.push_back(1.0f);
+  };
+  // A 4 x 2 m box with corners (20, -1) .. (24, 1) seen from the origin: the near face x = 20
+  // and, past its corner... only x = 20 faces the sensor (y from -1 to 1); points inside behind it.
+  for (int i = 0; i <= 40; ++i) add(20.0, -1.0 + 0.05 * i);
+  for (int i = 0; i < 200; ++i) add(20.5 + 0.0175 * i, -0.9 + 0.009 * i);  // over the top, behind the face
+  const PointsXY outline = OutlinePoints(pts, Eigen::Vector2d(0, 0), 0.1);
+  ASSERT_GT(outline.size(), 20u);
+  for (std::size_t i = 0; i < outline.size(); ++i) EXPECT_FLOAT_EQ(outline.x[i], 20.0f) << i;
+  // 2 m at 20 m span 5.7 degrees: at most one point per 0.1-degree bin, one per bin that holds any.
+  EXPECT_LE(outline.size(), 58u);
+  EXPECT_EQ(OutlinePoints(pts, Eigen::Vector2d(0, 0), 0.0).size(), pts.size());
+}
+
+// CorrectSize, case by case (SizePriorParams states the rule; the default classes car, truck,
+// bus).
+TEST(LShapeCorrected, SizePriorCases) {
+  const SizePriorParams prior;
+  const Eigen::Vector2d sensor(0, 0);
+  // A car seen end-on at 30 m: its 1.8 m rear, a few centimetres deep, fitted along the face.
+  SizeCorrection c = CorrectSize({30.0, 0.0, M_PI_2}, 1.8, 0.1, sensor, prior);
+  EXPECT_EQ(c.vehicle_class, 0);
+  EXPECT_TRUE(c.corrected);
+  EXPECT_TRUE(c.turned);
+  EXPECT_LT(OrientationError(c.pose.yaw, 0.0), 1e-9);
+  EXPECT_DOUBLE_EQ(c.length, 4.4);
+  EXPECT_DOUBLE_EQ(c.width, 1.85);
+  EXPECT_NEAR(c.pose.x, 30.0 + 0.5 * (4.4 - 0.1), 1e-9);  // grown away from the sensor
+  EXPECT_NEAR(std::abs(c.pose.y), 0.5 * (1.85 - 1.8), 1e-9);
+  // Broadside at 20 m: the 4.5 m side is the length; the width grows away from the sensor.
+  c = CorrectSize({0.0, 20.0, 0.0}, 4.5, 0.2, sensor, prior);
+  EXPECT_TRUE(c.corrected);
+  EXPECT_FALSE(c.turned);
+  EXPECT_DOUBLE_EQ(c.length, 4.5);
+  EXPECT_DOUBLE_EQ(c.width, 1.85);
+  EXPECT_NEAR(c.pose.y, 20.0 + 0.5 * (1.85 - 0.2), 1e-9);
+  EXPECT_NEAR(c.pose.x, 0.0, 1e-9);
+  // A sparse end-on view whose roof points give it depth: 2.07 m along the line of sight, 0.94 m
+  // across. No side is a length: the length lies along the line of sight.
+  c = CorrectSize({25.0, 3.0, std::atan2(3.0, 25.0)}, 2.07, 0.94, sensor, prior);
+  EXPECT_TRUE(c.corrected);
+  EXPECT_FALSE(c.turned);
+  EXPECT_DOUBLE_EQ(c.length, 4.4);
+  // The same box turned square to the line of sight (a far car's rear face, with depth).
+  c = CorrectSize({25.0, 3.0, std::atan2(3.0, 25.0) + M_PI_2}, 2.07, 0.94, sensor, prior);
+  EXPECT_TRUE(c.turned);
+  EXPECT_LT(OrientationError(c.pose.yaw, std::atan2(3.0, 25.0)), 1e-9);
+  // A side between the car's bands (2.5-3.0 m): the fit stands.
+  c = CorrectSize({10.0, 10.0, 0.7}, 2.8, 0.3, sensor, prior);
+  EXPECT_EQ(c.vehicle_class, 0);
+  EXPECT_FALSE(c.corrected);
+  EXPECT_DOUBLE_EQ(c.pose.yaw, 0.7);
+  EXPECT_DOUBLE_EQ(c.length, 2.8);
+  // A bus's 12 m side: no car nor truck admits it.
+  c = CorrectSize({0.0, -40.0, 0.1}, 12.0, 0.3, sensor, prior);
+  EXPECT_EQ(c.vehicle_class, 2);
+  EXPECT_FALSE(c.turned);
+  EXPECT_DOUBLE_EQ(c.width, 2.6);
+  EXPECT_LT(c.pose.y, -40.0);
+  // Larger than every class: unchanged.
+  c = CorrectSize({0.0, -40.0, 0.1}, 20.0, 3.0, sensor, prior);
+  EXPECT_EQ(c.vehicle_class, -1);
+  EXPECT_FALSE(c.corrected);
+}
+
+// The synthetic cars seen end-on beyond 40 m, where `lshape` puts the long side along the rear
+// it sees; lshape-corrected turns them the right way.
+TEST(LShapeCorrected, FarEndOnCarsComeOutAlongTheLineOfSight) {
+  std::string error;
+  const std::unique_ptr<PoseEstimator> plain = CreateEstimator("lshape", EstimatorParams{}, &error);
+  const std::unique_ptr<PoseEstimator> corrected = CreateEstimator("lshape-corrected", EstimatorParams{}, &error);
+  ASSERT_TRUE(plain && corrected) << error;
+  Rng scan(5);
+  int views = 0, plain_under5 = 0, corrected_under5 = 0;
+  for (double range : {40.0, 50.0, 60.0}) {
+    for (double bearing_deg : {-60.0, -20.0, 10.0, 45.0, 100.0, 170.0}) {
+      for (double off_deg : {-3.0, 0.0, 4.0}) {
+        BoxTarget t;
+        t.length = 4.5;
+        t.width = 1.8;
+        const double b = bearing_deg * kDeg;
+        t.pose = {range * std::cos(b), range * std::sin(b), WrapHalfPi(b + off_deg * kDeg)};
+        const Cluster c = SyntheticCluster(t, SyntheticScanParams{}, scan);
+        if (c.points.size() < 10) continue;
+        ++views;
+        Rng rng(1);
+        const PoseEstimate a = plain->Estimate(c, rng), e = corrected->Estimate(c, rng);
+        ASSERT_TRUE(a.ok() && e.ok());
+        plain_under5 += OrientationError(a.pose.yaw, t.pose.yaw) < 5 * kDeg;
+        corrected_under5 += OrientationError(e.pose.yaw, t.pose.yaw) < 5 * kDeg;
+      }
+    }
+  }
+  std::printf("%d end-on views at 40-60 m: under 5 deg lshape %d, lshape-corrected %d\n", views, plain_under5,
+              corrected_under5);
+  ASSERT_GT(views, 40);
+  EXPECT_LT(plain_under5, views / 4);
+  EXPECT_GE(corrected_under5, views * 9 / 10);
 }
 
 TEST(LShapeEstimator, FactoryAndParameters) {

@@ -118,8 +118,25 @@ struct EdgeDistances {
   float d2(float x, float y) const { return a2 * x + b2 * y + k2; }
 };
 
+// The distances of a point to the nearer of each axis's two parallel edges, chosen point by
+// point: D1 = min(C1 - c1min, c1max - C1), D2 likewise (PointEdges::kPerPoint).
+struct NearestEdgeDistances {
+  float c, s, min1, max1, min2, max2;
+  NearestEdgeDistances(float c_, float s_, const Spans& sp)
+      : c(c_), s(s_), min1(sp.min1), max1(sp.max1), min2(sp.min2), max2(sp.max2) {}
+  float d1(float x, float y) const {
+    const float u = c * x + s * y;
+    return std::min(u - min1, max1 - u);
+  }
+  float d2(float x, float y) const {
+    const float v = c * y - s * x;
+    return std::min(v - min2, max2 - v);
+  }
+};
+
 // Algorithm 3: beta = sum_i 1 / max(min(D1(i), D2(i)), d0).
-double Closeness(const float* x, const float* y, std::size_t n, const EdgeDistances& e, float d0) {
+template <typename Edges>
+double Closeness(const float* x, const float* y, std::size_t n, const Edges& e, float d0) {
   double beta = 0;
   ForEachBlock(n, [&](std::size_t first, std::size_t last) {
     float lane[kLanes] = {};
@@ -146,7 +163,8 @@ float SignBit(float v) {
 // -var(E1) - var(E2), population variances. Every point puts min(D1, D2) into E1 or E2, so sums
 // over all points and over E2 give both sets. The distances are metres and the variances
 // ~1e-4 m^2 or more: the one-pass formula loses nothing at float-rounding scale.
-double Variance(const float* x, const float* y, std::size_t n, const EdgeDistances& e) {
+template <typename Edges>
+double Variance(const float* x, const float* y, std::size_t n, const Edges& e) {
   double n2 = 0, s2 = 0, q2 = 0, s = 0, q = 0;
   ForEachBlock(n, [&](std::size_t first, std::size_t last) {
     float ln2[kLanes] = {}, ls2[kLanes] = {}, lq2[kLanes] = {}, ls[kLanes] = {}, lq[kLanes] = {};
@@ -172,6 +190,31 @@ double Variance(const float* x, const float* y, std::size_t n, const EdgeDistanc
   const double var1 = n1 > 0 ? std::max(0.0, q1 / n1 - (s1 / n1) * (s1 / n1)) : 0.0;
   const double var2 = n2 > 0 ? std::max(0.0, q2 / n2 - (s2 / n2) * (s2 / n2)) : 0.0;
   return -(var1 + var2);
+}
+
+// The criterion's value at heading theta (larger is better) of the centred points x, y.
+double Criterion(const float* x, const float* y, std::size_t n, double theta, const LShapeParams& params) {
+  // Algorithm 1: e1 = (cos, sin), e2 = (-sin, cos), C1 = X e1, C2 = X e2.
+  const float c = static_cast<float>(std::cos(theta)), s = static_cast<float>(std::sin(theta));
+  const Spans sp = ProjectionSpans(x, y, n, c, s);
+  if (params.criterion == LShapeParams::Criterion::kArea) {
+    // Algorithm 2: alpha = -(c1max - c1min)(c2max - c2min).
+    return -static_cast<double>(sp.max1 - sp.min1) * static_cast<double>(sp.max2 - sp.min2);
+  }
+  const bool closeness = params.criterion == LShapeParams::Criterion::kCloseness;
+  const float d0 = static_cast<float>(params.closeness_d0);
+  if (params.edges == LShapeParams::Edges::kPerPoint) {
+    const NearestEdgeDistances edges(c, s, sp);
+    return closeness ? Closeness(x, y, n, edges, d0) : Variance(x, y, n, edges);
+  }
+  // Algorithms 3 and 4 as printed: per axis, D = argmin over {cmax - C, C - cmin} of the L2
+  // norm, i.e. the distances to whichever of the two parallel edges lies nearer the points as a
+  // whole. ||cmax - C||^2 - ||C - cmin||^2 = (cmax - cmin)(n (cmax + cmin) - 2 sum C), and
+  // sum C = 0 here (the points are centred): the max edge is nearer iff cmax + cmin < 0 (a tie
+  // takes the min edge).
+  const bool use_max1 = sp.max1 + sp.min1 < 0, use_max2 = sp.max2 + sp.min2 < 0;
+  const EdgeDistances edges(c, s, sp, use_max1, use_max2);
+  return closeness ? Closeness(x, y, n, edges, d0) : Variance(x, y, n, edges);
 }
 
 // The rectangle with one side along `theta` that just holds the points (mean (mx, my)): its
@@ -203,7 +246,7 @@ LShapeFit FitLShape(const PointsXY& points, const LShapeParams& params) {
   if (n == 0) throw std::invalid_argument("FitLShape needs at least one point");
   // Centre the points (in double) first: the projections then stay within the cluster's extent,
   // so float keeps them to a micrometre at any range, and mean(C1) = mean(C2) = 0 at every
-  // heading, which the edge choice below relies on.
+  // heading, which the per-axis edge choice relies on.
   const Eigen::Vector2d mean = Centroid(points);
   const double mx = mean.x(), my = mean.y();
   std::vector<float> xs(n), ys(n);
@@ -213,48 +256,116 @@ LShapeFit FitLShape(const PointsXY& points, const LShapeParams& params) {
   }
   const float* x = xs.data();
   const float* y = ys.data();
-  const float d0 = static_cast<float>(params.closeness_d0);
   const double step = params.angle_step_deg * M_PI / 180.0;
 
   LShapeFit fit;
-  fit.angles = NumAngles(params.angle_step_deg);
-  double best = -std::numeric_limits<double>::infinity();
-  std::size_t best_k = 0;
-  for (std::size_t k = 0; k < fit.angles; ++k) {
-    // Algorithm 1: e1 = (cos, sin), e2 = (-sin, cos), C1 = X e1, C2 = X e2.
+  const std::size_t sweep = NumAngles(params.angle_step_deg);
+  double best = -std::numeric_limits<double>::infinity(), best_theta = 0.0;
+  // Algorithm 1: theta* = argmax Q over the sweep; the first of equal scores wins (deterministic).
+  std::vector<double> q(sweep);
+  for (std::size_t k = 0; k < sweep; ++k) {
     const double theta = static_cast<double>(k) * step;
-    const float c = static_cast<float>(std::cos(theta)), s = static_cast<float>(std::sin(theta));
-    const Spans sp = ProjectionSpans(x, y, n, c, s);
-    double q = 0;  // Algorithm 1: q = CalculateCriterion(C1, C2)
-    if (params.criterion == LShapeParams::Criterion::kArea) {
-      // Algorithm 2: alpha = -(c1max - c1min)(c2max - c2min).
-      q = -static_cast<double>(sp.max1 - sp.min1) * static_cast<double>(sp.max2 - sp.min2);
-    } else {
-      // Algorithms 3 and 4: per axis, D = argmin over {cmax - C, C - cmin} of the
-      // L2 norm, i.e. the distances to whichever of the two parallel edges lies nearer the
-      // points as a whole. ||cmax - C||^2 - ||C - cmin||^2 = (cmax - cmin)(n (cmax + cmin)
-      // - 2 sum C), and sum C = 0 here: the max edge is nearer iff cmax + cmin < 0 (a tie takes
-      // the min edge). This is the paper's per-axis choice; public re-implementations
-      // (PythonRobotics, Autoware) take the nearer edge per point instead, which measured better
-      // on the tests' synthetic cars with roofs (variance p95 2.5 vs 5.3 degrees: roof points
-      // near the far edge then count as close) and the same without roofs.
-      const bool use_max1 = sp.max1 + sp.min1 < 0, use_max2 = sp.max2 + sp.min2 < 0;
-      const EdgeDistances edges(c, s, sp, use_max1, use_max2);
-      q = params.criterion == LShapeParams::Criterion::kCloseness ? Closeness(x, y, n, edges, d0)
-                                                                   : Variance(x, y, n, edges);
+    q[k] = Criterion(x, y, n, theta, params);
+    if (q[k] > best) {
+      best = q[k];
+      best_theta = theta;
     }
-    // Algorithm 1: theta* = argmax Q; the first of equal scores wins (deterministic).
-    if (q > best) {
-      best = q;
-      best_k = k;
+  }
+  fit.angles = sweep;
+  if (params.refine && sweep >= 3) {
+    // Beyond the paper: a golden-section search for the maximum between the sweep's neighbours
+    // of theta* (the criteria repeat every quarter turn, so the bracket may cross 0 or pi/2),
+    // down to refine_tolerance_deg. The criteria are not unimodal everywhere (a point changing
+    // edge makes a kink), so the best heading scored anywhere, the sweep's included, is kept:
+    // the refinement can only raise the criterion.
+    const double tol = params.refine_tolerance_deg * M_PI / 180.0;
+    constexpr double kInvPhi = 0.6180339887498949;
+    double a = best_theta - step, b = best_theta + step;
+    double c = b - kInvPhi * (b - a), d = a + kInvPhi * (b - a);
+    double qc = Criterion(x, y, n, c, params), qd = Criterion(x, y, n, d, params);
+    fit.angles += 2;
+    auto keep = [&](double theta, double value) {
+      if (value > best) {
+        best = value;
+        best_theta = theta;
+      }
+    };
+    keep(c, qc);
+    keep(d, qd);
+    while (b - a > tol) {
+      if (qc >= qd) {
+        b = d;
+        d = c;
+        qd = qc;
+        c = b - kInvPhi * (b - a);
+        qc = Criterion(x, y, n, c, params);
+        keep(c, qc);
+      } else {
+        a = c;
+        c = d;
+        qc = qd;
+        d = a + kInvPhi * (b - a);
+        qd = Criterion(x, y, n, d, params);
+        keep(d, qd);
+      }
+      ++fit.angles;
     }
+    // Into [0, pi/2): a heading and its quarter turns describe the same rectangle.
+    best_theta = std::fmod(best_theta, M_PI_2);
+    if (best_theta < 0) best_theta += M_PI_2;
   }
 
   // Algorithm 1, the fit: the rectangle's edges a_i x + b_i y = c_i at theta*, from the extremes
   // of C1* and C2* (recomputed in double: the answer's precision is not the sweep's).
-  fit.theta = static_cast<double>(best_k) * step;
+  fit.theta = best_theta;
   fit.score = best;
   RectangleAlong(points, mx, my, fit.theta, &fit.pose, &fit.length, &fit.width);
+  return fit;
+}
+
+PointsXY OutlinePoints(const PointsXY& points, const Eigen::Vector2d& sensor, double bin_deg) {
+  PointsXY out;
+  const std::size_t n = points.size();
+  if (n == 0 || !(bin_deg > 0)) return points;
+  // Bearings relative to the centroid's, so that no cluster straddles the +-pi seam.
+  const Eigen::Vector2d centre = Centroid(points) - sensor;
+  const double ref = std::atan2(centre.y(), centre.x());
+  const double cr = std::cos(ref), sr = std::sin(ref);
+  const double bin = bin_deg * M_PI / 180.0;
+  std::vector<std::int64_t> index(n);
+  std::vector<double> range2(n);
+  std::int64_t lo = std::numeric_limits<std::int64_t>::max(), hi = std::numeric_limits<std::int64_t>::min();
+  for (std::size_t i = 0; i < n; ++i) {
+    const double dx = points.x[i] - sensor.x(), dy = points.y[i] - sensor.y();
+    const double along = cr * dx + sr * dy, across = cr * dy - sr * dx;
+    index[i] = static_cast<std::int64_t>(std::floor(std::atan2(across, along) / bin));
+    range2[i] = dx * dx + dy * dy;
+    lo = std::min(lo, index[i]);
+    hi = std::max(hi, index[i]);
+  }
+  std::vector<std::size_t> nearest(static_cast<std::size_t>(hi - lo + 1), n);
+  for (std::size_t i = 0; i < n; ++i) {
+    std::size_t& k = nearest[static_cast<std::size_t>(index[i] - lo)];
+    if (k == n || range2[i] < range2[k]) k = i;  // the first of equal ranges: deterministic
+  }
+  for (const std::size_t k : nearest) {
+    if (k == n) continue;
+    out.x.push_back(points.x[k]);
+    out.y.push_back(points.y[k]);
+    out.weight.push_back(1.0f);
+  }
+  return out;
+}
+
+LShapeFit FitLShapeSeenFrom(const PointsXY& points, const Eigen::Vector2d& sensor, const LShapeParams& params) {
+  if (points.size() == 0) throw std::invalid_argument("FitLShapeSeenFrom needs at least one point");
+  if (!(params.outline_bin_deg > 0)) return FitLShape(points, params);
+  const PointsXY outline = OutlinePoints(points, sensor, params.outline_bin_deg);
+  if (outline.size() < static_cast<std::size_t>(params.outline_min_points)) return FitLShape(points, params);
+  LShapeFit fit = FitLShape(outline, params);
+  // The heading is the outline's; the rectangle holds every point.
+  const Eigen::Vector2d mean = Centroid(points);
+  RectangleAlong(points, mean.x(), mean.y(), fit.theta, &fit.pose, &fit.length, &fit.width);
   return fit;
 }
 
@@ -269,7 +380,7 @@ PoseEstimate LShapeEstimator::DoEstimate(const Cluster& cluster, Rng& /*rng: the
   if (TooFewPoints(prep, params_, &e)) return e;
   // Collinear or coincident points are fitted too: the rectangle degenerates to a segment
   // (width 0, yaw along it) or a point (length and width 0, yaw 0), all finite.
-  const LShapeFit fit = FitLShape(prep.points, params_.lshape);
+  const LShapeFit fit = FitLShapeSeenFrom(prep.points, cluster.sensor_origin, params_.lshape);
   e.status = Status::kOk;
   e.pose = fit.pose;
   e.score = fit.score;
@@ -277,6 +388,78 @@ PoseEstimate LShapeEstimator::DoEstimate(const Cluster& cluster, Rng& /*rng: the
   e.has_size = true;
   e.length = fit.length;
   e.width = fit.width;
+  return e;
+}
+
+SizeCorrection CorrectSize(const Pose2& pose, double length, double width, const Eigen::Vector2d& sensor,
+                           const SizePriorParams& params) {
+  SizeCorrection r;
+  r.pose = pose;
+  r.length = length;
+  r.width = width;
+  const double longer = std::max(length, width), shorter = std::min(length, width);
+  for (std::size_t k = 0; k < params.classes.size() && r.vehicle_class < 0; ++k) {
+    const SizePriorClass& c = params.classes[k];
+    if (longer <= c.max_length && shorter <= c.max_width) r.vehicle_class = static_cast<int>(k);
+  }
+  if (r.vehicle_class < 0) return r;
+  const SizePriorClass& c = params.classes[static_cast<std::size_t>(r.vehicle_class)];
+  // The axes: u along the fitted yaw (extent `length`), v across it (extent `width`).
+  const Eigen::Vector2d u(std::cos(pose.yaw), std::sin(pose.yaw)), v(-u.y(), u.x());
+  const Eigen::Vector2d sight = Eigen::Vector2d(pose.x, pose.y) - sensor;
+  auto in_length = [&](double e) { return e >= c.min_length && e <= c.max_length; };
+  // The axis more along the line of sight: the depth a box seen from the sensor hides behind the
+  // face it shows.
+  const bool u_deeper = std::abs(sight.dot(u)) >= std::abs(sight.dot(v));
+  int length_axis = -1;  // 0 = u, 1 = v
+  if (in_length(length) && width <= c.max_width) {
+    length_axis = 0;
+  } else if (in_length(width) && length <= c.max_width) {
+    length_axis = 1;
+  } else if (length <= c.max_width && width <= c.max_width) {
+    // No side is as long as the class's length: the vehicle is seen by its end (or from far, by
+    // a corner), and its length lies along the line of sight, behind the face seen.
+    length_axis = u_deeper ? 0 : 1;
+  } else {
+    return r;  // a side between the class's width and length bands: the fit stands
+  }
+  r.corrected = true;
+  const Eigen::Vector2d& along = length_axis == 0 ? u : v;
+  const Eigen::Vector2d& across = length_axis == 0 ? v : u;
+  const double seen_length = length_axis == 0 ? length : width, seen_width = length_axis == 0 ? width : length;
+  r.length = std::max(seen_length, c.default_length);
+  r.width = std::max(seen_width, c.default_width);
+  // Each side grows away from the sensor: the centre moves by half the growth along the axis,
+  // on the side away from the sensor (either way when the axis is square to the line of sight).
+  const double grow_along = 0.5 * (r.length - seen_length), grow_across = 0.5 * (r.width - seen_width);
+  const Eigen::Vector2d centre = Eigen::Vector2d(pose.x, pose.y) +
+                                 (sight.dot(along) >= 0 ? 1.0 : -1.0) * grow_along * along +
+                                 (sight.dot(across) >= 0 ? 1.0 : -1.0) * grow_across * across;
+  r.turned = length_axis == 1;
+  r.pose = {centre.x(), centre.y(), WrapHalfPi(std::atan2(along.y(), along.x()))};
+  return r;
+}
+
+CorrectedLShapeEstimator::CorrectedLShapeEstimator(const EstimatorParams& params) : params_(params) {
+  ValidateOrThrow(params_);
+}
+
+PoseEstimate CorrectedLShapeEstimator::DoEstimate(const Cluster& cluster, Rng& /*rng: deterministic*/) const {
+  PoseEstimate e;
+  e.num_points = cluster.points.size();
+  const PreparedPoints prep = ValidPoints(cluster, params_);
+  e.num_dropped = prep.num_dropped;
+  e.num_used = prep.points.size();
+  if (TooFewPoints(prep, params_, &e)) return e;
+  const LShapeFit fit = FitLShapeSeenFrom(prep.points, cluster.sensor_origin, params_.lshape);
+  const SizeCorrection c = CorrectSize(fit.pose, fit.length, fit.width, cluster.sensor_origin, params_.size_prior);
+  e.status = Status::kOk;
+  e.pose = c.pose;
+  e.score = fit.score;
+  e.poses_evaluated = fit.angles;
+  e.has_size = true;
+  e.length = c.length;
+  e.width = c.width;
   return e;
 }
 

@@ -106,6 +106,43 @@ bool LShapeParams::Validate(std::string* error) const {
              "in [0.01, 10]", angle_step_deg, error)) return false;
   if (!CheckField(Finite(closeness_d0) && closeness_d0 > 0 && closeness_d0 <= 1, p + "closeness_d0", "in (0, 1]",
              closeness_d0, error)) return false;
+  if (!CheckField(Finite(refine_tolerance_deg) && refine_tolerance_deg >= 1e-4 && refine_tolerance_deg <= 10,
+                  p + "refine_tolerance_deg", "in [1e-4, 10]", refine_tolerance_deg, error)) return false;
+  if (!CheckField(Finite(outline_bin_deg) && outline_bin_deg >= 0 && outline_bin_deg <= 10, p + "outline_bin_deg",
+                  "in [0, 10]", outline_bin_deg, error)) return false;
+  if (!CheckField(outline_min_points >= 3 && outline_min_points <= 1000000, p + "outline_min_points", "in [3, 1e6]",
+                  outline_min_points, error)) return false;
+  return true;
+}
+
+bool SizePriorParams::Validate(std::string* error) const {
+  const std::string p = "SizePriorParams::classes";
+  if (classes.empty() || classes.size() > 100) {
+    if (error != nullptr) *error = p + " must hold 1 to 100 classes (got " + std::to_string(classes.size()) + ")";
+    return false;
+  }
+  for (std::size_t i = 0; i < classes.size(); ++i) {
+    const SizePriorClass& c = classes[i];
+    const std::string at = p + "[" + std::to_string(i) + "].";
+    if (c.name.empty()) {
+      if (error != nullptr) *error = at + "name must not be empty";
+      return false;
+    }
+    if (!CheckField(Finite(c.min_width) && c.min_width > 0 && c.min_width <= 100, at + "min_width", "in (0, 100]",
+                    c.min_width, error)) return false;
+    if (!CheckField(Finite(c.max_width) && c.max_width >= c.min_width && c.max_width <= 100, at + "max_width",
+                    "in [min_width, 100]", c.max_width, error)) return false;
+    if (!CheckField(Finite(c.default_width) && c.default_width >= c.min_width && c.default_width <= c.max_width,
+                    at + "default_width", "in [min_width, max_width]", c.default_width, error)) return false;
+    if (!CheckField(Finite(c.min_length) && c.min_length > 0 && c.min_length <= 100, at + "min_length", "in (0, 100]",
+                    c.min_length, error)) return false;
+    if (!CheckField(Finite(c.min_length) && c.min_length > c.max_width, at + "min_length", "above max_width",
+                    c.min_length, error)) return false;
+    if (!CheckField(Finite(c.max_length) && c.max_length >= c.min_length && c.max_length <= 100, at + "max_length",
+                    "in [min_length, 100]", c.max_length, error)) return false;
+    if (!CheckField(Finite(c.default_length) && c.default_length >= c.min_length && c.default_length <= c.max_length,
+                    at + "default_length", "in [min_length, max_length]", c.default_length, error)) return false;
+  }
   return true;
 }
 
@@ -163,7 +200,8 @@ bool SizeClassParams::Validate(std::string* error) const {
 
 bool EstimatorParams::Validate(std::string* error) const {
   if (!model.Validate(error) || !search.Validate(error)) return false;
-  if (!petrovskaya.Validate(error) || !lshape.Validate(error) || !size_classes.Validate(error) ||
+  if (!petrovskaya.Validate(error) || !lshape.Validate(error) || !size_prior.Validate(error) ||
+      !size_classes.Validate(error) ||
       !flip_check.Validate(error) ||
       !see_through.Validate(error)) return false;
   const std::string p = "EstimatorParams::";

@@ -29,7 +29,7 @@ PoseEstimate PoseEstimator::Estimate(const Cluster& cluster, Rng& rng) const {
 
 namespace {
 
-std::vector<std::string> BuiltInNames() { return {"lfm", "lfm-sized", "lfm-given-size", "petrovskaya", "lshape", "minarea", "pca"}; }
+std::vector<std::string> BuiltInNames() { return {"lfm", "lfm-sized", "lfm-given-size", "petrovskaya", "lshape", "lshape-corrected", "minarea", "pca"}; }
 
 struct Registry {
   std::mutex mutex;
@@ -72,6 +72,7 @@ std::unique_ptr<PoseEstimator> CreateEstimator(const std::string& method, const 
   if (method == "lfm-given-size") return std::make_unique<GivenSizeLikelihoodFieldEstimator>(params);
   if (method == "petrovskaya") return std::make_unique<PetrovskayaEstimator>(params);
   if (method == "lshape") return std::make_unique<LShapeEstimator>(params);
+  if (method == "lshape-corrected") return std::make_unique<CorrectedLShapeEstimator>(params);
   if (method == "minarea") return std::make_unique<MinAreaEstimator>(params);
   if (method == "pca") return std::make_unique<PcaBoxEstimator>(params);
   {

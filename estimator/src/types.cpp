@@ -31,6 +31,7 @@ double WrapHalfPi(double angle) {
 }
 
 double OrientationError(double yaw_a, double yaw_b) { return std::abs(WrapHalfPi(yaw_a - yaw_b)); }
+double HeadingError(double yaw_a, double yaw_b) { return std::abs(WrapPi(yaw_a - yaw_b)); }
 
 int VirtualScan::BinOf(double angle) const {
   const int n = num_bins();

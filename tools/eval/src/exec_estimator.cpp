@@ -126,7 +126,10 @@ bool ParseExecAnswer(const std::string& line, estimator::PoseEstimate* e) {
       }
     }
     e->status = estimator::Status::kOk;
-    e->pose = {a["x"].get<double>(), a["y"].get<double>(), estimator::WrapHalfPi(a["yaw"].get<double>())};
+    if (a.contains("heading") && !a["heading"].is_boolean()) return bad("\"heading\" must be true or false");
+    e->has_heading = a.contains("heading") && a["heading"].get<bool>();
+    const double yaw = a["yaw"].get<double>();
+    e->pose = {a["x"].get<double>(), a["y"].get<double>(), e->has_heading ? estimator::WrapPi(yaw) : estimator::WrapHalfPi(yaw)};
     if (a.contains("length") || a.contains("width")) {
       if (!a.contains("length") || !a.contains("width") || !a["length"].is_number() || !a["width"].is_number()) {
         return bad("\"length\" and \"width\" come together, as numbers");

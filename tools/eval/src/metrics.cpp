@@ -34,6 +34,8 @@ void ScoreRecord(EstimateRecord* r) {
   }
   r->position_error = std::hypot(r->estimate.pose.x - r->truth.x, r->estimate.pose.y - r->truth.y);
   r->orientation_error = estimator::OrientationError(r->estimate.pose.yaw, r->truth.yaw);
+  r->heading_error = r->estimate.has_heading ? estimator::HeadingError(r->estimate.pose.yaw, r->truth.yaw)
+                                             : std::numeric_limits<double>::quiet_NaN();
 }
 
 std::string RangeBucket(double range) {
@@ -47,6 +49,9 @@ MetricSet Compute(const std::vector<const EstimateRecord*>& records) {
   MetricSet m;
   std::vector<double> pos, ori, ms;
   std::size_t under5 = 0, within = 0;
+  std::size_t near0 = 0, near90 = 0;                          // modulo pi
+  std::size_t h_near0 = 0, h_near90 = 0, h_near180 = 0;       // modulo 2 pi
+  constexpr double kNear = kNearDeg * M_PI / 180.0;
   for (const EstimateRecord* r : records) {
     ++m.count;
     if (std::isfinite(r->estimate.seconds)) ms.push_back(1e3 * r->estimate.seconds);  // NaN: not measured
@@ -60,6 +65,27 @@ MetricSet Compute(const std::vector<const EstimateRecord*>& records) {
     ori.push_back(r->orientation_error);
     under5 += r->orientation_error < 5.0 * M_PI / 180.0;
     within += r->position_error <= 0.5 && r->orientation_error <= 10.0 * M_PI / 180.0;
+    near0 += r->orientation_error < kNear;
+    near90 += r->orientation_error > M_PI_2 - kNear;
+    if (r->estimate.has_heading && std::isfinite(r->heading_error)) {
+      ++m.with_heading;
+      h_near0 += r->heading_error < kNear;
+      h_near90 += std::abs(r->heading_error - M_PI_2) <= kNear;
+      h_near180 += r->heading_error > M_PI - kNear;
+    }
+  }
+  auto share = [](std::size_t k, std::size_t n) { return n > 0 ? static_cast<double>(k) / static_cast<double>(n) : 0.0; };
+  m.orientation_near_0 = share(near0, m.ok);
+  m.orientation_near_90 = share(near90, m.ok);
+  m.orientation_other = m.ok > 0 ? share(m.ok - near0 - near90, m.ok) : 0.0;
+  if (m.with_heading > 0) {
+    m.heading_near_0 = share(h_near0, m.with_heading);
+    m.heading_near_90 = share(h_near90, m.with_heading);
+    m.heading_near_180 = share(h_near180, m.with_heading);
+    m.heading_other = share(m.with_heading - h_near0 - h_near90 - h_near180, m.with_heading);
+  } else {
+    m.heading_near_0 = m.heading_near_90 = m.heading_near_180 = m.heading_other =
+        std::numeric_limits<double>::quiet_NaN();
   }
   MeanVar(pos, &m.position_error_mean, &m.position_error_var);
   MeanVar(ori, &m.orientation_error_mean, &m.orientation_error_var);

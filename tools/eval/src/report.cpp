@@ -71,6 +71,16 @@ nlohmann::json ToJson(const MetricSet& m) {
           {"orientation_error_p95", Number(m.orientation_error_p95)},
           {"orientation_under_5deg", Number(m.orientation_under_5deg)},
           {"within_0p5m_10deg", Number(m.within_0p5m_10deg)},
+          {"orientation_split",
+           {{"near_0", Number(m.orientation_near_0)},
+            {"near_90", Number(m.orientation_near_90)},
+            {"other", Number(m.orientation_other)}}},
+          {"heading_split",
+           {{"estimates", m.with_heading},
+            {"near_0", Number(m.heading_near_0)},
+            {"near_90", Number(m.heading_near_90)},
+            {"near_180", Number(m.heading_near_180)},
+            {"other", Number(m.heading_other)}}},
           {"time_median_ms", Number(m.time_median_ms)},
           {"time_p95_ms", Number(m.time_p95_ms)}};
 }
@@ -112,6 +122,7 @@ nlohmann::json RecordToJson(const EstimateRecord& r) {
           {"counts", {e.num_points, e.num_dropped, e.num_used, e.poses_evaluated}},
           {"has_size", e.has_size},
           {"size", {Number(e.length), Number(e.width)}},
+          {"has_heading", e.has_heading},
           {"seconds", Number(e.seconds)}};
 }
 
@@ -179,6 +190,8 @@ EstimateRecord RecordFromJson(const nlohmann::json& j) {
   const nlohmann::json& sz = Key(j, "size", T::array, 2);
   e.length = Real(sz[0]);
   e.width = Real(sz[1]);
+  // Optional: records written before headings were told apart have none.
+  e.has_heading = j.contains("has_heading") && Key(j, "has_heading", T::boolean).get<bool>();
   e.seconds = Real(Key(j, "seconds", T::number_float));
   ScoreRecord(&r);
   return r;
@@ -255,6 +268,34 @@ std::string BucketTable(const std::map<std::string, MethodSummary>& summary, con
 
 }  // namespace
 
+std::string OrientationSplitTable(const std::map<std::string, MethodSummary>& summary,
+                                  const std::vector<std::string>& methods) {
+  std::ostringstream o;
+  o << "Shares of the ok estimates by orientation error modulo pi: near 0 (under 10 deg), near 90 (over 80 deg: "
+       "length and width swapped), the rest; by range as well. For methods that give a heading (its front), the "
+       "heading error modulo 2 pi as well: near 180 is a box turned end for end.\n\n";
+  o << "| method | range (m) | ok | near 0 | near 90 (axis swap) | other | with heading | heading near 0 | near 90 | "
+       "near 180 | other |\n";
+  o << "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n";
+  for (const std::string& m : methods) {
+    const auto it = summary.find(m);
+    if (it == summary.end()) continue;
+    std::vector<std::pair<std::string, const MetricSet*>> rows{{"all", &it->second.overall}};
+    for (const auto& [k, v] : it->second.by_range) rows.emplace_back(k, &v);
+    for (const auto& [k, s] : rows) {
+      o << "| " << m << " | " << k << " | " << s->ok << " | " << Percent(s->orientation_near_0) << " | "
+        << Percent(s->orientation_near_90) << " | " << Percent(s->orientation_other) << " | " << s->with_heading;
+      if (s->with_heading > 0) {
+        o << " | " << Percent(s->heading_near_0) << " | " << Percent(s->heading_near_90) << " | "
+          << Percent(s->heading_near_180) << " | " << Percent(s->heading_other) << " |\n";
+      } else {
+        o << " | - | - | - | - |\n";
+      }
+    }
+  }
+  return o.str();
+}
+
 void WriteReport(const std::string& path, const std::string& title, const std::map<std::string, MethodSummary>& summary,
                  const std::vector<std::string>& methods, const nlohmann::json& run, const std::string& extra) {
   std::ostringstream o;
@@ -264,6 +305,7 @@ void WriteReport(const std::string& path, const std::string& title, const std::m
        "points, errors). Position error: distance between box centres; orientation error modulo pi. The paper's "
        "rows are its own open-square experiment (2000 hand-labelled scans).\n\n";
   o << TableMarkdown(summary, methods) << "\n";
+  o << "## Orientation errors told apart\n\n" << OrientationSplitTable(summary, methods) << "\n";
   o << "## By range\n\n" << BucketTable(summary, methods, &MethodSummary::by_range, "range (m)") << "\n";
   o << "## By occlusion\n\n`xy_occluded`: hidden in the top view behind other objects at every bearing, yet with "
        "points seen over the occluder.\n\n"
@@ -315,6 +357,7 @@ bool WritePlots(const std::string& dir, const std::vector<EstimateRecord>& recor
     if (m == "lfm") return "#d62728";
     if (m == "petrovskaya") return "#1f77b4";
     if (m == "lshape") return "#ff7f0e";
+    if (m == "lshape-corrected") return "#ffbb33";
     if (m == "minarea") return "#c51b8a";
     return "#17becf";
   };

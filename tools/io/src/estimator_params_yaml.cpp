@@ -74,31 +74,45 @@ using Criterion = estimator::LShapeParams::Criterion;
 const std::pair<const char*, Criterion> kCriteria[] = {
     {"variance", Criterion::kVariance}, {"area", Criterion::kArea}, {"closeness", Criterion::kCloseness}};
 
-// The numeric keys of a size class, in the order they are written.
+using Edges = estimator::LShapeParams::Edges;
+const std::pair<const char*, Edges> kEdges[] = {{"per_point", Edges::kPerPoint}, {"per_axis", Edges::kPerAxis}};
+
+// The numeric keys of a size class (lfm-sized) or a size-prior class (lshape-corrected), in the
+// order they are written.
 std::vector<std::pair<const char*, double*>> ClassNumbers(estimator::SizeClass& c) {
   return {{"length", &c.length}, {"width", &c.width}, {"min_height", &c.min_height}, {"max_height", &c.max_height}};
 }
+std::vector<std::pair<const char*, double*>> ClassNumbers(estimator::SizePriorClass& c) {
+  return {{"min_length", &c.min_length}, {"max_length", &c.max_length}, {"default_length", &c.default_length},
+          {"min_width", &c.min_width},   {"max_width", &c.max_width},   {"default_width", &c.default_width}};
+}
 
-// "{name, length, ...}": what a size class must hold, for errors.
+const char* ClassNoun(const estimator::SizeClass*) { return "a size class"; }
+const char* ClassNoun(const estimator::SizePriorClass*) { return "a size-prior class"; }
+
+// "{name, length, ...}": what a class must hold, for errors.
+template <typename Class>
 std::string ClassShape() {
-  estimator::SizeClass c{};
+  Class c{};
   std::string s = "{name";
   for (const auto& [key, value] : ClassNumbers(c)) s += std::string(", ") + key;
   return s + "}";
 }
 
-// size_classes.classes: a list of maps, one per class, every key required. A list given
-// replaces the whole default list.
-Binding BindClasses(std::vector<estimator::SizeClass>* field) {
-  return {"size_classes", "classes",
+// SECTION.classes: a list of maps, one per class, every key required. A list given replaces the
+// whole default list.
+template <typename Class>
+Binding BindClasses(const std::string& section, std::vector<Class>* field) {
+  return {section, "classes",
           [field](const YAML::Node& n) {
-            if (!n.IsSequence()) throw NestedError{n, "", "expected a list of " + ClassShape() + ", got " + Got(n)};
-            std::vector<estimator::SizeClass> classes;
+            const std::string shape = ClassShape<Class>();
+            if (!n.IsSequence()) throw NestedError{n, "", "expected a list of " + shape + ", got " + Got(n)};
+            std::vector<Class> classes;
             for (std::size_t i = 0; i < n.size(); ++i) {
               const YAML::Node c = n[i];
               const std::string at = "[" + std::to_string(i) + "]";
-              if (!c.IsMap()) throw NestedError{c, at, "expected a map " + ClassShape() + ", got " + Got(c)};
-              estimator::SizeClass sc{};
+              if (!c.IsMap()) throw NestedError{c, at, "expected a map " + shape + ", got " + Got(c)};
+              Class sc{};
               const auto numbers = ClassNumbers(sc);
               for (const auto& kv : c) {
                 const std::string k = kv.first.IsScalar() ? kv.first.Scalar() : "?";
@@ -108,7 +122,10 @@ Binding BindClasses(std::vector<estimator::SizeClass>* field) {
               }
               auto value_of = [&](const char* k) {
                 const YAML::Node v = c[k];
-                if (!v) throw NestedError{c, at + "." + k, "missing: a size class is " + ClassShape()};
+                if (!v) {
+                  throw NestedError{c, at + "." + k,
+                                    std::string("missing: ") + ClassNoun(static_cast<Class*>(nullptr)) + " is " + shape};
+                }
                 return v;
               };
               const YAML::Node name = value_of("name");
@@ -131,7 +148,7 @@ Binding BindClasses(std::vector<estimator::SizeClass>* field) {
           },
           [field](YAML::Emitter& e) {
             e << YAML::BeginSeq;
-            for (estimator::SizeClass& c : *field) {
+            for (Class& c : *field) {
               e << YAML::Flow << YAML::BeginMap << YAML::Key << "name" << YAML::Value << c.name;
               for (const auto& [key, value] : ClassNumbers(c)) e << YAML::Key << key << YAML::Value << *value;
               e << YAML::EndMap;
@@ -191,8 +208,14 @@ std::vector<Binding> Bindings(EstimatorParams& p) {
       Bind("petrovskaya", "min_rays", &pt.min_rays),
       BindEnum("lshape", "criterion", &ls.criterion, kCriteria),
       Bind("lshape", "angle_step_deg", &ls.angle_step_deg),
+      BindEnum("lshape", "edges", &ls.edges, kEdges),
       Bind("lshape", "closeness_d0", &ls.closeness_d0),
-      BindClasses(&sz.classes),
+      Bind("lshape", "refine", &ls.refine),
+      Bind("lshape", "refine_tolerance_deg", &ls.refine_tolerance_deg),
+      Bind("lshape", "outline_bin_deg", &ls.outline_bin_deg),
+      Bind("lshape", "outline_min_points", &ls.outline_min_points),
+      BindClasses("size_prior", &p.size_prior.classes),
+      BindClasses("size_classes", &sz.classes),
       Bind("size_classes", "margin", &sz.margin),
       Bind("size_classes", "height_tolerance", &sz.height_tolerance),
       Bind("size_classes", "max_elevation_deg", &sz.max_elevation_deg),

@@ -24,7 +24,7 @@ struct Entry {
 
 // The methods in the scene: the paper's first, then its baselines, then the rest by name.
 std::vector<std::string> Methods(const RenderScene& scene) {
-  const std::vector<std::string> known{"lfm", "lfm-sized", "lfm-given-size", "petrovskaya", "lshape", "minarea"};
+  const std::vector<std::string> known{"lfm", "lfm-sized", "lfm-given-size", "petrovskaya", "lshape", "lshape-corrected", "minarea"};
   std::set<std::string> all;
   for (const EstimateBox& e : scene.estimates) all.insert(e.method);
   std::vector<std::string> out;

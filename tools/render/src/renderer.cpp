@@ -149,7 +149,8 @@ void LaneBorders(const LaneStrip& lane, std::vector<Vec2>* left, std::vector<Vec
 
 // 0 for the paper's method, then its variant and the baselines, then the rest.
 int DrawRank(const std::string& method) {
-  static const std::array<const char*, 6> kOrder{"lfm", "lfm-sized", "lfm-given-size", "petrovskaya", "lshape", "minarea"};
+  static const std::array<const char*, 7> kOrder{"lfm",    "lfm-sized", "lfm-given-size",  "petrovskaya",
+                                                 "lshape", "minarea",   "lshape-corrected"};
   for (std::size_t i = 0; i < kOrder.size(); ++i) {
     if (method == kOrder[i]) return static_cast<int>(i);
   }

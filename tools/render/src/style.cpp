@@ -10,6 +10,7 @@ Colour MethodColour(const std::string& method) {
   if (method == "lfm-given-size") return {150, 0, 20};  // the paper's method given the size
   if (method == "petrovskaya") return {50, 110, 255};
   if (method == "lshape") return {255, 150, 0};
+  if (method == "lshape-corrected") return {255, 210, 80};  // L-shape with the size prior
   if (method == "minarea") return {230, 0, 230};
   if (method.rfind("exec:", 0) == 0) return {0, 225, 235};
   // Others: hashed into colours that none of the named methods use.

@@ -1,7 +1,8 @@
 #pragma once
 // The rivals that fit a free-size rectangle to the points alone: search-based L-shape fitting
-// (method `lshape`) and the bare min-area rectangle (method `minarea`). Neither needs a seed, a
-// fixed model size or the virtual scan; both report the fitted size (has_size).
+// (method `lshape`), the same with a size prior per vehicle class (`lshape-corrected`) and the
+// bare min-area rectangle (`minarea`). None needs a seed, a fixed model size or the virtual
+// scan; all report the size (has_size), yaw along the side they call the length.
 
 #include <string>
 
@@ -23,8 +24,34 @@ struct LShapeFit {
 
 // X. Zhang, W. Xu, C. Dong, J. Dolan, "Efficient L-Shape Fitting for Vehicle Detection Using
 // Laser Scanners", IEEE IV 2017, Algorithm 1 (search-based rectangle fitting) with the criterion
-// of Algorithm 2 (area), 3 (closeness) or 4 (variance). `points` must not be empty.
+// of Algorithm 2 (area), 3 (closeness) or 4 (variance), and the golden-section refinement of
+// LShapeParams::refine. `points` (the ground-plane projection) must not be empty.
 LShapeFit FitLShape(const PointsXY& points, const LShapeParams& params);
+
+// The cluster's outline as a 2D laser scanner would see it from `sensor`: per bearing bin of
+// `bin_deg` degrees, the point nearest the sensor in xy (one per bin that holds any; in bearing
+// order). Points over the vehicle (roof, bonnet, through the glass) and its far side lie behind
+// the near faces at the same bearing and drop out. bin_deg <= 0 returns the points.
+PointsXY OutlinePoints(const PointsXY& points, const Eigen::Vector2d& sensor, double bin_deg);
+
+// What the L-shape methods fit: the heading by FitLShape on OutlinePoints (LShapeParams::
+// outline_bin_deg; on every point when it is 0 or the outline has fewer than 3 points), the
+// rectangle at that heading holding every point. `points` must not be empty.
+LShapeFit FitLShapeSeenFrom(const PointsXY& points, const Eigen::Vector2d& sensor, const LShapeParams& params);
+
+// What CorrectSize did (SizePriorParams says the rule).
+struct SizeCorrection {
+  int vehicle_class = -1;      // index into SizePriorParams::classes; -1 when no class admits the box
+  bool corrected = false;      // false: the axes could not be told apart, the box is unchanged
+  bool turned = false;         // the length is the fitted box's shorter side: yaw turned by 90 degrees
+  Pose2 pose;                  // yaw along the length, in (-pi/2, pi/2]
+  double length = 0.0, width = 0.0;  // [m]
+};
+
+// The size prior of `lshape-corrected` applied to a fitted box (centre and yaw along `length`,
+// `width` across) seen from `sensor`.
+SizeCorrection CorrectSize(const Pose2& pose, double length, double width, const Eigen::Vector2d& sensor,
+                           const SizePriorParams& params);
 
 // Method `lshape`: FitLShape on the valid points, not voxelised (every return counts, as the
 // paper scores laser points). Deterministic; the generator is not used.
@@ -44,8 +71,28 @@ class LShapeEstimator final : public PoseEstimator {
   EstimatorParams params_;
 };
 
+// Method `lshape-corrected`: FitLShape as `lshape`, then CorrectSize from the cluster's sensor
+// origin. Deterministic; the generator is not used.
+class CorrectedLShapeEstimator final : public PoseEstimator {
+ public:
+  // Throws std::invalid_argument with Validate()'s message for invalid params.
+  explicit CorrectedLShapeEstimator(const EstimatorParams& params);
+
+  std::string name() const override { return "lshape-corrected"; }
+  bool reads_range_image() const override { return false; }
+  const EstimatorParams& params() const { return params_; }
+
+ protected:
+  PoseEstimate DoEstimate(const Cluster& cluster, Rng& rng) const override;
+
+ private:
+  EstimatorParams params_;
+};
+
 // Method `minarea`: the LFM paper's Algorithm 1, line 1 alone (MinAreaRectPose, OpenCV's rotating
 // calipers) on the valid, not voxelised points: the baseline the Scaling Series starts from.
+// Like the L-shape methods it calls the rectangle's longer side the length (PoseEstimate::length)
+// and gives the yaw along it.
 class MinAreaEstimator final : public PoseEstimator {
  public:
   // Throws std::invalid_argument with Validate()'s message for invalid params.

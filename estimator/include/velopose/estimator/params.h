@@ -109,17 +109,75 @@ struct PetrovskayaParams {
 // Search-based L-shape fitting (method `lshape`): X. Zhang, W. Xu, C. Dong, J. Dolan,
 // "Efficient L-Shape Fitting for Vehicle Detection Using Laser Scanners", IEEE IV 2017,
 // Algorithm 1-4: the heading is swept over [0, pi/2), each candidate scored by a criterion on
-// the points projected onto the two edge directions, the best one's rectangle fitted.
+// the points projected onto the ground plane and the two edge directions, the best one's
+// rectangle fitted; then (beyond the paper) a golden-section refinement between the best
+// heading's neighbours of the sweep.
 struct LShapeParams {
   enum class Criterion {
-    kVariance,   // Algorithm 4 (the paper's best): minus the variances of the distances to the
-                 // nearer edge, each point assigned to the edge it is closer to
+    kVariance,   // Algorithm 4, the one Zhang et al. recommend (the best of the three in their
+                 // experiments): minus the variances of the distances to the nearer edge, each
+                 // point assigned to the edge it is closer to
     kArea,       // Algorithm 2: minus the bounding rectangle's area
     kCloseness,  // Algorithm 3: sum over points of 1 / max(distance to nearer edge, d0)
   };
   Criterion criterion = Criterion::kVariance;
+  // Which of an axis's two parallel edges a point's distance is taken to (closeness, variance):
+  //  kPerPoint (default) the nearer one for each point, as the public implementations do
+  //            (PythonRobotics' rectangle_fitting.py, Autoware's shape_estimation): points
+  //            over the box (roofs, bonnets) near its far edge then count as close to it;
+  //  kPerAxis  the one nearer the points as a whole (Algorithms 3 and 4 as printed: argmin of
+  //            the L2 norm of the distance vector), the same edge for every point.
+  enum class Edges { kPerPoint, kPerAxis };
+  Edges edges = Edges::kPerPoint;
   double angle_step_deg = 1.0;  // [deg], the sweep's step (Zhang et al.: delta = 1 degree)
   double closeness_d0 = 0.01;   // [m], the closeness criterion's floor d0 (Zhang et al.: 0.01 m)
+  // After the sweep, a golden-section search for the criterion's maximum within one step either
+  // side of the sweep's best heading, down to refine_tolerance_deg [deg] (about 12 more
+  // headings at the defaults); the best heading scored anywhere is kept. false = the sweep
+  // alone, the paper's and the public implementations' resolution.
+  bool refine = true;
+  double refine_tolerance_deg = 0.01;
+  // [deg], Zhang et al. fit a 2D laser scan, one return per bearing on the vehicle's outline; a
+  // 3D scan's cluster also holds its roof, bonnet, glass and far-side returns, all inside the
+  // outline in the ground projection. The heading is fitted to the nearest point per bearing bin
+  // of this width (OutlinePoints); the rectangle then holds every point. 0 = every point.
+  double outline_bin_deg = 0.1;
+  // An outline of fewer points than this (a far or end-on car: 30-40 points in all) holds too
+  // little of the vehicle to fit; then every point is fitted, the roof's depth included. In
+  // [3, 1e6].
+  int outline_min_points = 40;
+
+  bool Validate(std::string* error) const;
+};
+
+// A vehicle class's plausible footprint for method `lshape-corrected` [m].
+struct SizePriorClass {
+  std::string name;
+  double min_length, max_length, default_length;
+  double min_width, max_width, default_width;
+};
+
+// Method `lshape-corrected`: the L-shape fit, then a size prior per vehicle class in the manner
+// of Autoware's shape_estimation corrector (our own rule; docs/estimator.md). An L-shape fit
+// sizes the box by the points it sees, so a car seen end-on or far away gives a box of about
+// its width by a few centimetres, whose longer side (the face seen) `lshape` calls the length:
+// turned across. The correction:
+//  1. the class is the first of `classes` whose maxima admit the fitted box (longer side within
+//     max_length, shorter within max_width);
+//  2. a side within the class's length band, the other within its width maximum, is the length;
+//     with both sides within the width maximum (no side as long as a length: the vehicle seen
+//     by its end, or by a corner from far) the length is the axis more along the line of sight,
+//     behind the face seen; otherwise (a side between the bands) the fit is left as it is;
+//  3. a side shorter than its role's default grows to the default, away from the sensor (the
+//     side with the points stays where it is), and the yaw is along the length.
+// Bands are inclusive; each class needs 0 < min <= default <= max and its width maximum below
+// its length minimum. Defaults: the bands of Autoware's CarCorrector, TruckCorrector and
+// BusCorrector (car 1.2-2.5 x 3.0-5.8 m), default sizes the bands' middles (Autoware's, and its
+// 7 m bus).
+struct SizePriorParams {
+  std::vector<SizePriorClass> classes{{"car", 3.0, 5.8, 4.4, 1.2, 2.5, 1.85},
+                                      {"truck", 4.0, 7.9, 5.95, 1.5, 3.2, 2.35},
+                                      {"bus", 5.0, 17.0, 7.0, 2.0, 3.2, 2.6}};
 
   bool Validate(std::string* error) const;
 };
@@ -245,6 +303,7 @@ struct EstimatorParams {
   // every method that uses them).
   PetrovskayaParams petrovskaya;
   LShapeParams lshape;
+  SizePriorParams size_prior;    // lshape-corrected
   SizeClassParams size_classes;  // lfm-sized
   FlipCheckParams flip_check;     // lfm, lfm-sized, lfm-given-size
   SeeThroughParams see_through;   // the same

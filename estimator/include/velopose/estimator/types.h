@@ -13,7 +13,8 @@ namespace velopose::estimator {
 
 // A vehicle pose in the sensor frame's xy plane (design.md: x forward, y left, z up).
 // (x, y) is the box's geometric centre in metres; yaw is counter-clockwise from +x in radians.
-// A rectangle cannot tell its front from its back, so estimators return yaw in (-pi/2, pi/2].
+// A rectangle cannot tell its front from its back, so estimators return yaw in (-pi/2, pi/2]
+// (unless PoseEstimate::has_heading).
 struct Pose2 {
   double x = 0.0;
   double y = 0.0;
@@ -80,6 +81,10 @@ struct PoseEstimate {
   bool has_size = false;
   double length = 0.0;              // [m], along yaw
   double width = 0.0;               // [m]
+  // Whether pose.yaw is a heading (the vehicle's front known: a tracker's, a plugin's), in
+  // (-pi, pi]; the evaluation then also tells a box turned end for end (near 180 degrees) apart.
+  // False for every built-in method: a rectangle's yaw is in (-pi/2, pi/2].
+  bool has_heading = false;
   double seconds = 0.0;             // wall time of the estimate (PoseEstimator::Estimate)
   bool ok() const { return status == Status::kOk; }
 };
@@ -90,5 +95,7 @@ double WrapHalfPi(double angle);
 double WrapPi(double angle);
 // Orientation difference modulo pi, in [0, pi/2] (design.md: how orientation error is measured).
 double OrientationError(double yaw_a, double yaw_b);
+// Heading difference modulo 2 pi, in [0, pi].
+double HeadingError(double yaw_a, double yaw_b);
 
 }  // namespace velopose::estimator

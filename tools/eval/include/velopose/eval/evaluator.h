@@ -20,7 +20,7 @@ namespace velopose::eval {
 
 struct EvaluatorParams {
   // Built-in names (estimator::EstimatorNames) or exec:PROGRAM.
-  std::vector<std::string> methods{"lfm", "lfm-sized", "lfm-given-size", "petrovskaya", "lshape", "minarea"};
+  std::vector<std::string> methods{"lfm", "lfm-sized", "lfm-given-size", "petrovskaya", "lshape", "minarea", "lshape-corrected"};
   int min_points = 10;  // vehicles with fewer points in their cluster are not estimated
   double exec_timeout = 10.0;  // [s], per answer of an exec:PROGRAM method (exec_estimator.h)
   estimator::EstimatorParams estimator;

@@ -27,7 +27,15 @@ struct EstimateRecord {
   // Filled by ScoreRecord: NaN unless the estimate is ok.
   double position_error = 0;     // [m], distance between box centres
   double orientation_error = 0;  // [rad], modulo pi, in [0, pi/2]
+  // [rad], modulo 2 pi, in [0, pi], when the estimate has a heading (PoseEstimate::has_heading);
+  // NaN otherwise.
+  double heading_error = 0;
 };
+
+// The orientation errors told apart [deg]: near 0 is under kNearDeg, near 90 (an axis swap: the
+// length put along the width) within kNearDeg of 90, near 180 (a heading turned end for end)
+// within kNearDeg of 180.
+constexpr double kNearDeg = 10.0;
 
 // Sets the errors of `r` from its estimate and truth.
 void ScoreRecord(EstimateRecord* r);
@@ -43,6 +51,14 @@ struct MetricSet {
   double orientation_error_mean = 0, orientation_error_var = 0, orientation_error_median = 0,
          orientation_error_p95 = 0;
   double orientation_under_5deg = 0;  // share of ok estimates with orientation error < 5 degrees
+  // Shares of the ok estimates by orientation error modulo pi: near 0 (< 10 degrees), near 90
+  // (> 80 degrees: the axes swapped) and the rest; they add up to 1 (0 each without estimates).
+  double orientation_near_0 = 0, orientation_near_90 = 0, orientation_other = 0;
+  // The same by heading error modulo 2 pi, over the ok estimates that have a heading: near 0
+  // (< 10), near 90 (80-100), near 180 (> 170 degrees: turned end for end) and the rest. NaN when
+  // none has a heading (every built-in method: a rectangle's yaw is modulo pi).
+  std::size_t with_heading = 0;
+  double heading_near_0 = 0, heading_near_90 = 0, heading_near_180 = 0, heading_other = 0;
   // Share of all estimates asked for (failures count against it) within 0.5 m and 10 degrees.
   double within_0p5m_10deg = 0;
   // [ms] over the estimates whose time was measured; NaN when none was (evaluate --no-timing).

@@ -40,7 +40,12 @@ void WriteObjectsCsv(const std::string& path, const std::vector<EstimateRecord>&
 // The Table-I-style table (Markdown), our figures beside the paper's.
 std::string TableMarkdown(const std::map<std::string, MethodSummary>& summary, const std::vector<std::string>& methods);
 
-// report.md: the table, the splits by range, occlusion and type, the plots, and `extra`
+// The orientation errors told apart (near 0, near 90, the rest; near 180 for methods with a
+// heading), overall and by range (Markdown).
+std::string OrientationSplitTable(const std::map<std::string, MethodSummary>& summary,
+                                  const std::vector<std::string>& methods);
+
+// report.md: the table, the orientation split, the splits by range, occlusion and type, the plots, and `extra`
 // Markdown (e.g. links to renders of the worst estimates).
 void WriteReport(const std::string& path, const std::string& title, const std::map<std::string, MethodSummary>& summary,
                  const std::vector<std::string>& methods, const nlohmann::json& run, const std::string& extra);
