@@ -69,6 +69,46 @@ TEST(Metrics, MatchHandComputedValues) {
   EXPECT_TRUE(j["methods"]["lfm"]["by_occlusion"].contains("visible"));
 }
 
+// The orientation errors told apart: near 0 (< 10 degrees), near 90 (> 80: an axis swap), the
+// rest; and, for estimates with a heading, near 0, 90, 180 of the heading error modulo 2 pi.
+TEST(Metrics, OrientationErrorsAreToldApart) {
+  std::vector<EstimateRecord> rs = {
+      Record("box", 5, false, "car", 0, 2 * kDeg),     Record("box", 5, false, "car", 0, 9.9 * kDeg),
+      Record("box", 5, false, "car", 0, 88 * kDeg),    Record("box", 5, false, "car", 0, -85 * kDeg),
+      Record("box", 5, false, "car", 0, 30 * kDeg),    Record("box", 5, false, "car", 0, 178 * kDeg),  // 2 deg mod pi
+      Record("box", 5, false, "car", 0, 0, estimator::Status::kError),
+  };
+  MetricSet m = Summarize(rs).at("box").overall;
+  EXPECT_NEAR(m.orientation_near_0, 3.0 / 6, 1e-12);
+  EXPECT_NEAR(m.orientation_near_90, 2.0 / 6, 1e-12);
+  EXPECT_NEAR(m.orientation_other, 1.0 / 6, 1e-12);
+  EXPECT_EQ(m.with_heading, 0u);
+  EXPECT_TRUE(std::isnan(m.heading_near_180));
+  nlohmann::json j = ToJson(m);
+  EXPECT_NEAR(j["orientation_split"]["near_90"].get<double>(), 2.0 / 6, 1e-12);
+  EXPECT_TRUE(j["heading_split"]["near_180"].is_null());
+  // With headings: 178 degrees is a box turned end for end, 92 an axis swap, 2 and -3 near 0.
+  std::vector<EstimateRecord> hs;
+  for (double dyaw : {2.0, -3.0, 92.0, 178.0, -175.0, 45.0}) {
+    EstimateRecord r = Record("tracker", 5, false, "car", 0, 0);
+    r.estimate.has_heading = true;
+    r.estimate.pose.yaw = estimator::WrapPi(r.truth.yaw + dyaw * kDeg);
+    ScoreRecord(&r);
+    hs.push_back(r);
+  }
+  m = Summarize(hs).at("tracker").overall;
+  EXPECT_EQ(m.with_heading, 6u);
+  EXPECT_NEAR(m.heading_near_0, 2.0 / 6, 1e-12);
+  EXPECT_NEAR(m.heading_near_90, 1.0 / 6, 1e-12);
+  EXPECT_NEAR(m.heading_near_180, 2.0 / 6, 1e-12);
+  EXPECT_NEAR(m.heading_other, 1.0 / 6, 1e-12);
+  EXPECT_NEAR(m.orientation_near_0, 4.0 / 6, 1e-12);  // modulo pi the 178 and -175 are near 0
+  // The record round-trips its heading flag (evaluate --resume).
+  const EstimateRecord back = RecordFromJson(RecordToJson(hs[3]));
+  EXPECT_TRUE(back.estimate.has_heading);
+  EXPECT_NEAR(back.heading_error, 178 * kDeg, 1e-9);
+}
+
 // A flat ground 1.73 m below the sensor, sampled on rings, and two boxes' points.
 sim::Scan SyntheticScan(bool split_second) {
   sim::Scan scan;

@@ -321,6 +321,33 @@ TEST_F(Evaluate, CrowdedCrossroadsOccludedVehicles) {
   EXPECT_GE(within["lfm"], 0.50 * asked["lfm"]);
 }
 
+// The crossroads main job (200 scans, clusters), the L-shape rivals only: beyond 40 m, where most
+// vehicles are seen end-on along the approach roads, lshape puts the long side along the face it
+// sees (the axis swap the orientation split names); the size prior of lshape-corrected turns
+// them back (docs/results.md, "crossroads: the main job"). Measured: 40+ m, 723 estimates,
+// lshape 7.9 % under 5 degrees (92.1 % near 90), lshape-corrected 95.9 %.
+TEST_F(Evaluate, CrossroadsFarVehiclesLShapeCorrectedAlongTheirLength) {
+  const fs::path out = dir_ / "xr";
+  const Result r = Velopose("evaluate " + Scenario("crossroads") + " --out " + out.string() +
+                            " --segmentation clusters --methods lshape,lshape-corrected --no-timing");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json s = Summary(out);
+  const nlohmann::json& far = s["methods"]["lshape-corrected"]["by_range"]["40+"];
+  const nlohmann::json& far_plain = s["methods"]["lshape"]["by_range"]["40+"];
+  EXPECT_GT(far["ok"].get<int>(), 500);
+  EXPECT_GE(far["orientation_under_5deg"].get<double>(), 0.90);
+  EXPECT_LE(far_plain["orientation_under_5deg"].get<double>(), 0.2);
+  EXPECT_GE(far_plain["orientation_split"]["near_90"].get<double>(), 0.8);
+  for (const char* m : {"lshape", "lshape-corrected"}) {
+    const nlohmann::json& split = s["methods"][m]["orientation_split"];
+    EXPECT_NEAR(split["near_0"].get<double>() + split["near_90"].get<double>() + split["other"].get<double>(), 1.0,
+                1e-9);
+    EXPECT_EQ(s["methods"][m]["heading_split"]["estimates"].get<int>(), 0) << m;  // a rectangle's yaw: modulo pi
+    EXPECT_TRUE(s["methods"][m]["heading_split"]["near_180"].is_null()) << m;
+  }
+  EXPECT_NE(Slurp(out / "report.md").find("## Orientation errors told apart"), std::string::npos);
+}
+
 // Real scans: the two KITTI frames in ../shared/data/kitti (skipped where that folder is absent).
 TEST_F(Evaluate, KittiFramesAreEstimated) {
   const fs::path root = fs::path(VELOPOSE_SOURCE_DIR) / ".." / "shared" / "data" / "kitti" / "training";

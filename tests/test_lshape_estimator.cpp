@@ -513,9 +513,9 @@ TEST(LShapeEstimator, OutlineKeepsTheNearFacesOnly) {
     pts.y.push_back(static_cast<float>(y));
     pts.weight.push_back(1.0f);
   };
-  // A 4 x 2 m box with corners (20, -1) .. (24, 1) seen from the origin: the near face x = 20
-  // and, past its corner... only x = 20 faces the sensor (y from -1 to 1); points inside behind it.
-  for (int i = 0; i <= 40; ++i) add(20.0, -1.0 + 0.05 * i);
+  // A 4 x 2 m box with corners (20, -1) .. (24, 1) seen from the origin: only its face x = 20
+  // faces the sensor (y from -1 to 1); the points over its top lie behind that face.
+  for (int i = 0; i <= 100; ++i) add(20.0, -1.0 + 0.02 * i);  // 0.057 degrees apart: every bin holds one
   for (int i = 0; i < 200; ++i) add(20.5 + 0.0175 * i, -0.9 + 0.009 * i);  // over the top, behind the face
   const PointsXY outline = OutlinePoints(pts, Eigen::Vector2d(0, 0), 0.1);
   ASSERT_GT(outline.size(), 20u);
@@ -558,12 +558,21 @@ TEST(LShapeCorrected, SizePriorCases) {
   c = CorrectSize({25.0, 3.0, std::atan2(3.0, 25.0) + M_PI_2}, 2.07, 0.94, sensor, prior);
   EXPECT_TRUE(c.turned);
   EXPECT_LT(OrientationError(c.pose.yaw, std::atan2(3.0, 25.0)), 1e-9);
-  // A side between the car's bands (2.5-3.0 m): the fit stands.
-  c = CorrectSize({10.0, 10.0, 0.7}, 2.8, 0.3, sensor, prior);
+  // A side between the car's bands (2.5-3.0 m): with only the car class, the fit stands.
+  SizePriorParams cars_only;
+  cars_only.classes.resize(1);
+  c = CorrectSize({10.0, 10.0, 0.7}, 2.8, 0.3, sensor, cars_only);
   EXPECT_EQ(c.vehicle_class, 0);
   EXPECT_FALSE(c.corrected);
   EXPECT_DOUBLE_EQ(c.pose.yaw, 0.7);
   EXPECT_DOUBLE_EQ(c.length, 2.8);
+  // With every class, the next class that tells decides: a bus's 2.55 m rear, square to the line
+  // of sight at 50 m, is no car's width but a truck's, whose length lies along the line of sight.
+  c = CorrectSize({50.0, 0.0, M_PI_2}, 2.55, 0.2, sensor, prior);
+  EXPECT_EQ(c.vehicle_class, 1);
+  EXPECT_TRUE(c.turned);
+  EXPECT_LT(OrientationError(c.pose.yaw, 0.0), 1e-9);
+  EXPECT_DOUBLE_EQ(c.length, 5.95);
   // A bus's 12 m side: no car nor truck admits it.
   c = CorrectSize({0.0, -40.0, 0.1}, 12.0, 0.3, sensor, prior);
   EXPECT_EQ(c.vehicle_class, 2);
@@ -576,8 +585,8 @@ TEST(LShapeCorrected, SizePriorCases) {
   EXPECT_FALSE(c.corrected);
 }
 
-// The synthetic cars seen end-on beyond 40 m, where `lshape` puts the long side along the rear
-// it sees; lshape-corrected turns them the right way.
+// The synthetic cars seen end-on at 40-60 m, where `lshape` often puts the long side along the
+// rear it sees; lshape-corrected turns them the right way.
 TEST(LShapeCorrected, FarEndOnCarsComeOutAlongTheLineOfSight) {
   std::string error;
   const std::unique_ptr<PoseEstimator> plain = CreateEstimator("lshape", EstimatorParams{}, &error);
@@ -606,9 +615,11 @@ TEST(LShapeCorrected, FarEndOnCarsComeOutAlongTheLineOfSight) {
   }
   std::printf("%d end-on views at 40-60 m: under 5 deg lshape %d, lshape-corrected %d\n", views, plain_under5,
               corrected_under5);
+  // Measured: 54 views, lshape 33, lshape-corrected 53. The sparse views' roofs give lshape
+  // some depth to fit; the rest it turns across.
   ASSERT_GT(views, 40);
-  EXPECT_LT(plain_under5, views / 4);
-  EXPECT_GE(corrected_under5, views * 9 / 10);
+  EXPECT_GE(corrected_under5, views * 95 / 100);
+  EXPECT_GE(corrected_under5, plain_under5 + views / 4);
 }
 
 TEST(LShapeEstimator, FactoryAndParameters) {

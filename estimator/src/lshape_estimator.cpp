@@ -397,32 +397,34 @@ SizeCorrection CorrectSize(const Pose2& pose, double length, double width, const
   r.pose = pose;
   r.length = length;
   r.width = width;
-  const double longer = std::max(length, width), shorter = std::min(length, width);
-  for (std::size_t k = 0; k < params.classes.size() && r.vehicle_class < 0; ++k) {
-    const SizePriorClass& c = params.classes[k];
-    if (longer <= c.max_length && shorter <= c.max_width) r.vehicle_class = static_cast<int>(k);
-  }
-  if (r.vehicle_class < 0) return r;
-  const SizePriorClass& c = params.classes[static_cast<std::size_t>(r.vehicle_class)];
   // The axes: u along the fitted yaw (extent `length`), v across it (extent `width`).
   const Eigen::Vector2d u(std::cos(pose.yaw), std::sin(pose.yaw)), v(-u.y(), u.x());
   const Eigen::Vector2d sight = Eigen::Vector2d(pose.x, pose.y) - sensor;
-  auto in_length = [&](double e) { return e >= c.min_length && e <= c.max_length; };
   // The axis more along the line of sight: the depth a box seen from the sensor hides behind the
   // face it shows.
   const bool u_deeper = std::abs(sight.dot(u)) >= std::abs(sight.dot(v));
+  const double longer = std::max(length, width), shorter = std::min(length, width);
   int length_axis = -1;  // 0 = u, 1 = v
-  if (in_length(length) && width <= c.max_width) {
-    length_axis = 0;
-  } else if (in_length(width) && length <= c.max_width) {
-    length_axis = 1;
-  } else if (length <= c.max_width && width <= c.max_width) {
-    // No side is as long as the class's length: the vehicle is seen by its end (or from far, by
-    // a corner), and its length lies along the line of sight, behind the face seen.
-    length_axis = u_deeper ? 0 : 1;
-  } else {
-    return r;  // a side between the class's width and length bands: the fit stands
+  for (std::size_t k = 0; k < params.classes.size() && length_axis < 0; ++k) {
+    const SizePriorClass& c = params.classes[k];
+    if (longer > c.max_length || shorter > c.max_width) continue;  // too large for the class
+    if (r.vehicle_class < 0) r.vehicle_class = static_cast<int>(k);
+    auto in_length = [&](double e) { return e >= c.min_length && e <= c.max_length; };
+    if (in_length(length) && width <= c.max_width) {
+      length_axis = 0;
+    } else if (in_length(width) && length <= c.max_width) {
+      length_axis = 1;
+    } else if (length <= c.max_width && width <= c.max_width) {
+      // No side is as long as the class's length: the vehicle is seen by its end (or from far,
+      // by a corner), and its length lies along the line of sight, behind the face seen.
+      length_axis = u_deeper ? 0 : 1;
+    } else {
+      continue;  // a side between the class's width and length bands: the next class may tell
+    }
+    r.vehicle_class = static_cast<int>(k);
   }
+  if (length_axis < 0) return r;  // no class tells the axes apart: the fit stands
+  const SizePriorClass& c = params.classes[static_cast<std::size_t>(r.vehicle_class)];
   r.corrected = true;
   const Eigen::Vector2d& along = length_axis == 0 ? u : v;
   const Eigen::Vector2d& across = length_axis == 0 ? v : u;

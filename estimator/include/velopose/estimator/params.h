@@ -162,12 +162,13 @@ struct SizePriorClass {
 // sizes the box by the points it sees, so a car seen end-on or far away gives a box of about
 // its width by a few centimetres, whose longer side (the face seen) `lshape` calls the length:
 // turned across. The correction:
-//  1. the class is the first of `classes` whose maxima admit the fitted box (longer side within
-//     max_length, shorter within max_width);
+//  1. the classes are tried in order, each that admits the fitted box (longer side within its
+//     max_length, shorter within its max_width), until one tells the axes apart:
 //  2. a side within the class's length band, the other within its width maximum, is the length;
 //     with both sides within the width maximum (no side as long as a length: the vehicle seen
 //     by its end, or by a corner from far) the length is the axis more along the line of sight,
-//     behind the face seen; otherwise (a side between the bands) the fit is left as it is;
+//     behind the face seen; a side between the bands leaves it to the next class (a bus's
+//     2.55 m rear is no car's width, but a truck's); when no class tells, the fit stands;
 //  3. a side shorter than its role's default grows to the default, away from the sensor (the
 //     side with the points stays where it is), and the yaw is along the length.
 // Bands are inclusive; each class needs 0 < min <= default <= max and its width maximum below
