@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <limits>
 #include <memory>
 #include <ostream>
@@ -622,6 +623,33 @@ TEST(LShapeCorrected, FarEndOnCarsComeOutAlongTheLineOfSight) {
   EXPECT_GE(corrected_under5, plain_under5 + views / 4);
 }
 
+// The speed target, in processor time so that a busy machine does not fail it: an
+// estimate of a 1000-point car (16 m, seen at the corner, as the benchmark's) under 0.5 ms.
+// Measured 0.06 ms of processor time (velopose-bench-estimator: 0.057 ms, docs/results.md).
+TEST(LShapeEstimator, AThousandPointsInUnderHalfAMillisecond) {
+  BoxTarget t;
+  t.pose = {16.0 * std::cos(0.3), 16.0 * std::sin(0.3), 0.9};
+  Rng scan(1000);
+  Cluster c = SyntheticCluster(t, SyntheticScanParams{}, scan);
+  ASSERT_GE(c.points.size(), 1000u);
+  c.points.resize(1000);
+  for (const char* method : {"lshape", "lshape-corrected"}) {
+    std::string error;
+    const std::unique_ptr<PoseEstimator> est = CreateEstimator(method, EstimatorParams{}, &error);
+    ASSERT_TRUE(est) << error;
+    std::vector<double> ms;
+    for (int i = 0; i < 50; ++i) {
+      Rng rng(1);
+      const std::clock_t t0 = std::clock();
+      const PoseEstimate e = est->Estimate(c, rng);
+      ms.push_back(1e3 * static_cast<double>(std::clock() - t0) / CLOCKS_PER_SEC);
+      ASSERT_TRUE(e.ok());
+    }
+    std::printf("%s, 1000 points: median %.3f ms of processor time\n", method, Quantile(ms, 0.5));
+    EXPECT_LT(Quantile(ms, 0.5), 0.5) << method;
+  }
+}
+
 TEST(LShapeEstimator, FactoryAndParameters) {
   std::string error;
   const std::unique_ptr<PoseEstimator> l = CreateEstimator("lshape", EstimatorParams{}, &error);
@@ -640,6 +668,16 @@ TEST(LShapeEstimator, FactoryAndParameters) {
   } catch (const std::invalid_argument& e) {
     EXPECT_STREQ(e.what(), "LShapeParams::angle_step_deg must be in [0.01, 10] (got 0)");
   }
+  p = {};
+  p.lshape.outline_min_points = 2;
+  EXPECT_EQ(CreateEstimator("lshape", p, &error), nullptr);
+  EXPECT_EQ(error, "LShapeParams::outline_min_points must be in [3, 1e6] (got 2)");
+  p = {};
+  p.size_prior.classes[0].max_width = 3.5;  // reaches into the car's length band
+  EXPECT_EQ(CreateEstimator("lshape-corrected", p, &error), nullptr);
+  EXPECT_EQ(error, "SizePriorParams::classes[0].min_length must be above max_width (got 3)");
+  p.size_prior.classes.clear();
+  EXPECT_THROW(CorrectedLShapeEstimator{p}, std::invalid_argument);
   p = {};
   p.min_points = 0;
   EXPECT_THROW(MinAreaEstimator{p}, std::invalid_argument);
