@@ -8,6 +8,7 @@
 
 #include "support/synthetic_cluster.h"
 #include "velopose/eval/evaluator.h"
+#include "velopose/eval/exec_estimator.h"
 #include "velopose/eval/metrics.h"
 #include "velopose/eval/report.h"
 #include "velopose/eval/segmentation.h"
@@ -107,6 +108,19 @@ TEST(Metrics, OrientationErrorsAreToldApart) {
   const EstimateRecord back = RecordFromJson(RecordToJson(hs[3]));
   EXPECT_TRUE(back.estimate.has_heading);
   EXPECT_NEAR(back.heading_error, 178 * kDeg, 1e-9);
+}
+
+// An exec: answer may say its yaw is a heading: kept in (-pi, pi] rather than wrapped modulo pi.
+TEST(ExecAnswer, AHeadingIsKeptWhole) {
+  estimator::PoseEstimate e;
+  ASSERT_TRUE(ParseExecAnswer(R"({"status": "ok", "x": 1, "y": 2, "yaw": 3.0, "heading": true})", &e));
+  EXPECT_TRUE(e.has_heading);
+  EXPECT_DOUBLE_EQ(e.pose.yaw, 3.0);
+  ASSERT_TRUE(ParseExecAnswer(R"({"status": "ok", "x": 1, "y": 2, "yaw": 3.0})", &e));
+  EXPECT_FALSE(e.has_heading);
+  EXPECT_NEAR(e.pose.yaw, 3.0 - M_PI, 1e-12);
+  EXPECT_FALSE(ParseExecAnswer(R"({"status": "ok", "x": 1, "y": 2, "yaw": 3.0, "heading": 1})", &e));
+  EXPECT_NE(e.reason.find("\"heading\" must be true or false"), std::string::npos) << e.reason;
 }
 
 // A flat ground 1.73 m below the sensor, sampled on rings, and two boxes' points.

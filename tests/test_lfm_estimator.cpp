@@ -225,7 +225,7 @@ TEST(LfmEstimator, InvalidParametersNameTheField) {
   EXPECT_EQ(CreateEstimator("lfm", p, &error), nullptr);
   EXPECT_EQ(error, "LikelihoodFieldParams::c_outside must be < 0 (got 0.5)");
   EXPECT_EQ(CreateEstimator("nope", EstimatorParams{}, &error), nullptr);
-  EXPECT_EQ(error, "unknown method 'nope' (known: lfm lfm-sized lfm-given-size petrovskaya lshape minarea pca)");
+  EXPECT_EQ(error, "unknown method 'nope' (known: lfm lfm-sized lfm-given-size petrovskaya lshape lshape-corrected minarea pca)");
 }
 
 TEST(LfmEstimator, MinAreaRectYawFollowsTheLongerSide) {
