@@ -119,7 +119,7 @@ struct EdgeDistances {
 };
 
 // The distances of a point to the nearer of each axis's two parallel edges, chosen point by
-// point: D1 = min(C1 - c1min, c1max - C1), D2 likewise (PointEdges::kPerPoint).
+// point: D1 = min(C1 - c1min, c1max - C1), D2 likewise (LShapeParams::Edges::kPerPoint).
 struct NearestEdgeDistances {
   float c, s, min1, max1, min2, max2;
   NearestEdgeDistances(float c_, float s_, const Spans& sp)
@@ -262,12 +262,11 @@ LShapeFit FitLShape(const PointsXY& points, const LShapeParams& params) {
   const std::size_t sweep = NumAngles(params.angle_step_deg);
   double best = -std::numeric_limits<double>::infinity(), best_theta = 0.0;
   // Algorithm 1: theta* = argmax Q over the sweep; the first of equal scores wins (deterministic).
-  std::vector<double> q(sweep);
   for (std::size_t k = 0; k < sweep; ++k) {
     const double theta = static_cast<double>(k) * step;
-    q[k] = Criterion(x, y, n, theta, params);
-    if (q[k] > best) {
-      best = q[k];
+    const double q = Criterion(x, y, n, theta, params);
+    if (q > best) {
+      best = q;
       best_theta = theta;
     }
   }

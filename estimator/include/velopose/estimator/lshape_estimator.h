@@ -17,7 +17,7 @@ struct LShapeFit {
   Pose2 pose;                // rectangle centre, yaw along the longer side in (-pi/2, pi/2]
   double length = 0.0;       // [m], the longer side
   double width = 0.0;        // [m], the shorter side (0 for collinear points)
-  double theta = 0.0;        // [rad], the best heading of the sweep, in [0, pi/2)
+  double theta = 0.0;        // [rad], the best heading (of the sweep and its refinement), in [0, pi/2)
   double score = 0.0;        // the criterion's value at theta (larger is better)
   std::size_t angles = 0;    // headings scored
 };
@@ -41,7 +41,9 @@ LShapeFit FitLShapeSeenFrom(const PointsXY& points, const Eigen::Vector2d& senso
 
 // What CorrectSize did (SizePriorParams says the rule).
 struct SizeCorrection {
-  int vehicle_class = -1;      // index into SizePriorParams::classes; -1 when no class admits the box
+  // Index into SizePriorParams::classes: the class that told the axes apart, else the first that
+  // admits the box; -1 when none admits it.
+  int vehicle_class = -1;
   bool corrected = false;      // false: the axes could not be told apart, the box is unchanged
   bool turned = false;         // the length is the fitted box's shorter side: yaw turned by 90 degrees
   Pose2 pose;                  // yaw along the length, in (-pi/2, pi/2]
@@ -53,8 +55,9 @@ struct SizeCorrection {
 SizeCorrection CorrectSize(const Pose2& pose, double length, double width, const Eigen::Vector2d& sensor,
                            const SizePriorParams& params);
 
-// Method `lshape`: FitLShape on the valid points, not voxelised (every return counts, as the
-// paper scores laser points). Deterministic; the generator is not used.
+// Method `lshape`: FitLShapeSeenFrom on the valid points, not voxelised (every return counts, as
+// the paper scores laser points), from the cluster's sensor origin. Deterministic; the generator
+// is not used.
 class LShapeEstimator final : public PoseEstimator {
  public:
   // Throws std::invalid_argument with Validate()'s message for invalid params.
