@@ -240,6 +240,33 @@ TEST(EstimatorParamsYaml, TheRivalsSectionsReportUnknownKeys) {
   EXPECT_EQ(ErrorOf(path), path + ":1: key 'flipcheck': unknown section");
 }
 
+// lshape-corrected's size prior: a list of classes, every key required, validated as a whole.
+TEST(EstimatorParamsYaml, TheSizePriorClassesAreReadAndChecked) {
+  std::string path = WriteTemp("t_prior.yaml",
+                               "lshape: {edges: per_axis, outline_min_points: 25}\n"
+                               "size_prior:\n  classes:\n"
+                               "    - {name: car, min_length: 3.2, max_length: 5.0, default_length: 4.5, min_width: 1.5,"
+                               " max_width: 2.1, default_width: 1.8}\n");
+  const estimator::EstimatorParams p = LoadEstimatorParams(path);
+  EXPECT_EQ(p.lshape.edges, estimator::LShapeParams::Edges::kPerAxis);
+  EXPECT_EQ(p.lshape.outline_min_points, 25);
+  ASSERT_EQ(p.size_prior.classes.size(), 1u);
+  EXPECT_EQ(p.size_prior.classes[0].name, "car");
+  EXPECT_DOUBLE_EQ(p.size_prior.classes[0].default_length, 4.5);
+  EXPECT_DOUBLE_EQ(p.size_prior.classes[0].max_width, 2.1);
+  const std::string shape = "{name, min_length, max_length, default_length, min_width, max_width, default_width}";
+  path = WriteTemp("t_prior_missing.yaml",
+                   "size_prior:\n  classes:\n    - {name: car, min_length: 3, max_length: 5.8, default_length: 4.4,"
+                   " min_width: 1.2, max_width: 2.5}\n");
+  EXPECT_EQ(ErrorOf(path),
+            path + ":3: key 'size_prior.classes[0].default_width': missing: a size-prior class is " + shape);
+  path = WriteTemp("t_prior_bad.yaml",
+                   "size_prior:\n  classes:\n    - {name: car, min_length: 3, max_length: 5.8, default_length: 6,"
+                   " min_width: 1.2, max_width: 2.5, default_width: 1.85}\n");
+  EXPECT_EQ(ErrorOf(path),
+            path + ": SizePriorParams::classes[0].default_length must be in [min_length, max_length] (got 6)");
+}
+
 TEST(EstimatorParamsYaml, TheRivalsSectionsReportWrongTypes) {
   const std::string type = "expected a value of the field's type, got ";
   std::string path = WriteTemp("t_criterion.yaml", "lshape: {criterion: diagonal}\n");
