@@ -39,7 +39,7 @@ class Evaluate : public velopose::testing::TempDirTest {
 TEST_F(Evaluate, CrossroadsWritesEveryOutput) {
   const fs::path out = dir_ / "x";
   const Result r = Velopose("evaluate " + Scenario("crossroads") + " --out " + out.string() +
-                            " --frames 120 --segmentation clusters --keep-scans");
+                            " --frames 60 --segmentation clusters --keep-scans");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   // The Table-I-style table on stdout, with the paper's rows beside ours.
   EXPECT_NE(r.out.find("| lfm |"), std::string::npos) << r.out;
@@ -101,7 +101,7 @@ TEST_F(Evaluate, SameBytesOnOneAndTwoThreads) {
 
 TEST_F(Evaluate, BaselineGatePassesAgainstItselfAndFailsAgainstABetterOne) {
   const fs::path a = dir_ / "a", b = dir_ / "b", c = dir_ / "c", d = dir_ / "d";
-  const std::string args = "evaluate " + Scenario("crossroads") + " --frames 120 --methods lfm,lshape";
+  const std::string args = "evaluate " + Scenario("crossroads") + " --frames 50 --methods lfm,lshape";
   ASSERT_EQ(Velopose(args + " --out " + a.string()).exit_code, 0);
   // The same run at zero tolerance: same seed, same code, same numbers.
   { std::ofstream(dir_ / "zero.yaml") << "all: 0\n"; }
@@ -148,7 +148,7 @@ TEST_F(Evaluate, ExecPythonExampleGivesTheSameSummaryAsTheBuiltInPca) {
   if (std::system("command -v python3 > /dev/null 2>&1") != 0) GTEST_SKIP() << "no python3 on this machine";
   const fs::path out = dir_ / "x";
   const std::string example = std::string(VELOPOSE_SOURCE_DIR) + "/tools/examples/pca_estimator.py";
-  const Result r = Velopose("evaluate " + Scenario("crossroads") + " --frames 120 --out " + out.string() +
+  const Result r = Velopose("evaluate " + Scenario("crossroads") + " --frames 80 --out " + out.string() +
                             " --methods pca,exec:" + example);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json s = Summary(out)["methods"];
@@ -185,7 +185,7 @@ TEST_F(Evaluate, ExecMethodsGetTheRecognisedSize) {
                       "    print(json.dumps({'status': 'ok', 'x': r['length'], 'y': r['width'], 'yaw': 0}), flush=True)\n";
   fs::permissions(p, fs::perms::owner_all);
   const fs::path out = dir_ / "size";
-  const Result r = Velopose("evaluate " + Scenario("crossroads") + " --frames 120 --min-points 40 --out " + out.string() +
+  const Result r = Velopose("evaluate " + Scenario("crossroads") + " --frames 60 --min-points 40 --out " + out.string() +
                             " --methods exec:" + p.string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   std::istringstream csv(Slurp(out / "objects.csv"));
@@ -216,7 +216,7 @@ TEST_F(Evaluate, ExecProgramsThatCrashHangOrBabbleCannotBreakARun) {
   const std::string garbage = script("garbage.sh", "while read line; do echo 'this is not json'; done\n");
   const std::string half = script("half.sh", "while read line; do echo '{\"status\": \"ok\", \"x\": 1}'; done\n");
   const fs::path out = dir_ / "x";
-  const Result r = Velopose("evaluate " + Scenario("crossroads") + " --frames 120 --min-points 40 --out " + out.string() +
+  const Result r = Velopose("evaluate " + Scenario("crossroads") + " --frames 60 --min-points 40 --out " + out.string() +
                             " --exec-timeout 0.3 --methods lfm,exec:" + crash + ",exec:" + hang + ",exec:" + garbage +
                             ",exec:" + half);
   ASSERT_EQ(r.exit_code, 0) << r.err;

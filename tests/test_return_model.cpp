@@ -209,9 +209,7 @@ TEST(ReturnModel, ScenarioSelectsTheModelAndTheAppearanceByType) {
   fs::create_directories(dir);
   auto write = [&](const std::string& yaml) { std::ofstream(dir / "scenario.yaml") << yaml; };
   write("static_vehicles: [{id: a, pose: [5, 0, 0]}]\n");
-  EXPECT_EQ(io::LoadScenario(dir.string()).return_model, ReturnModelKind::kCalibrated);  // the default
-  write("sensor: {return_model: ideal}\n");
-  EXPECT_EQ(io::LoadScenario(dir.string()).return_model, ReturnModelKind::kIdeal);
+  EXPECT_EQ(io::LoadScenario(dir.string()).return_model, ReturnModelKind::kIdeal);  // the default
   write("sensor: {return_model: calibrated}\n"
         "appearance:\n"
         "  default: {paints: [[0.6, 1], [0.1, 3]]}\n"
@@ -239,15 +237,9 @@ TEST(ReturnModel, ScenarioSelectsTheModelAndTheAppearanceByType) {
   fs::remove_all(dir);
 }
 
-// The scenarios' default (calibrated) returns ground on every ring that meets it within the
-// sensor's range in an open world, as a real S2 does; the ideal rule loses the rings past ~20 m.
-TEST(ReturnModel, EveryRingBelowTheHorizonReturnsGroundInAnOpenSceneByDefault) {
-  const fs::path dir = fs::temp_directory_path() / ("velopose_open_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  std::ofstream(dir / "scenario.yaml") << "frames: 1\n";
-  const io::ScenarioConfig sc = io::LoadScenario(dir.string());
-  fs::remove_all(dir);
-  ASSERT_EQ(sc.return_model, ReturnModelKind::kCalibrated);
+// The calibrated model returns ground on every ring that meets it within the sensor's range in
+// an open world, as a real S2 does; the ideal rule loses the rings past ~20 m.
+TEST(ReturnModel, EveryRingBelowTheHorizonReturnsGroundInAnOpenScene) {
   auto rings_with_ground = [](ReturnModelKind kind, int* expected) {
     Hdl64eParams p;
     p.returns.kind = kind;

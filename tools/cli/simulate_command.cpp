@@ -224,9 +224,9 @@ void AddSimulateCommand(CLI::App& app, Runner* run) {
   cmd->add_option("--seed", o->seed, "Seed of SUMO and of the sensor's noise, 0-2147483647 (default: the scenario's)");
   cmd->add_option("--body", o->body,
                   "shaped, box, or a class (sedan, hatchback, van, truck, bus): every vehicle's body "
-                  "(default: the scenario's appearance.<type>.body, else shaped)");
+                  "(default: the scenario's appearance.<type>.body, else box)");
   cmd->add_option("--return-model", o->return_model,
-                  "ideal or calibrated: the sensor's return model (default: the scenario's sensor.return_model, else calibrated)")
+                  "ideal or calibrated: the sensor's return model (default: the scenario's sensor.return_model, else ideal)")
       ->check(CLI::IsMember({"ideal", "calibrated"}));
   cmd->add_option("--format", o->formats, "Scan formats: pcd, kitti (comma-separated), or none for labels only")
       ->delimiter(',')

@@ -295,7 +295,9 @@ std::vector<std::string> BinStems(const fs::path& dir) {
   std::vector<std::string> stems;
   std::error_code ec;
   for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
-    if (it->path().extension() == ".bin" && !IsDirectory(it->path())) stems.push_back(it->path().stem().string());
+    if (it->path().extension() != ".bin") continue;
+    RequireFile(it->path().string());  // a folder named like a scan is an error naming it
+    stems.push_back(it->path().stem().string());
   }
   if (ec) throw InputError(dir.string() + ": cannot list: " + ec.message());
   std::sort(stems.begin(), stems.end());

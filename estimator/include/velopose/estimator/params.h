@@ -217,7 +217,7 @@ struct SeeThroughParams {
   double margin = 0.02;          // mean point score (c units), as FlipCheckParams::margin
   double height_margin = 0.3;    // [m]
   double range_tolerance = 0.3;  // [m], a return this close to the box counts as on it
-  bool empty_rays = false;       // a firing without a return counts as a ray through the box
+  bool empty_rays = true;        // a firing without a return counts as a ray through the box
 
   bool Validate(std::string* error) const;
 };
