@@ -319,6 +319,41 @@ void WriteReport(const std::string& path, const std::string& title, const std::m
   io::WriteFileAtomically(path, o.str());
 }
 
+bool RunGnuplot(const std::string& dir, const std::string& script_text, const std::vector<std::string>& pngs,
+                std::string* why) {
+  io::WriteFileAtomically((fs::path(dir) / "plots.gp").string(), script_text);
+  if (std::system("command -v gnuplot > /dev/null 2>&1") != 0) {
+    if (why != nullptr) *why = "gnuplot not found (Debian: gnuplot-nox); data and script are in " + dir;
+    return false;
+  }
+  // gnuplot writes its PNGs as it draws: it is given the script with temporary names (on its
+  // stdin), which are renamed into place once it succeeded, so a run killed while it draws
+  // leaves no half-written picture under a final name.
+  const std::string suffix = io::TemporaryName("");  // ".tmp.PID", as every other writer
+  std::string script = script_text;
+  for (const std::string& png : pngs) {
+    const std::string from = "set output '" + png + "'", to = "set output '" + png + suffix + "'";
+    script.replace(script.find(from), from.size(), to);
+  }
+  const std::string log = "gnuplot.log" + suffix;
+  const std::string cmd = "cd " + io::ShellQuote(dir) + " && gnuplot > " + log + " 2>&1";
+  std::FILE* pipe = ::popen(cmd.c_str(), "w");
+  bool ok = pipe != nullptr && std::fwrite(script.data(), 1, script.size(), pipe) == script.size();
+  ok = pipe != nullptr && ::pclose(pipe) == 0 && ok;
+  std::error_code ec;
+  fs::rename(fs::path(dir) / log, fs::path(dir) / "gnuplot.log", ec);
+  for (const std::string& png : pngs) {
+    const fs::path tmp = fs::path(dir) / (png + suffix);
+    if (ok && fs::exists(tmp)) fs::rename(tmp, fs::path(dir) / png, ec);
+    fs::remove(tmp, ec);
+  }
+  if (!ok) {
+    if (why != nullptr) *why = "gnuplot failed (see " + (fs::path(dir) / "gnuplot.log").string() + ")";
+    return false;
+  }
+  return true;
+}
+
 bool WritePlots(const std::string& dir, const std::vector<EstimateRecord>& records,
                 const std::vector<std::string>& methods, std::string* why) {
   fs::create_directories(dir);
@@ -385,38 +420,7 @@ bool WritePlots(const std::string& dir, const std::vector<EstimateRecord>& recor
      << "set xlabel 'range (m)'\nset ylabel 'position error (m)'\n" << plot_all(".dat", 2, "points pt 7 ps 0.4", 4)
      << "\nset ylabel 'orientation error (deg)'\n" << plot_all(".dat", 3, "points pt 7 ps 0.4", 4)
      << "\nunset multiplot\n";
-  io::WriteFileAtomically((fs::path(dir) / "plots.gp").string(), gp.str());
-  if (std::system("command -v gnuplot > /dev/null 2>&1") != 0) {
-    if (why != nullptr) *why = "gnuplot not found (Debian: gnuplot-nox); data and script are in " + dir;
-    return false;
-  }
-  // gnuplot writes its PNGs as it draws: it is given the script with temporary names (on its
-  // stdin), which are renamed into place once it succeeded, so a run killed while it draws
-  // leaves no half-written picture under a final name.
-  const std::string suffix = io::TemporaryName("");  // ".tmp.PID", as every other writer
-  std::string script = gp.str();
-  const std::vector<std::string> pngs = {"errors_by_frame.png", "error_cdf.png", "errors_by_range.png"};
-  for (const std::string& png : pngs) {
-    const std::string from = "set output '" + png + "'", to = "set output '" + png + suffix + "'";
-    script.replace(script.find(from), from.size(), to);
-  }
-  const std::string log = "gnuplot.log" + suffix;
-  const std::string cmd = "cd " + io::ShellQuote(dir) + " && gnuplot > " + log + " 2>&1";
-  std::FILE* pipe = ::popen(cmd.c_str(), "w");
-  bool ok = pipe != nullptr && std::fwrite(script.data(), 1, script.size(), pipe) == script.size();
-  ok = pipe != nullptr && ::pclose(pipe) == 0 && ok;
-  std::error_code ec;
-  fs::rename(fs::path(dir) / log, fs::path(dir) / "gnuplot.log", ec);
-  for (const std::string& png : pngs) {
-    const fs::path tmp = fs::path(dir) / (png + suffix);
-    if (ok && fs::exists(tmp)) fs::rename(tmp, fs::path(dir) / png, ec);
-    fs::remove(tmp, ec);
-  }
-  if (!ok) {
-    if (why != nullptr) *why = "gnuplot failed (see " + (fs::path(dir) / "gnuplot.log").string() + ")";
-    return false;
-  }
-  return true;
+  return RunGnuplot(dir, gp.str(), {"errors_by_frame.png", "error_cdf.png", "errors_by_range.png"}, why);
 }
 
 }  // namespace velopose::eval

@@ -15,6 +15,7 @@
 #include <stdexcept>
 #include <tuple>
 
+#include "velopose/eval/report.h"
 #include "velopose/io/atomic_file.h"
 
 namespace velopose::eval {
@@ -480,36 +481,7 @@ bool WriteTwinPlots(const std::string& dir, const std::vector<TwinCar>& cars, co
      << "     'means.dat' using 2:3:1 with labels offset 1,0.6 left notitle, \\\n"
      << "     x with lines lc rgb 'black' title 'replica = real', \\\n"
      << "     0.65 * x with lines dt 2 lc rgb 'gray' title '+-35 %', 1.35 * x with lines dt 2 lc rgb 'gray' notitle\n";
-  io::WriteFileAtomically((fs::path(dir) / "plots.gp").string(), gp.str());
-  if (std::system("command -v gnuplot > /dev/null 2>&1") != 0) {
-    if (why != nullptr) *why = "gnuplot not found (Debian: gnuplot-nox); data and script are in " + dir;
-    return false;
-  }
-  // The PNGs are drawn under temporary names and renamed once gnuplot succeeded (as evaluate's plots).
-  const std::string suffix = io::TemporaryName("");
-  std::string script = gp.str();
-  const std::vector<std::string> pngs = {"counts.png", "errors.png", "means.png"};
-  for (const std::string& png : pngs) {
-    const std::string from = "set output '" + png + "'", to = "set output '" + png + suffix + "'";
-    script.replace(script.find(from), from.size(), to);
-  }
-  const std::string log = "gnuplot.log" + suffix;
-  const std::string cmd = "cd " + io::ShellQuote(dir) + " && gnuplot > " + log + " 2>&1";
-  std::FILE* pipe = ::popen(cmd.c_str(), "w");
-  bool ok = pipe != nullptr && std::fwrite(script.data(), 1, script.size(), pipe) == script.size();
-  ok = pipe != nullptr && ::pclose(pipe) == 0 && ok;
-  std::error_code ec;
-  fs::rename(fs::path(dir) / log, fs::path(dir) / "gnuplot.log", ec);
-  for (const std::string& png : pngs) {
-    const fs::path tmp = fs::path(dir) / (png + suffix);
-    if (ok && fs::exists(tmp)) fs::rename(tmp, fs::path(dir) / png, ec);
-    fs::remove(tmp, ec);
-  }
-  if (!ok) {
-    if (why != nullptr) *why = "gnuplot failed (see " + (fs::path(dir) / "gnuplot.log").string() + ")";
-    return false;
-  }
-  return true;
+  return RunGnuplot(dir, gp.str(), {"counts.png", "errors.png", "means.png"}, why);
 }
 
 }  // namespace velopose::eval

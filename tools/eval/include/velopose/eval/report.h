@@ -50,6 +50,12 @@ std::string OrientationSplitTable(const std::map<std::string, MethodSummary>& su
 void WriteReport(const std::string& path, const std::string& title, const std::map<std::string, MethodSummary>& summary,
                  const std::vector<std::string>& methods, const nlohmann::json& run, const std::string& extra);
 
+// Writes `script` as DIR/plots.gp and runs gnuplot on it in DIR, each of `pngs` (the script's
+// `set output` names) drawn under a temporary name and renamed once gnuplot succeeded. False with
+// `why` when gnuplot is missing or fails (its log in DIR/gnuplot.log).
+bool RunGnuplot(const std::string& dir, const std::string& script, const std::vector<std::string>& pngs,
+                std::string* why);
+
 // Writes the plots' data and gnuplot script into `dir` and runs gnuplot there: errors against
 // frame index (the paper's Fig. 6), error CDFs, error against range, as PNG. Returns false, with
 // the reason in *why, when gnuplot is missing or fails (the data and script stay for a rerun).
