@@ -1,5 +1,5 @@
 #pragma once
-// Which returns the HDL-64E S2 reports: the received-signal model (issue 9). Pure functions and
+// Which returns the HDL-64E S2 reports: the received-signal model. Pure functions and
 // parameters; the per-ray evaluation in the scanner's loop follows ReceivedSignal and
 // DetectionProbability exactly. docs/sensor.md ("Return model") gives every value's source.
 //
@@ -16,8 +16,8 @@
 namespace velopose::sim {
 
 enum class ReturnModelKind {
-  kIdeal,       // the first-order rule (Hdl64eParams::detection_threshold etc.), bit for bit as before issue 9
-  kCalibrated,  // this model, calibrated on KITTI frames 000002 and 000003
+  kIdeal,       // the first-order rule (Hdl64eParams::detection_threshold etc.)
+  kCalibrated,  // this model, calibrated on the shared KITTI frames (docs/sensor.md)
 };
 
 // "ideal" / "calibrated"; Parse returns false for anything else.
