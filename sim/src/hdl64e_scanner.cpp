@@ -273,9 +273,6 @@ class EmbreeScene {
     rtcReleaseDevice(device_);
   }
 
-  // Places vehicle k (k < count) at `a` at time 0 and `b` at time 1: the unit box scaled to its
-  // box, or its body's mesh (built once per body class and size, shared by every vehicle of that
-  // type) moved rigidly. Returns each vehicle's body (nullptr for a box).
   // A body's mesh in a scene of its own, with its triangles' materials (BodyMaterial values) and
   // its top-view outline (BodyMesh::outline).
   struct Body {
@@ -283,6 +280,10 @@ class EmbreeScene {
     std::vector<std::uint8_t> materials;
     std::vector<std::array<double, 2>> outline;
   };
+
+  // Places vehicle k (k < count) at `a` at time 0 and `b` at time 1: the unit box scaled to its
+  // box, or its body's mesh (built once per body class and size, shared by every vehicle of that
+  // type) moved rigidly. Returns each vehicle's body (nullptr for a box).
   std::vector<const Body*> SetVehicles(const std::vector<std::pair<VehicleBox, PlanarPose>>& vehicles) {
     std::vector<const Body*> bodies(vehicles.size(), nullptr);
     while (instances_.size() < vehicles.size()) {
