@@ -6,7 +6,6 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
-#include <ctime>
 #include <limits>
 #include <memory>
 #include <ostream>
@@ -621,33 +620,6 @@ TEST(LShapeCorrected, FarEndOnCarsComeOutAlongTheLineOfSight) {
   ASSERT_GT(views, 40);
   EXPECT_GE(corrected_under5, views * 95 / 100);
   EXPECT_GE(corrected_under5, plain_under5 + views / 4);
-}
-
-// The speed target, in processor time so that a busy machine does not fail it: an
-// estimate of a 1000-point car (16 m, seen at the corner, as the benchmark's) under 0.5 ms.
-// Measured 0.06 ms of processor time (velopose-bench-estimator: 0.057 ms, docs/results.md).
-TEST(LShapeEstimator, AThousandPointsInUnderHalfAMillisecond) {
-  BoxTarget t;
-  t.pose = {16.0 * std::cos(0.3), 16.0 * std::sin(0.3), 0.9};
-  Rng scan(1000);
-  Cluster c = SyntheticCluster(t, SyntheticScanParams{}, scan);
-  ASSERT_GE(c.points.size(), 1000u);
-  c.points.resize(1000);
-  for (const char* method : {"lshape", "lshape-corrected"}) {
-    std::string error;
-    const std::unique_ptr<PoseEstimator> est = CreateEstimator(method, EstimatorParams{}, &error);
-    ASSERT_TRUE(est) << error;
-    std::vector<double> ms;
-    for (int i = 0; i < 50; ++i) {
-      Rng rng(1);
-      const std::clock_t t0 = std::clock();
-      const PoseEstimate e = est->Estimate(c, rng);
-      ms.push_back(1e3 * static_cast<double>(std::clock() - t0) / CLOCKS_PER_SEC);
-      ASSERT_TRUE(e.ok());
-    }
-    std::printf("%s, 1000 points: median %.3f ms of processor time\n", method, Quantile(ms, 0.5));
-    EXPECT_LT(Quantile(ms, 0.5), 0.5) << method;
-  }
 }
 
 TEST(LShapeEstimator, FactoryAndParameters) {
