@@ -81,7 +81,8 @@ void BM_BareEmbreeLoop(benchmark::State& state) {
 }
 
 BENCHMARK(BM_FullSpin)
-    ->Args({2, 1, 0})->Args({1, 1, 0})->Args({2, 0, 0})->Args({2, 2, 0})->Args({1, 2, 0})->Args({2, 2, 1})->Args({1, 2, 1})
+    ->Args({2, 1, 0})->Args({1, 1, 0})->Args({2, 0, 0})->Args({2, 2, 0})->Args({1, 2, 0})->Args({2, 1, 1})->Args({2, 2, 1})
+    ->Args({1, 2, 1})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_BareEmbreeLoop)->Args({2, 0})->Args({1, 0})->Args({2, 1})->Args({1, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
 
