@@ -79,7 +79,7 @@ if(VELOPOSE_BUILD_BENCHMARKS)
 endif()
 
 # find_package(velopose) from a user's out-of-tree project: install, build against it, run a
-# user-defined, registered method (issue 10).
+# user-defined, registered method.
 # The user's project is built with this build's compiler and flags (sanitizers included).
 add_test(NAME find_package_user_method COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/find_package/run.sh ${PROJECT_BINARY_DIR}
                                                ${CMAKE_CXX_COMPILER} "${CMAKE_CXX_FLAGS}")

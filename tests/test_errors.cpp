@@ -1,4 +1,4 @@
-// Errors a person can act on, and resource limits (issue 8), at the command line: each class of
+// Errors a person can act on, and resource limits, at the command line: each class of
 // bad input is one line on stderr naming the file, the line or key and what was expected, with
 // exit code 2 and no output files; inputs that claim or hold too much are bounded in memory.
 #include <sys/resource.h>

@@ -1,4 +1,4 @@
-// Every method behind the one interface (issue 5): the same synthetic clusters (unoccluded cars
+// Every method behind the one interface: the same synthetic clusters (unoccluded cars
 // at 5-40 m, every heading) through each, each within its own documented tolerance; the
 // occlusion case that separates the paper's method from Petrovskaya's; the bad inputs.
 #include <cmath>
@@ -357,7 +357,7 @@ TEST(Estimators, EveryMethodIsDeterministicForAGivenSeed) {
   }
 }
 
-// Resource limits (issue 8): a cluster of 10 million points. Each method scores at most
+// Resource limits: a cluster of 10 million points. Each method scores at most
 // EstimatorParams::max_points of them (every k-th valid point), so memory and time stay bounded,
 // and the pose is the one the method finds on the car's own points: the thinned points are the
 // same points.

@@ -75,7 +75,7 @@ TEST_F(Evaluate, CrossroadsWritesEveryOutput) {
   EXPECT_EQ(Velopose("evaluate " + Scenario("crossroads") + " --out " + out.string() + " --frames 1").exit_code, 2);
 }
 
-// Determinism (issue 8): the same scenario on 1 and 2 threads, every output file compared byte for
+// Determinism: the same scenario on 1 and 2 threads, every output file compared byte for
 // byte (--no-timing: wall times are measurements, the rest must not move).
 TEST_F(Evaluate, SameBytesOnOneAndTwoThreads) {
   const fs::path a = dir_ / "a", b = dir_ / "b";

@@ -1,4 +1,4 @@
-// Nothing lost (issue 8): `simulate` and `evaluate` killed with SIGKILL at several moments leave
+// Nothing lost: `simulate` and `evaluate` killed with SIGKILL at several moments leave
 // only complete files under their final names, and `--resume` then finishes with the same bytes
 // as a run that was never interrupted.
 #include <signal.h>

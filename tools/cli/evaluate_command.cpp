@@ -311,13 +311,7 @@ int RunEvaluateKitti(const EvaluateKittiOptions& o) {
   const auto t_begin = std::chrono::steady_clock::now();
   try {
     const io::KittiRoot root(o.root);
-    std::vector<io::KittiFrame> frames;
-    if (o.frames.empty()) {
-      frames = root.frames();
-    } else {
-      for (const std::string& name : o.frames) frames.push_back(root.Find(name));
-    }
-    if (frames.empty()) throw io::InputError(o.root + ": no frames in velodyne/");
+    const std::vector<io::KittiFrame> frames = root.Select(o.frames);
     eval::Evaluator evaluator(MakeEvaluatorParams(o.eval));
     const Gate gate = LoadGate(o.eval);
     const fs::path out(o.eval.out);

@@ -401,13 +401,7 @@ int RunReplay(const ReplayOptions& o) {
     eval::Evaluator real_eval(MakeEvaluatorParams(eo)), sim_eval(MakeEvaluatorParams(eo));  // bad methods fail first
     const eval::TwinParams twin_params;
     const io::KittiRoot root(o.root);
-    std::vector<io::KittiFrame> frames;
-    if (o.frames.empty()) {
-      frames = root.frames();
-    } else {
-      for (const std::string& name : o.frames) frames.push_back(root.Find(name));
-    }
-    if (frames.empty()) throw io::InputError(o.root + ": no frames in velodyne/");
+    const std::vector<io::KittiFrame> frames = root.Select(o.frames);
     const sim::Hdl64eCalibration calibration = io::LoadCalibration(o.calibration);
     const fs::path out(o.out);
     // After the options and the root have been checked.

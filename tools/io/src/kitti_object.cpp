@@ -369,6 +369,17 @@ KittiFrame KittiRoot::Find(const std::string& name) const {
                    found[1]->name + "): name it SSSS/FFFFFF");
 }
 
+std::vector<KittiFrame> KittiRoot::Select(const std::vector<std::string>& names) const {
+  std::vector<KittiFrame> out;
+  if (names.empty()) {
+    out = frames_;
+  } else {
+    for (const std::string& name : names) out.push_back(Find(name));
+  }
+  if (out.empty()) throw InputError(root_ + ": no frames in velodyne/");
+  return out;
+}
+
 std::string KittiRoot::VelodynePath(const KittiFrame& frame) const {
   return (fs::path(root_) / "velodyne" / (frame.name + ".bin")).string();
 }

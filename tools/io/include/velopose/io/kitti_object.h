@@ -109,6 +109,9 @@ class KittiRoot {
   // the frame is: a missing one is an InputError naming it); the tracking layout throws InputError for a frame
   // it does not have or a name more than one sequence has.
   KittiFrame Find(const std::string& name) const;
+  // The frames `names` names (Find each), or every frame when it is empty. Throws InputError when
+  // that leaves none.
+  std::vector<KittiFrame> Select(const std::vector<std::string>& names) const;
 
   std::string VelodynePath(const KittiFrame& frame) const;
   // The frame's labels (tracking: its lines of label_02/SSSS.txt, none when it has no line). Throws InputError.
