@@ -106,6 +106,7 @@ void ExpectRivalsEqual(const estimator::EstimatorParams& a, const estimator::Est
     EXPECT_EQ(a.size_classes.classes[i].width, b.size_classes.classes[i].width) << i;
     EXPECT_EQ(a.size_classes.classes[i].min_height, b.size_classes.classes[i].min_height) << i;
     EXPECT_EQ(a.size_classes.classes[i].max_height, b.size_classes.classes[i].max_height) << i;
+    EXPECT_EQ(a.size_classes.classes[i].needs_height, b.size_classes.classes[i].needs_height) << i;
   }
   EXPECT_EQ(a.size_classes.margin, b.size_classes.margin);
   EXPECT_EQ(a.size_classes.height_tolerance, b.size_classes.height_tolerance);
@@ -139,7 +140,7 @@ TEST(EstimatorParamsYaml, RoundTripsTheRivalsSections) {
   p.lshape.closeness_d0 = 0.02;
   // A name the emitter must quote, and values with no short decimal form.
   p.size_classes.classes = {{"car: 4.8 m", 4.8, 1.8, 1.3, 1.8},
-                            {"long", 1.0 / 3.0 + 7, 2.0 / 3.0 + 1, 1.0 / 7.0 + 2, 3.25}};
+                            {"long", 1.0 / 3.0 + 7, 2.0 / 3.0 + 1, 1.0 / 7.0 + 2, 3.25, true}};
   p.size_classes.margin = 0.05;
   p.size_classes.height_tolerance = 0.2;
   p.size_classes.max_elevation_deg = 2.5;
@@ -176,7 +177,8 @@ TEST(EstimatorParamsYaml, ReadsTheRivalsSectionsAsWrittenByHand) {
                                      "  classes:\n"
                                      "    - name: car\n      length: 4.6\n      width: 1.9\n      min_height: 1.3\n"
                                      "      max_height: 1.7\n"
-                                     "    - {name: bus, length: 12, width: 2.55, min_height: 2.6, max_height: 4}\n"
+                                     "    - {name: bus, length: 12, width: 2.55, min_height: 2.6, max_height: 4,"
+                                     " needs_height: true}\n"
                                      "  margin: 0.05\n"
                                      "flip_check: {enabled: false}\n"
                                      "search:\n  # every key commented out\n");
@@ -186,7 +188,7 @@ TEST(EstimatorParamsYaml, ReadsTheRivalsSectionsAsWrittenByHand) {
   EXPECT_EQ(p.petrovskaya.cost_through, 1.2);
   EXPECT_EQ(p.petrovskaya.width, d.petrovskaya.width);  // untouched default
   EXPECT_EQ(p.lshape.criterion, estimator::LShapeParams::Criterion::kArea);
-  ASSERT_EQ(p.size_classes.classes.size(), 2u);  // the list replaces the five defaults
+  ASSERT_EQ(p.size_classes.classes.size(), 2u);  // the list replaces the six defaults
   EXPECT_EQ(p.size_classes.classes[0].name, "car");
   EXPECT_EQ(p.size_classes.classes[0].length, 4.6);
   EXPECT_EQ(p.size_classes.classes[0].width, 1.9);
@@ -195,6 +197,8 @@ TEST(EstimatorParamsYaml, ReadsTheRivalsSectionsAsWrittenByHand) {
   EXPECT_EQ(p.size_classes.classes[1].name, "bus");
   EXPECT_EQ(p.size_classes.classes[1].width, 2.55);
   EXPECT_EQ(p.size_classes.classes[1].min_height, 2.6);
+  EXPECT_FALSE(p.size_classes.classes[0].needs_height);  // optional, false unless given
+  EXPECT_TRUE(p.size_classes.classes[1].needs_height);
   EXPECT_EQ(p.size_classes.margin, 0.05);
   EXPECT_EQ(p.size_classes.height_tolerance, d.size_classes.height_tolerance);
   EXPECT_EQ(p.size_classes.max_elevation_deg, d.size_classes.max_elevation_deg);
@@ -277,7 +281,7 @@ TEST(EstimatorParamsYaml, TheRivalsSectionsReportWrongTypes) {
   EXPECT_EQ(ErrorOf(path), path + ":1: key 'flip_check.enabled': " + type + "'maybe'");
   path = WriteTemp("t_margin.yaml", "size_classes: {margin: [0.1]}\n");
   EXPECT_EQ(ErrorOf(path), path + ":1: key 'size_classes.margin': " + type + "a list");
-  const std::string shape = "{name, length, width, min_height, max_height}";
+  const std::string shape = "{name, length, width, min_height, max_height, optional needs_height}";
   path = WriteTemp("t_no_width.yaml",
                    "size_classes:\n  classes:\n"
                    "    - {name: car, length: 4.8, width: 1.8, min_height: 1.2, max_height: 1.8}\n"
@@ -290,6 +294,10 @@ TEST(EstimatorParamsYaml, TheRivalsSectionsReportWrongTypes) {
                    "size_classes:\n  classes:\n"
                    "    - {name: van, length: 5.5, width: wide, min_height: 1.8, max_height: 2.8}\n");
   EXPECT_EQ(ErrorOf(path), path + ":3: key 'size_classes.classes[0].width': " + type + "'wide'");
+  path = WriteTemp("t_needs_height.yaml",
+                   "size_classes:\n  classes:\n"
+                   "    - {name: van, length: 5.5, width: 2, min_height: 1.8, max_height: 2.8, needs_height: often}\n");
+  EXPECT_EQ(ErrorOf(path), path + ":3: key 'size_classes.classes[0].needs_height': expected true or false, got 'often'");
   path = WriteTemp("t_class_name.yaml",
                    "size_classes:\n  classes:\n    - {name: [a], length: 5, width: 2, min_height: 1, max_height: 2}\n");
   EXPECT_EQ(ErrorOf(path), path + ":3: key 'size_classes.classes[0].name': " + type + "a list");

@@ -413,4 +413,52 @@ TEST_F(Evaluate, KittiTrackingFramesAreEstimated) {
   EXPECT_NE(bad.err.find("no frame '000099'"), std::string::npos) << bad.err;
 }
 
+// The paper's estimator with size classes on real cars (issue contract): every Car and Van with
+// 40+ points of the two object frames and the tracking sequence, scored by evaluate-kitti: the
+// position error mean under 0.25 m, the orientation error mean under 3 degrees, at least 95 %
+// under 5 degrees, none turned by more than 45 degrees. The size errors are in the summary.
+TEST_F(Evaluate, LfmSizedOnRealCarsMeetsTheTargets) {
+  const fs::path shared = fs::path(VELOPOSE_SOURCE_DIR) / ".." / "shared" / "data";
+  const fs::path tracking = shared / "kitti-tracking" / "training", object = shared / "kitti" / "training";
+  if (!fs::exists(tracking) || !fs::exists(object)) GTEST_SKIP() << shared << ": the KITTI frames are not on this machine";
+  double n = 0, position = 0, orientation = 0, under5 = 0, worst = 0;
+  for (const auto& [root, name] : {std::pair{tracking, "t"}, std::pair{object, "o"}}) {
+    const fs::path out = dir_ / name;
+    const Result r = Velopose("evaluate-kitti " + root.string() + " --types Car,Van --min-points 40 --methods "
+                              "lfm-sized,lfm-given-size,lfm --out " + out.string());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const nlohmann::json s = Summary(out)["methods"];
+    const nlohmann::json& m = s["lfm-sized"];
+    const double ok = m["ok"].get<double>();
+    EXPECT_EQ(m["failures"].get<int>(), 0);
+    n += ok;
+    position += ok * m["position_error_mean"].get<double>();
+    orientation += ok * m["orientation_error_mean"].get<double>();
+    under5 += ok * m["orientation_under_5deg"].get<double>();
+    // Every lfm-sized estimate has a size; lfm-given-size's is the label's (to the millimetre);
+    // lfm's is the paper's fixed box, not an estimate.
+    EXPECT_EQ(m["size"]["estimates"].get<double>(), ok);
+    EXPECT_GT(m["size"]["length_error_mean"].get<double>(), 0.0);
+    EXPECT_LT(s["lfm-given-size"]["size"]["length_error_mean"].get<double>(), 1e-3);
+    EXPECT_LT(s["lfm-given-size"]["size"]["width_error_mean"].get<double>(), 1e-3);
+    EXPECT_EQ(s["lfm"]["size"]["estimates"].get<int>(), 0);
+    EXPECT_TRUE(s["lfm"]["size"]["length_error_mean"].is_null());
+    std::ifstream in(out / "objects.csv");
+    std::string line;
+    std::getline(in, line);
+    while (std::getline(in, line)) {
+      std::vector<std::string> f;
+      std::stringstream row(line);
+      for (std::string cell; std::getline(row, cell, ',');) f.push_back(cell);
+      ASSERT_GE(f.size(), 23u) << line;
+      if (f[4] == "lfm-sized") worst = std::max(worst, std::stod(f[22]));  // orientation_error [rad]
+    }
+  }
+  ASSERT_GT(n, 290);  // 300 sightings in the tracking sequence, 2 cars in the object frames
+  EXPECT_LT(position / n, 0.25);
+  EXPECT_LT(orientation / n, 3.0 * M_PI / 180.0);
+  EXPECT_GE(under5 / n, 0.95);
+  EXPECT_LT(worst, 45.0 * M_PI / 180.0);
+}
+
 }  // namespace

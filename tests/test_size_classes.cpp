@@ -3,6 +3,7 @@
 // (64 lasers evenly from -24.8 to +2 degrees), the vehicles the scenarios' types.
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -107,6 +108,26 @@ TEST(SizeClasses, ACarSeenAlongItsSideGetsItsClass) {
   const Box large{{12.0, 4.0, 0.0}, 4.95, 1.9, 1.6};
   EXPECT_EQ(SizedAnswer(test::CastBoxes({small}, 0, false).target, small).length, 4.0);
   EXPECT_EQ(SizedAnswer(test::CastBoxes({large}, 0, false).target, large).length, 4.8);
+}
+
+// A car-derived van (KITTI's tracked Van: 4.43 x 1.82 x 2.00 m) seen end-on at 35 m shows its rear
+// and its 2 m roof: no car's height (1.2-1.8 m), a small van's (1.6-2.0), low in a van's band
+// (1.8-2.8) at 1.4 times the area: a small van. A car seen end-on without a ground gives no
+// height: the small van, whose footprint seen end-on is a car's, is not considered then (with it,
+// its smaller area would win), and the car stays a car.
+TEST(SizeClasses, ASmallVanNeedsItsHeight) {
+  const Box small_van = EndOn(35.0, 4.43, 1.82, 2.0);
+  const Answer v = SizedAnswer(test::CastBoxes(Square({small_van}), 0, false).target, small_van);
+  EXPECT_EQ(v.length, 4.4);
+  EXPECT_LT(v.position_error, 0.15);
+  const Box car = EndOn(20.0, 4.8, 1.8, 1.5);
+  Cluster c = test::CastBoxes(Square({car}), 0, false).target;
+  c.ground_z = std::numeric_limits<double>::quiet_NaN();
+  c.range_image.reset();
+  EXPECT_EQ(SizedAnswer(c, car).length, 4.8);
+  EstimatorParams any_height;
+  for (SizeClass& k : any_height.size_classes.classes) k.needs_height = false;
+  EXPECT_EQ(SizedAnswer(c, car, any_height).length, 4.4);
 }
 
 TEST(SizeClasses, RangeToleranceIsValidated) {

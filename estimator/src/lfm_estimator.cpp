@@ -331,6 +331,7 @@ PoseEstimate SizedLikelihoodFieldEstimator::DoEstimate(const Cluster& cluster, R
   std::vector<std::size_t> candidates;
   for (std::size_t k = 0; k < classes_.size(); ++k) {
     if (classes_[k].max_height < height.low || classes_[k].min_height > height.high) continue;
+    if (classes_[k].needs_height && !std::isfinite(height.low)) continue;
     candidates.push_back(k);
   }
   if (candidates.empty()) {

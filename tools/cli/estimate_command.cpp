@@ -99,6 +99,10 @@ int RunEstimate(const EstimateOptions& o) {
       line["y"] = Number(e.pose.y);
       line["yaw"] = Number(e.pose.yaw);
       line["score"] = Number(e.score);
+      if (e.has_size) {
+        line["length"] = Number(e.length);
+        line["width"] = Number(e.width);
+      }
     }
     line["num_points"] = e.num_points;
     line["num_dropped"] = e.num_dropped;
@@ -117,7 +121,8 @@ void AddEstimateCommand(CLI::App& app, Runner* run) {
       "estimate",
       "Estimate the pose of the vehicle in each cluster file and print one JSON object per line:\n"
       "{file, method, status (ok|error), reason, x, y (box centre, m), yaw (rad, in (-pi/2, pi/2]: a box has no "
-      "front), score, num_points, num_dropped, num_used, elapsed_ms}.\n"
+      "front), score, length, width (m; methods that estimate the size: lfm-sized, lshape, lshape-corrected, minarea, "
+      "pca, lfm-given-size), num_points, num_dropped, num_used, elapsed_ms}.\n"
       "Clusters are in the sensor frame (x forward, y left, z up; sensor at the origin), ground removed.\n"
       "Exit code 0 if every file was estimated, 2 if any file was missing or malformed (the others are still "
       "estimated) or the parameters are invalid.");

@@ -50,6 +50,7 @@ std::string RangeBucket(double range) {
 MetricSet Compute(const std::vector<const EstimateRecord*>& records) {
   MetricSet m;
   std::vector<double> pos, ori, ms;
+  double abs_length = 0, abs_width = 0, sum_length = 0, sum_width = 0;
   std::size_t under5 = 0, within = 0;
   std::size_t near0 = 0, near90 = 0;                          // modulo pi
   std::size_t h_near0 = 0, h_near90 = 0, h_near180 = 0;       // modulo 2 pi
@@ -69,6 +70,14 @@ MetricSet Compute(const std::vector<const EstimateRecord*>& records) {
     within += r->position_error <= 0.5 && r->orientation_error <= 10.0 * M_PI / 180.0;
     near0 += r->orientation_error < kNear;
     near90 += r->orientation_error > M_PI_2 - kNear;
+    if (r->estimate.has_size && r->true_length > 0 && r->true_width > 0) {
+      ++m.with_size;
+      const double dl = r->estimate.length - r->true_length, dw = r->estimate.width - r->true_width;
+      abs_length += std::abs(dl);
+      abs_width += std::abs(dw);
+      sum_length += dl;
+      sum_width += dw;
+    }
     if (r->estimate.has_heading && std::isfinite(r->heading_error)) {
       ++m.with_heading;
       h_near0 += r->heading_error < kNear;
@@ -88,6 +97,15 @@ MetricSet Compute(const std::vector<const EstimateRecord*>& records) {
   } else {
     m.heading_near_0 = m.heading_near_90 = m.heading_near_180 = m.heading_other =
         std::numeric_limits<double>::quiet_NaN();
+  }
+  if (m.with_size > 0) {
+    const double n = static_cast<double>(m.with_size);
+    m.length_error_mean = abs_length / n;
+    m.width_error_mean = abs_width / n;
+    m.length_bias = sum_length / n;
+    m.width_bias = sum_width / n;
+  } else {
+    m.length_error_mean = m.width_error_mean = m.length_bias = m.width_bias = kNone;
   }
   MeanVar(pos, &m.position_error_mean, &m.position_error_var);
   MeanVar(ori, &m.orientation_error_mean, &m.orientation_error_var);

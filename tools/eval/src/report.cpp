@@ -81,6 +81,12 @@ nlohmann::json ToJson(const MetricSet& m) {
             {"near_90", Number(m.heading_near_90)},
             {"near_180", Number(m.heading_near_180)},
             {"other", Number(m.heading_other)}}},
+          {"size",
+           {{"estimates", m.with_size},
+            {"length_error_mean", Number(m.length_error_mean)},
+            {"length_bias", Number(m.length_bias)},
+            {"width_error_mean", Number(m.width_error_mean)},
+            {"width_bias", Number(m.width_bias)}}},
           {"time_median_ms", Number(m.time_median_ms)},
           {"time_p95_ms", Number(m.time_p95_ms)}};
 }
@@ -268,6 +274,28 @@ std::string BucketTable(const std::map<std::string, MethodSummary>& summary, con
 
 }  // namespace
 
+std::string SizeTable(const std::map<std::string, MethodSummary>& summary, const std::vector<std::string>& methods) {
+  std::ostringstream o;
+  o << "The size the methods that estimate one report, against the truth's: estimate minus truth, mean absolute "
+       "and mean (negative: too small), by range as well; methods without a size (`lfm`, `petrovskaya`) are not "
+       "listed.\n\n";
+  o << "| method | range (m) | with size | length error mean (m) | length bias (m) | width error mean (m) | "
+       "width bias (m) |\n";
+  o << "| --- | --- | ---: | ---: | ---: | ---: | ---: |\n";
+  for (const std::string& m : methods) {
+    const auto it = summary.find(m);
+    if (it == summary.end() || it->second.overall.with_size == 0) continue;
+    std::vector<std::pair<std::string, const MetricSet*>> rows{{"all", &it->second.overall}};
+    for (const auto& [k, v] : it->second.by_range) rows.emplace_back(k, &v);
+    for (const auto& [k, s] : rows) {
+      o << "| " << m << " | " << k << " | " << s->with_size << " | " << Fixed(s->length_error_mean, 3) << " | "
+        << Fixed(s->length_bias, 3) << " | " << Fixed(s->width_error_mean, 3) << " | " << Fixed(s->width_bias, 3)
+        << " |\n";
+    }
+  }
+  return o.str();
+}
+
 std::string OrientationSplitTable(const std::map<std::string, MethodSummary>& summary,
                                   const std::vector<std::string>& methods) {
   std::ostringstream o;
@@ -306,6 +334,7 @@ void WriteReport(const std::string& path, const std::string& title, const std::m
        "rows are its own open-square experiment (2000 hand-labelled scans).\n\n";
   o << TableMarkdown(summary, methods) << "\n";
   o << "## Orientation errors told apart\n\n" << OrientationSplitTable(summary, methods) << "\n";
+  o << "## Size\n\n" << SizeTable(summary, methods) << "\n";
   o << "## By range\n\n" << BucketTable(summary, methods, &MethodSummary::by_range, "range (m)") << "\n";
   o << "## By occlusion\n\n`xy_occluded`: hidden in the top view behind other objects at every bearing, yet with "
        "points seen over the occluder.\n\n"

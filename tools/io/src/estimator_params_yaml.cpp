@@ -3,6 +3,8 @@
 #include <cstddef>
 #include <functional>
 #include <sstream>
+#include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -90,6 +92,14 @@ std::vector<std::pair<const char*, double*>> ClassNumbers(estimator::SizePriorCl
           {"min_width", &c.min_width},   {"max_width", &c.max_width},   {"default_width", &c.default_width}};
 }
 
+// A size class's optional key `needs_height` (default false); size-prior classes have none.
+template <typename Class>
+constexpr bool HasNeedsHeight() {
+  return std::is_same_v<Class, estimator::SizeClass>;
+}
+void SetNeedsHeight(estimator::SizeClass* c, bool v) { c->needs_height = v; }
+void SetNeedsHeight(estimator::SizePriorClass*, bool) {}
+
 const char* ClassNoun(const estimator::SizeClass*) { return "a size class"; }
 const char* ClassNoun(const estimator::SizePriorClass*) { return "a size-prior class"; }
 
@@ -99,6 +109,7 @@ std::string ClassShape() {
   Class c{};
   std::string s = "{name";
   for (const auto& [key, value] : ClassNumbers(c)) s += std::string(", ") + key;
+  if (HasNeedsHeight<Class>()) s += ", optional needs_height";
   return s + "}";
 }
 
@@ -119,7 +130,7 @@ Binding BindClasses(const std::string& section, std::vector<Class>* field) {
               const auto numbers = ClassNumbers(sc);
               for (const auto& kv : c) {
                 const std::string k = kv.first.IsScalar() ? kv.first.Scalar() : "?";
-                bool ok = k == "name";
+                bool ok = k == "name" || (HasNeedsHeight<Class>() && k == "needs_height");
                 for (const auto& [key, value] : numbers) ok = ok || k == key;
                 if (!ok) throw NestedError{kv.first, at + "." + k, "unknown key"};
               }
@@ -145,6 +156,13 @@ Binding BindClasses(const std::string& section, std::vector<Class>* field) {
                   throw NestedError{v, at + "." + k, kExpectedType + Got(v)};
                 }
               }
+              if (const YAML::Node v = c["needs_height"]; v && HasNeedsHeight<Class>()) {
+                try {
+                  SetNeedsHeight(&sc, v.as<bool>());
+                } catch (const YAML::Exception&) {
+                  throw NestedError{v, at + ".needs_height", "expected true or false, got " + Got(v)};
+                }
+              }
               classes.push_back(sc);
             }
             *field = std::move(classes);
@@ -154,6 +172,7 @@ Binding BindClasses(const std::string& section, std::vector<Class>* field) {
             for (Class& c : *field) {
               e << YAML::Flow << YAML::BeginMap << YAML::Key << "name" << YAML::Value << c.name;
               for (const auto& [key, value] : ClassNumbers(c)) e << YAML::Key << key << YAML::Value << *value;
+              if constexpr (HasNeedsHeight<Class>()) e << YAML::Key << "needs_height" << YAML::Value << c.needs_height;
               e << YAML::EndMap;
             }
             e << YAML::EndSeq;

@@ -229,6 +229,9 @@ struct SizeClass {
   double width;       // [m]
   double min_height;  // [m], the lowest vehicle of the class
   double max_height;  // [m], the tallest vehicle of the class
+  // Told from the others by its height alone (a small van has a car's footprint seen end-on):
+  // considered only where the scan gives the height (Cluster::ground_z known).
+  bool needs_height = false;
 };
 
 // Method `lfm-sized`: the paper keeps L x W fixed (4.8 x 1.8 m) and says it fails on buses
@@ -251,12 +254,15 @@ struct SizeClass {
 // area), a van cut at 2.1 m stays a van, and a bus seen end-on, of which only the front shows,
 // is told from a truck by the front's height (tests/test_size_classes.cpp).
 struct SizeClassParams {
-  // Typical European dimensions: small car (VW Polo class), the paper's car, a delivery van
-  // (Sprinter class), a rigid truck, a 12 m city bus at the 2.55 m EU width limit; heights are
-  // generous bounds of each class (roof boxes aside); 12 m city buses are 2.9-3.4 m tall
-  // (Citaro 3.12 m, 3.37 m with gas tanks on the roof; double-deckers are another class).
+  // Typical European dimensions: small car (VW Polo class), the paper's car, a car-derived van
+  // or compact MPV (Caddy, Kangoo, Berlingo class: 4.3-4.5 x 1.8 m, 1.8-2.0 m tall; KITTI labels
+  // them Van), a delivery van (Sprinter class), a rigid truck, a 12 m city bus at the 2.55 m EU
+  // width limit; heights are generous bounds of each class (roof boxes aside); 12 m city buses
+  // are 2.9-3.4 m tall (Citaro 3.12 m, 3.37 m with gas tanks on the roof; double-deckers are
+  // another class).
   std::vector<SizeClass> classes{{"small_car", 4.0, 1.7, 1.2, 1.65},
                                  {"car", 4.8, 1.8, 1.2, 1.8},
+                                 {"small_van", 4.4, 1.8, 1.6, 2.0, true},
                                  {"van", 5.5, 2.0, 1.8, 2.8},
                                  {"truck", 10.0, 2.5, 2.5, 4.0},
                                  {"bus", 12.0, 2.55, 2.8, 3.5}};

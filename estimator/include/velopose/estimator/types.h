@@ -76,8 +76,9 @@ struct PoseEstimate {
   std::size_t num_dropped = 0;      // of those, dropped as NaN/Inf or absurdly far
   std::size_t num_used = 0;         // points the model scored (after downsampling)
   std::size_t poses_evaluated = 0;  // particles and refinement steps scored
-  // The box size, for methods that estimate it (lshape, minarea); the LFM keeps L and W fixed,
-  // as published, and leaves has_size false.
+  // The box size, for methods that report one (lfm-sized: its class's; lfm-given-size: the one
+  // given; lshape, lshape-corrected, minarea, pca: the fitted box's); `lfm` keeps L and W
+  // fixed, as published, and leaves has_size false.
   bool has_size = false;
   double length = 0.0;              // [m], along yaw
   double width = 0.0;               // [m]

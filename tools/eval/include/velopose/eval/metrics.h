@@ -62,6 +62,11 @@ struct MetricSet {
   double heading_near_0 = 0, heading_near_90 = 0, heading_near_180 = 0, heading_other = 0;
   // Share of all estimates asked for (failures count against it) within 0.5 m and 10 degrees.
   double within_0p5m_10deg = 0;
+  // The size, over the ok estimates that report one (PoseEstimate::has_size) of vehicles whose
+  // truth has one: length and width error, estimate minus truth [m], mean absolute and mean
+  // (the bias; negative: too small). NaN when no estimate has a size (`lfm`, `petrovskaya`).
+  std::size_t with_size = 0;
+  double length_error_mean = 0, length_bias = 0, width_error_mean = 0, width_bias = 0;
   // [ms] over the estimates whose time was measured; NaN when none was (evaluate --no-timing).
   double time_median_ms = 0, time_p95_ms = 0;
 };

@@ -45,7 +45,11 @@ std::string TableMarkdown(const std::map<std::string, MethodSummary>& summary, c
 std::string OrientationSplitTable(const std::map<std::string, MethodSummary>& summary,
                                   const std::vector<std::string>& methods);
 
-// report.md: the table, the orientation split, the splits by range, occlusion and type, the plots, and `extra`
+// The size errors of the methods that report a size (length and width, mean absolute and
+// bias), overall and by range (Markdown).
+std::string SizeTable(const std::map<std::string, MethodSummary>& summary, const std::vector<std::string>& methods);
+
+// report.md: the table, the orientation split, the size errors, the splits by range, occlusion and type, the plots, and `extra`
 // Markdown (e.g. links to renders of the worst estimates).
 void WriteReport(const std::string& path, const std::string& title, const std::map<std::string, MethodSummary>& summary,
                  const std::vector<std::string>& methods, const nlohmann::json& run, const std::string& extra);
