@@ -11,30 +11,48 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 
 option(BUILD_TESTING "Build the GoogleTest suite" ON)
-option(VELOPOSE_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
+option(VELOPOSE_BUILD_SIM "Build velopose::sim, the HDL-64E simulator (Embree 3, TBB, SUMO)" ON)
+option(VELOPOSE_BUILD_TOOLS "Build velopose::io, velopose::eval and the velopose command line (needs VELOPOSE_BUILD_SIM)" ON)
+option(VELOPOSE_BUILD_BENCHMARKS "Build the Google Benchmark binaries (skipped with a message without Google Benchmark)" ON)
 option(VELOPOSE_WERROR "Treat compiler warnings as errors" OFF)
 option(VELOPOSE_BUILD_FUZZERS "Build the libFuzzer targets of the readers (clang; tests/fuzz/)" OFF)
-option(VELOPOSE_BUILD_RENDER "Build velopose::render and `velopose render` (OSMesa, OpenCV imgcodecs)" ON)
+option(VELOPOSE_BUILD_RENDER "Build velopose::render and `velopose render` (OSMesa, OpenCV imgcodecs; with VELOPOSE_BUILD_TOOLS)" ON)
+if(VELOPOSE_BUILD_FUZZERS AND NOT VELOPOSE_BUILD_TOOLS)
+  message(FATAL_ERROR "VELOPOSE_BUILD_FUZZERS needs VELOPOSE_BUILD_TOOLS: the fuzzed readers are velopose::io's")
+endif()
+if(VELOPOSE_BUILD_TOOLS AND NOT VELOPOSE_BUILD_SIM)
+  message(FATAL_ERROR "VELOPOSE_BUILD_TOOLS needs VELOPOSE_BUILD_SIM: the command line simulates and replays scans. "
+                      "For the estimator alone: -DVELOPOSE_BUILD_SIM=OFF -DVELOPOSE_BUILD_TOOLS=OFF")
+endif()
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   # Not forced: a user's -DCMAKE_BUILD_TYPE wins. Release is what the figures in docs/ use.
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
+# The estimator's dependencies; the simulator and the tools find their own.
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenCVLite REQUIRED)        # cmake/FindOpenCVLite.cmake: core + imgproc
-find_package(CLI11 REQUIRED)
-find_package(nlohmann_json 3 REQUIRED)
-find_package(yaml-cpp REQUIRED)
+if(VELOPOSE_BUILD_TOOLS)
+  find_package(CLI11 REQUIRED)
+  find_package(nlohmann_json 3 REQUIRED)
+  find_package(yaml-cpp REQUIRED)
+endif()
 
+# Our warning flags, linked privately (as $<BUILD_INTERFACE:velopose_warnings> by installed targets): not installed, so
+# a project using the installed package compiles with its own flags.
 add_library(velopose_warnings INTERFACE)
 target_compile_options(velopose_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
                        $<$<BOOL:${VELOPOSE_WERROR}>:-Werror>)
 
 add_subdirectory(estimator)
-add_subdirectory(sim)
-add_subdirectory(scenarios)
-add_subdirectory(tools)
+if(VELOPOSE_BUILD_SIM)
+  add_subdirectory(sim)
+  add_subdirectory(scenarios)  # their SUMO networks, built with the netconvert sim/ finds
+endif()
+if(VELOPOSE_BUILD_TOOLS)
+  add_subdirectory(tools)
+endif()
 
 include(CTest)
 if(BUILD_TESTING)
@@ -45,16 +63,17 @@ if(BUILD_TESTING)
 endif()
 
 # Install and export velopose::estimator, so a user's project can find_package(velopose) and
-# implement (and register) its own PoseEstimator against it; and the command line.
+# implement (and register) its own PoseEstimator against it; and the command line when it is built.
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 set_target_properties(velopose_estimator PROPERTIES EXPORT_NAME estimator)
-set_target_properties(velopose_warnings PROPERTIES EXPORT_NAME warnings)
-install(TARGETS velopose_estimator velopose_warnings EXPORT veloposeTargets
+install(TARGETS velopose_estimator EXPORT veloposeTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY estimator/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(TARGETS velopose RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(VELOPOSE_BUILD_TOOLS)
+  install(TARGETS velopose RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
 set(VELOPOSE_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/velopose)
 install(EXPORT veloposeTargets NAMESPACE velopose:: DESTINATION ${VELOPOSE_CMAKE_DIR})
 configure_package_config_file(cmake/veloposeConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/veloposeConfig.cmake

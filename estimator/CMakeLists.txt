@@ -17,5 +17,6 @@ target_include_directories(velopose_estimator PUBLIC
   $<INSTALL_INTERFACE:include>)
 target_link_libraries(velopose_estimator
   PUBLIC Eigen3::Eigen
-  PRIVATE OpenCV::imgproc velopose_warnings)
+  PRIVATE OpenCV::imgproc $<BUILD_INTERFACE:velopose_warnings>)
+target_compile_features(velopose_estimator PUBLIC cxx_std_17)
 set_target_properties(velopose_estimator PROPERTIES POSITION_INDEPENDENT_CODE ON)

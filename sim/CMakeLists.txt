@@ -23,6 +23,7 @@ target_include_directories(velopose_sim PUBLIC
 target_link_libraries(velopose_sim
   PUBLIC Eigen3::Eigen
   PRIVATE embree TBB::tbb Sumo::libsumo Sumo::libtraci velopose_warnings)
+target_compile_features(velopose_sim PUBLIC cxx_std_17)
 set_target_properties(velopose_sim PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # Where the bundled calibrations live (sim/calibration/): io resolves names like 64e_s2-nominal.
 set(VELOPOSE_CALIBRATION_DIR "${CMAKE_CURRENT_SOURCE_DIR}/calibration" CACHE PATH

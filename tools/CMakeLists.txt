@@ -19,6 +19,7 @@ target_include_directories(velopose_io PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_
 target_link_libraries(velopose_io
   PUBLIC velopose::estimator velopose::sim Eigen3::Eigen
   PRIVATE yaml-cpp nlohmann_json::nlohmann_json velopose_warnings)
+target_compile_features(velopose_io PUBLIC cxx_std_17)
 target_compile_definitions(velopose_io PRIVATE VELOPOSE_CALIBRATION_DIR="${VELOPOSE_CALIBRATION_DIR}")
 
 add_executable(velopose
@@ -55,6 +56,7 @@ target_include_directories(velopose_eval PUBLIC $<BUILD_INTERFACE:${CMAKE_CURREN
 target_link_libraries(velopose_eval
   PUBLIC velopose::estimator velopose::sim velopose::io Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE TBB::tbb yaml-cpp velopose_warnings)
+target_compile_features(velopose_eval PUBLIC cxx_std_17)
 
 # velopose::render — off-screen pictures with OSMesa (llvmpipe: no display, no GPU). OSMesa is
 # linked alone: with libGL as well, GL calls go to a library without a context and draw nothing.
@@ -77,6 +79,7 @@ if(VELOPOSE_BUILD_RENDER)
   target_include_directories(velopose_render PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/render/include>)
   target_link_libraries(velopose_render PUBLIC Eigen3::Eigen
                         PRIVATE PkgConfig::OSMesa OpenCV::imgcodecs OpenCV::imgproc velopose_warnings)
+  target_compile_features(velopose_render PUBLIC cxx_std_17)
   target_link_libraries(velopose PRIVATE velopose::render)
   target_compile_definitions(velopose PRIVATE VELOPOSE_HAVE_RENDER)
 endif()

@@ -1,17 +1,21 @@
-find_package(benchmark REQUIRED)
-
 # velopose-bench-estimator: one estimate at the paper's parameters for 100, 1000 and 10000
 # points, the exact erf model beside the precomputed field. docs/results.md quotes it.
 add_executable(velopose-bench-estimator bench_estimator.cpp)
 target_link_libraries(velopose-bench-estimator PRIVATE velopose::estimator velopose_test_support benchmark::benchmark
                       velopose_warnings)
+add_test(NAME bench_estimator_runs
+         COMMAND velopose-bench-estimator --benchmark_min_time=0.01 --benchmark_filter=Field/1000)
 
 # velopose-bench-sim: a full HDL-64E spin of a crossroads beside the bare Embree loop.
-add_executable(velopose-bench-sim bench_sim.cpp)
-target_link_libraries(velopose-bench-sim PRIVATE velopose::sim velopose::io benchmark::benchmark velopose_warnings)
+if(VELOPOSE_BUILD_TOOLS)  # the calibration is read with velopose::io
+  add_executable(velopose-bench-sim bench_sim.cpp)
+  target_link_libraries(velopose-bench-sim PRIVATE velopose::sim velopose::io benchmark::benchmark velopose_warnings)
+  add_test(NAME bench_sim_runs COMMAND velopose-bench-sim --benchmark_min_time=0.01 --benchmark_filter=/2/)
+endif()
 
 # velopose-bench-render: a 1280x720 picture of 100k points per view, and its PNG (docs/usage.md).
-if(VELOPOSE_BUILD_RENDER)
+if(VELOPOSE_BUILD_TOOLS AND VELOPOSE_BUILD_RENDER)
   add_executable(velopose-bench-render bench_render.cpp)
   target_link_libraries(velopose-bench-render PRIVATE velopose::render benchmark::benchmark velopose_warnings)
+  add_test(NAME bench_render_runs COMMAND velopose-bench-render --benchmark_min_time=0.01)
 endif()
