@@ -3,6 +3,7 @@
 #include "velopose/io/atomic_file.h"
 #include "velopose/io/input_file.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -115,24 +116,73 @@ const std::vector<double>* PointCloud::Field(const std::string& name) const {
   return nullptr;
 }
 
-PointCloud ReadPcd(const std::string& path) {
-  const std::string data = ReadWholeFile(path);
+namespace {
+
+// A PCD header as read, up to and including its DATA line.
+struct PcdHeader {
   std::vector<PcdFieldSpec> fields;
   std::uint64_t width = 0, height = 1, points = 0;
   bool have_points = false, have_width = false, have_sizes = false, have_types = false;
-  std::string encoding;
+  std::string encoding;     // "ascii" or "binary"
+  std::size_t data_begin = 0;  // the byte after the DATA line
+  int lines = 0;               // lines up to and including DATA
+  // Set by LayOutFields:
+  int ix = -1, iy = -1, iz = -1;    // the fields x, y and z
+  std::size_t record = 0;           // bytes of a binary point
+  std::size_t tokens_per_point = 0;  // values of an ascii point
+};
+
+// One line of the file from `*pos` (without its '\n'); `*pos` moves past it.
+std::string NextLine(const std::string& data, std::size_t* pos) {
+  std::size_t eol = data.find('\n', *pos);
+  if (eol == std::string::npos) eol = data.size();
+  std::string line = data.substr(*pos, eol - *pos);
+  *pos = eol + 1;
+  return line;
+}
+
+// SIZE, TYPE or COUNT: one entry per field of FIELDS.
+void ReadFieldLine(const std::string& key, const std::vector<std::string>& t, const std::string& where,
+                   PcdHeader* h) {
+  std::vector<PcdFieldSpec>& fields = h->fields;
+  if (fields.empty()) throw InputError(where + ": " + key + " before FIELDS");
+  if (t.size() != fields.size()) {
+    throw InputError(where + ": " + key + " has " + std::to_string(t.size()) + " entries, FIELDS has " +
+                     std::to_string(fields.size()));
+  }
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (key == "TYPE") {
+      if (t[i].size() != 1 || std::strchr("FIU", t[i][0]) == nullptr) {
+        throw InputError(where + ": TYPE of field '" + fields[i].name + "' must be F, I or U, got '" + t[i] + "'");
+      }
+      fields[i].type = t[i][0];
+    } else {
+      const std::uint64_t v = ParseCount(t[i], where, key.c_str());
+      if (key == "SIZE") {
+        if (v != 1 && v != 2 && v != 4 && v != 8) {
+          throw InputError(where + ": SIZE of field '" + fields[i].name + "' must be 1, 2, 4 or 8, got " + t[i]);
+        }
+        fields[i].size = static_cast<int>(v);
+      } else {
+        if (v < 1 || v > 4096) throw InputError(where + ": COUNT of field '" + fields[i].name + "' must be in [1, 4096], got " + t[i]);
+        fields[i].count = static_cast<int>(v);
+      }
+    }
+  }
+  h->have_sizes |= key == "SIZE";
+  h->have_types |= key == "TYPE";
+}
+
+// The header's "KEY values..." lines up to and including DATA.
+PcdHeader ReadPcdHeader(const std::string& data, const std::string& path) {
+  PcdHeader h;
   std::size_t pos = 0;
-  int line_no = 0;
-  // Header: "KEY values..." lines up to and including DATA.
-  while (encoding.empty()) {
+  while (h.encoding.empty()) {
     if (pos >= data.size()) throw InputError(path + ": not a PCD file: header ends before a DATA line");
-    std::size_t eol = data.find('\n', pos);
-    if (eol == std::string::npos) eol = data.size();
-    std::string line = data.substr(pos, eol - pos);
-    pos = eol + 1;
-    ++line_no;
+    std::string line = NextLine(data, &pos);
+    ++h.lines;
     if (!line.empty() && line.back() == '\r') line.pop_back();
-    const std::string where = path + ":" + std::to_string(line_no);
+    const std::string where = path + ":" + std::to_string(h.lines);
     if (line.empty() || line[0] == '#') continue;
     std::vector<std::string> t = Tokens(line);
     if (t.empty()) continue;
@@ -142,145 +192,164 @@ PointCloud ReadPcd(const std::string& path) {
       continue;
     } else if (key == "FIELDS") {
       if (t.empty()) throw InputError(where + ": FIELDS names no field");
-      fields.assign(t.size(), {});
-      for (std::size_t i = 0; i < t.size(); ++i) fields[i].name = t[i];
+      h.fields.assign(t.size(), {});
+      for (std::size_t i = 0; i < t.size(); ++i) h.fields[i].name = t[i];
     } else if (key == "SIZE" || key == "TYPE" || key == "COUNT") {
-      if (fields.empty()) throw InputError(where + ": " + key + " before FIELDS");
-      if (t.size() != fields.size()) {
-        throw InputError(where + ": " + key + " has " + std::to_string(t.size()) + " entries, FIELDS has " +
-                         std::to_string(fields.size()));
-      }
-      for (std::size_t i = 0; i < t.size(); ++i) {
-        if (key == "TYPE") {
-          if (t[i].size() != 1 || std::strchr("FIU", t[i][0]) == nullptr) {
-            throw InputError(where + ": TYPE of field '" + fields[i].name + "' must be F, I or U, got '" + t[i] + "'");
-          }
-          fields[i].type = t[i][0];
-        } else {
-          const std::uint64_t v = ParseCount(t[i], where, key.c_str());
-          if (key == "SIZE") {
-            if (v != 1 && v != 2 && v != 4 && v != 8) {
-              throw InputError(where + ": SIZE of field '" + fields[i].name + "' must be 1, 2, 4 or 8, got " + t[i]);
-            }
-            fields[i].size = static_cast<int>(v);
-          } else {
-            if (v < 1 || v > 4096) throw InputError(where + ": COUNT of field '" + fields[i].name + "' must be in [1, 4096], got " + t[i]);
-            fields[i].count = static_cast<int>(v);
-          }
-        }
-      }
-      have_sizes |= key == "SIZE";
-      have_types |= key == "TYPE";
+      ReadFieldLine(key, t, where, &h);
     } else if (key == "WIDTH" || key == "HEIGHT" || key == "POINTS") {
       if (t.size() != 1) throw InputError(where + ": " + key + " takes one value");
       const std::uint64_t v = ParseCount(t[0], where, key.c_str());
-      if (key == "WIDTH") { width = v; have_width = true; }
-      if (key == "HEIGHT") height = v;
-      if (key == "POINTS") { points = v; have_points = true; }
+      if (key == "WIDTH") { h.width = v; h.have_width = true; }
+      if (key == "HEIGHT") h.height = v;
+      if (key == "POINTS") { h.points = v; h.have_points = true; }
     } else if (key == "VIEWPOINT") {
       continue;
     } else if (key == "DATA") {
       if (t.size() != 1) throw InputError(where + ": DATA takes one value (ascii or binary)");
-      encoding = t[0];
-      if (encoding == "binary_compressed") {
+      h.encoding = t[0];
+      if (h.encoding == "binary_compressed") {
         throw InputError(where + ": DATA binary_compressed is not supported; convert with pcl_convert_pcd_ascii_binary");
       }
-      if (encoding != "ascii" && encoding != "binary") {
-        throw InputError(where + ": DATA must be ascii or binary, got '" + encoding + "'");
+      if (h.encoding != "ascii" && h.encoding != "binary") {
+        throw InputError(where + ": DATA must be ascii or binary, got '" + h.encoding + "'");
       }
     } else {
       throw InputError(where + ": unknown PCD header key '" + key + "'");
     }
   }
-  const std::string head = path + ": header";
-  if (fields.empty()) throw InputError(head + " has no FIELDS line");
-  if (!have_sizes || !have_types) throw InputError(head + " needs SIZE and TYPE lines");
-  for (const PcdFieldSpec& f : fields) {
+  h.data_begin = pos;
+  return h;
+}
+
+// The header's lines agree with each other; sets `points` from WIDTH x HEIGHT when POINTS is absent.
+void CheckPcdHeader(const std::string& head, PcdHeader* h) {
+  if (h->fields.empty()) throw InputError(head + " has no FIELDS line");
+  if (!h->have_sizes || !h->have_types) throw InputError(head + " needs SIZE and TYPE lines");
+  for (const PcdFieldSpec& f : h->fields) {
     if (f.type == 'F' && f.size != 4 && f.size != 8) {
       throw InputError(head + ": field '" + f.name + "' of TYPE F must have SIZE 4 or 8");
     }
   }
-  if (!have_points) {
-    if (!have_width) throw InputError(head + " has neither POINTS nor WIDTH");
+  const std::uint64_t width = h->width, height = h->height;
+  if (!h->have_points) {
+    if (!h->have_width) throw InputError(head + " has neither POINTS nor WIDTH");
     if (height != 0 && width > std::numeric_limits<std::uint64_t>::max() / height) {
       throw InputError(head + ": WIDTH x HEIGHT overflows");
     }
-    points = width * height;
-  } else if (have_width && height != 0 && width <= std::numeric_limits<std::uint64_t>::max() / height &&
-             width * height != points) {
+    h->points = width * height;
+  } else if (h->have_width && height != 0 && width <= std::numeric_limits<std::uint64_t>::max() / height &&
+             width * height != h->points) {
     throw InputError(head + ": WIDTH x HEIGHT = " + std::to_string(width * height) + " but POINTS = " +
-                     std::to_string(points));
+                     std::to_string(h->points));
   }
-  int ix = -1, iy = -1, iz = -1;
-  std::size_t record = 0, tokens_per_point = 0;
-  for (std::size_t i = 0; i < fields.size(); ++i) {
-    if (fields[i].name == "x") ix = static_cast<int>(i);
-    if (fields[i].name == "y") iy = static_cast<int>(i);
-    if (fields[i].name == "z") iz = static_cast<int>(i);
-    fields[i].offset = record;
-    record += static_cast<std::size_t>(fields[i].size) * fields[i].count;
-    tokens_per_point += fields[i].count;
-  }
-  if (ix < 0 || iy < 0 || iz < 0) throw InputError(head + ": FIELDS must include x, y and z");
+}
 
-  const std::size_t remaining = data.size() - std::min(pos, data.size());
-  // Refuse counts the data cannot hold before allocating anything for them.
-  const std::uint64_t min_bytes_per_point = encoding == "binary" ? record : 2 * tokens_per_point;
-  if (points > remaining / std::max<std::uint64_t>(min_bytes_per_point, 1)) {
-    throw InputError(path + ": header says POINTS " + std::to_string(points) + " but the data holds at most " +
-                     std::to_string(remaining / std::max<std::uint64_t>(min_bytes_per_point, 1)));
+// Each field's offset in a binary record, the record's size, the values of an ascii point, and
+// which fields are x, y and z.
+void LayOutFields(const std::string& head, PcdHeader* h) {
+  for (std::size_t i = 0; i < h->fields.size(); ++i) {
+    PcdFieldSpec& f = h->fields[i];
+    if (f.name == "x") h->ix = static_cast<int>(i);
+    if (f.name == "y") h->iy = static_cast<int>(i);
+    if (f.name == "z") h->iz = static_cast<int>(i);
+    f.offset = h->record;
+    h->record += static_cast<std::size_t>(f.size) * f.count;
+    h->tokens_per_point += f.count;
   }
+  if (h->ix < 0 || h->iy < 0 || h->iz < 0) throw InputError(head + ": FIELDS must include x, y and z");
+}
 
-  PointCloud cloud;
-  cloud.xyz.resize(points);
-  for (std::size_t i = 0; i < fields.size(); ++i) {
-    if (static_cast<int>(i) == ix || static_cast<int>(i) == iy || static_cast<int>(i) == iz) continue;
-    cloud.field_names.push_back(fields[i].name);
-    cloud.field_values.emplace_back(points);
-  }
-  auto store = [&](std::size_t point, std::size_t field, double v) {
-    if (static_cast<int>(field) == ix) { cloud.xyz[point].x() = static_cast<float>(v); return; }
-    if (static_cast<int>(field) == iy) { cloud.xyz[point].y() = static_cast<float>(v); return; }
-    if (static_cast<int>(field) == iz) { cloud.xyz[point].z() = static_cast<float>(v); return; }
-    std::size_t k = field - (static_cast<int>(field) > ix) - (static_cast<int>(field) > iy) - (static_cast<int>(field) > iz);
-    cloud.field_values[k][point] = v;
-  };
-
-  if (encoding == "binary") {
-    const char* base = data.data() + pos;
-    for (std::size_t p = 0; p < points; ++p) {
-      for (std::size_t f = 0; f < fields.size(); ++f) store(p, f, DecodeBinary(base + p * record + fields[f].offset, fields[f]));
+// Where a PCD's values go: x, y and z into `xyz`, every other field into its own column.
+class PcdColumns {
+ public:
+  PcdColumns(const PcdHeader& h, PointCloud* cloud) : h_(h), cloud_(*cloud) {
+    cloud_.xyz.resize(h.points);
+    for (std::size_t i = 0; i < h.fields.size(); ++i) {
+      if (IsXyz(i)) continue;
+      cloud_.field_names.push_back(h.fields[i].name);
+      cloud_.field_values.emplace_back(h.points);
     }
-    return cloud;
   }
-  // ascii: one point per line, COUNT tokens per field.
+  void Store(std::size_t point, std::size_t field, double v) {
+    const int f = static_cast<int>(field);
+    if (f == h_.ix) { cloud_.xyz[point].x() = static_cast<float>(v); return; }
+    if (f == h_.iy) { cloud_.xyz[point].y() = static_cast<float>(v); return; }
+    if (f == h_.iz) { cloud_.xyz[point].z() = static_cast<float>(v); return; }
+    const std::size_t k = field - (f > h_.ix) - (f > h_.iy) - (f > h_.iz);
+    cloud_.field_values[k][point] = v;
+  }
+
+ private:
+  bool IsXyz(std::size_t i) const {
+    const int f = static_cast<int>(i);
+    return f == h_.ix || f == h_.iy || f == h_.iz;
+  }
+  const PcdHeader& h_;
+  PointCloud& cloud_;
+};
+
+void ReadPcdBinary(const std::string& data, const PcdHeader& h, PcdColumns* columns) {
+  const char* base = data.data() + h.data_begin;
+  for (std::size_t p = 0; p < h.points; ++p) {
+    for (std::size_t f = 0; f < h.fields.size(); ++f) {
+      columns->Store(p, f, DecodeBinary(base + p * h.record + h.fields[f].offset, h.fields[f]));
+    }
+  }
+}
+
+// One point per line, COUNT tokens per field.
+void ReadPcdAscii(const std::string& data, const std::string& path, const PcdHeader& h, PcdColumns* columns) {
+  std::size_t pos = h.data_begin;
+  int line_no = h.lines;
   std::size_t p = 0;
-  while (p < points) {
+  while (p < h.points) {
     if (pos >= data.size()) {
-      throw InputError(path + ": header says POINTS " + std::to_string(points) + " but the data has " + std::to_string(p));
+      throw InputError(path + ": header says POINTS " + std::to_string(h.points) + " but the data has " +
+                       std::to_string(p));
     }
-    std::size_t eol = data.find('\n', pos);
-    if (eol == std::string::npos) eol = data.size();
-    const std::string line = data.substr(pos, eol - pos);
-    pos = eol + 1;
+    const std::string line = NextLine(data, &pos);
     ++line_no;
     const std::vector<std::string> t = Tokens(line);
     if (t.empty()) continue;
     const std::string where = path + ":" + std::to_string(line_no);
-    if (t.size() != tokens_per_point) {
-      throw InputError(where + ": expected " + std::to_string(tokens_per_point) + " values, got " + std::to_string(t.size()));
+    if (t.size() != h.tokens_per_point) {
+      throw InputError(where + ": expected " + std::to_string(h.tokens_per_point) + " values, got " + std::to_string(t.size()));
     }
     std::size_t k = 0;
-    for (std::size_t f = 0; f < fields.size(); ++f) {
+    for (std::size_t f = 0; f < h.fields.size(); ++f) {
       const char* s = t[k].c_str();
       char* end = nullptr;
       const double v = std::strtod(s, &end);
-      if (end == s || *end != '\0') throw InputError(where + ": field '" + fields[f].name + "': not a number: '" + t[k] + "'");
+      if (end == s || *end != '\0') throw InputError(where + ": field '" + h.fields[f].name + "': not a number: '" + t[k] + "'");
       // An F4 field holds floats: read its text as the float a binary file would have held.
-      store(p, f, fields[f].type == 'F' && fields[f].size == 4 ? static_cast<float>(v) : v);
-      k += fields[f].count;
+      columns->Store(p, f, h.fields[f].type == 'F' && h.fields[f].size == 4 ? static_cast<float>(v) : v);
+      k += h.fields[f].count;
     }
     ++p;
+  }
+}
+
+}  // namespace
+
+PointCloud ReadPcd(const std::string& path) {
+  const std::string data = ReadWholeFile(path);
+  PcdHeader h = ReadPcdHeader(data, path);
+  const std::string head = path + ": header";
+  CheckPcdHeader(head, &h);
+  LayOutFields(head, &h);
+  const std::size_t remaining = data.size() - std::min(h.data_begin, data.size());
+  // Refuse counts the data cannot hold before allocating anything for them.
+  const std::uint64_t min_bytes_per_point = h.encoding == "binary" ? h.record : 2 * h.tokens_per_point;
+  if (h.points > remaining / std::max<std::uint64_t>(min_bytes_per_point, 1)) {
+    throw InputError(path + ": header says POINTS " + std::to_string(h.points) + " but the data holds at most " +
+                     std::to_string(remaining / std::max<std::uint64_t>(min_bytes_per_point, 1)));
+  }
+  PointCloud cloud;
+  PcdColumns columns(h, &cloud);
+  if (h.encoding == "binary") {
+    ReadPcdBinary(data, h, &columns);
+  } else {
+    ReadPcdAscii(data, path, h, &columns);
   }
   return cloud;
 }
