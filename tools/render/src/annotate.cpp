@@ -35,29 +35,34 @@ std::vector<std::string> Methods(const RenderScene& scene) {
   return out;
 }
 
-}  // namespace
+// Sizes of the text and the legend for a picture `height` pixels high.
+struct TextLayout {
+  explicit TextLayout(int height)
+      : scale(std::clamp(height / 720.0, 0.5, 3.0)),
+        font(0.5 * scale),
+        thick(std::max(1, static_cast<int>(std::lround(scale)))),
+        line_h(static_cast<int>(std::lround(20 * scale))),
+        pad(static_cast<int>(std::lround(8 * scale))) {}
+  double scale, font;
+  int thick, line_h, pad;
+};
 
-void Annotate(const RenderScene& scene, const RenderParams& params, const Camera& camera, Image* image) {
-  cv::Mat mat(image->height, image->width, CV_8UC3, image->rgb.data());
-  const double scale = std::clamp(image->height / 720.0, 0.5, 3.0);
-  const double font = 0.5 * scale;
-  const int thick = std::max(1, static_cast<int>(std::lround(scale)));
-  const int line_h = static_cast<int>(std::lround(20 * scale));
-  const int pad = static_cast<int>(std::lround(8 * scale));
-
-  // The range rings' labels, where they cross the upper right diagonal (bev only: in the
-  // perspective views they would float).
-  if (params.view == View::kBev) {
-    for (double r : scene.range_rings) {
-      Eigen::Vector2d px;
-      const Eigen::Vector3d at(r * std::cos(-M_PI / 4), r * std::sin(-M_PI / 4), scene.ground_z);
-      if (r <= 0 || !camera.Project(at, &px)) continue;
-      if (px.x() < 0 || px.y() < 0 || px.x() >= image->width - 40 * scale || px.y() >= image->height) continue;
-      cv::putText(mat, std::to_string(static_cast<int>(std::lround(r))) + " m", cv::Point(px.x() + 3, px.y() - 3),
-                  cv::FONT_HERSHEY_SIMPLEX, 0.8 * font, cv::Scalar(110, 130, 150), thick, cv::LINE_AA);
-    }
+// The range rings' labels, where they cross the upper right diagonal (bev only: in the
+// perspective views they would float).
+void LabelRangeRings(const RenderScene& scene, const Camera& camera, const TextLayout& t, const Image& image,
+                     cv::Mat* mat) {
+  for (double r : scene.range_rings) {
+    Eigen::Vector2d px;
+    const Eigen::Vector3d at(r * std::cos(-M_PI / 4), r * std::sin(-M_PI / 4), scene.ground_z);
+    if (r <= 0 || !camera.Project(at, &px)) continue;
+    if (px.x() < 0 || px.y() < 0 || px.x() >= image.width - 40 * t.scale || px.y() >= image.height) continue;
+    cv::putText(*mat, std::to_string(static_cast<int>(std::lround(r))) + " m", cv::Point(px.x() + 3, px.y() - 3),
+                cv::FONT_HERSHEY_SIMPLEX, 0.8 * t.font, cv::Scalar(110, 130, 150), t.thick, cv::LINE_AA);
   }
+}
 
+// What the legend lists: truth, the methods in the scene, points, ego, rings, highlights.
+std::vector<Entry> LegendEntries(const RenderScene& scene, const RenderParams& params) {
   std::vector<Entry> entries;
   const bool occluded = std::any_of(scene.vehicles.begin(), scene.vehicles.end(),
                                     [](const TruthBox& v) { return v.xy_occluded; });
@@ -79,60 +84,78 @@ void Annotate(const RenderScene& scene, const RenderParams& params, const Camera
     entries.push_back({Entry::kLine, Colour{92, 107, 128}, text});
   }
   if (!scene.highlight_ids.empty()) entries.push_back({Entry::kLine, kHighlightColour, "highlighted"});
+  return entries;
+}
 
-  // A dark panel behind the caption and the legend.
+// An entry's swatch from a to b.
+void DrawSwatch(const Entry& e, const cv::Point& a, const cv::Point& b, int lw, int mid, cv::Mat* mat) {
+  switch (e.kind) {
+    case Entry::kHaloLine:
+      cv::line(*mat, a, b, Cv(kOccludedHaloColour), 3 * lw, cv::LINE_AA);
+      cv::line(*mat, a, b, Cv(e.colour), lw, cv::LINE_AA);
+      break;
+    case Entry::kLine: cv::line(*mat, a, b, Cv(e.colour), lw, cv::LINE_AA); break;
+    case Entry::kDot: cv::circle(*mat, (a + b) / 2, lw + 1, Cv(e.colour), cv::FILLED, cv::LINE_AA); break;
+    case Entry::kDots:
+      for (int k = 0; k < 3; ++k) {
+        cv::circle(*mat, a + (b - a) * (k + 0.5) / 3.0, lw, Cv(PointColour(k + 1)), cv::FILLED, cv::LINE_AA);
+      }
+      break;
+    case Entry::kBlock:
+      cv::rectangle(*mat, cv::Rect(a.x, mid - lw * 2, b.x - a.x, lw * 4), Cv(e.colour), cv::FILLED);
+      break;
+  }
+}
+
+// The caption and the entries on a dark panel in the top-left corner.
+void DrawLegend(const std::string& caption, const std::vector<Entry>& entries, const TextLayout& t,
+                const Image& image, cv::Mat* mat) {
+  const int pad = t.pad, line_h = t.line_h;
   int text_w = 0;
   for (const Entry& e : entries) {
     int base = 0;
-    text_w = std::max(text_w, cv::getTextSize(e.text, cv::FONT_HERSHEY_SIMPLEX, font, thick, &base).width);
+    text_w = std::max(text_w, cv::getTextSize(e.text, cv::FONT_HERSHEY_SIMPLEX, t.font, t.thick, &base).width);
   }
-  const int swatch = static_cast<int>(std::lround(26 * scale));
+  const int swatch = static_cast<int>(std::lround(26 * t.scale));
   int caption_h = 0;
   int panel_w = swatch + pad + text_w;
-  if (!scene.caption.empty()) {
+  if (!caption.empty()) {
     int base = 0;
-    panel_w = std::max(panel_w, cv::getTextSize(scene.caption, cv::FONT_HERSHEY_SIMPLEX, font, thick, &base).width);
+    panel_w = std::max(panel_w, cv::getTextSize(caption, cv::FONT_HERSHEY_SIMPLEX, t.font, t.thick, &base).width);
     caption_h = line_h + pad / 2;
   }
-  const cv::Rect panel(pad, pad, std::min(image->width - pad, panel_w + 2 * pad),
-                       std::min(image->height - pad, caption_h + static_cast<int>(entries.size()) * line_h + 2 * pad));
+  const cv::Rect panel(pad, pad, std::min(image.width - pad, panel_w + 2 * pad),
+                       std::min(image.height - pad, caption_h + static_cast<int>(entries.size()) * line_h + 2 * pad));
   if (panel.width <= 0 || panel.height <= 0) return;
-  cv::Mat roi = mat(panel);
+  cv::Mat roi = (*mat)(panel);
   roi.convertTo(roi, -1, 0.35, 0);  // darken what is under it
 
   int y = pad + pad + line_h * 3 / 4;
   const int x = pad + pad;
-  if (!scene.caption.empty()) {
-    cv::putText(mat, scene.caption, cv::Point(x, y), cv::FONT_HERSHEY_SIMPLEX, font, cv::Scalar(235, 235, 235), thick,
+  if (!caption.empty()) {
+    cv::putText(*mat, caption, cv::Point(x, y), cv::FONT_HERSHEY_SIMPLEX, t.font, cv::Scalar(235, 235, 235), t.thick,
                 cv::LINE_AA);
     y += caption_h;
   }
-  const int lw = std::max(2, static_cast<int>(std::lround(2 * scale)));
+  const int lw = std::max(2, static_cast<int>(std::lround(2 * t.scale)));
   for (const Entry& e : entries) {
     const int mid = y - line_h / 4;
-    const cv::Point a(x, mid), b(x + swatch - pad / 2, mid);
-    switch (e.kind) {
-      case Entry::kHaloLine:
-        cv::line(mat, a, b, Cv(kOccludedHaloColour), 3 * lw, cv::LINE_AA);
-        cv::line(mat, a, b, Cv(e.colour), lw, cv::LINE_AA);
-        break;
-      case Entry::kLine: cv::line(mat, a, b, Cv(e.colour), lw, cv::LINE_AA); break;
-      case Entry::kDot: cv::circle(mat, (a + b) / 2, lw + 1, Cv(e.colour), cv::FILLED, cv::LINE_AA); break;
-      case Entry::kDots:
-        for (int k = 0; k < 3; ++k) {
-          cv::circle(mat, a + (b - a) * (k + 0.5) / 3.0, lw, Cv(PointColour(k + 1)), cv::FILLED, cv::LINE_AA);
-        }
-        break;
-      case Entry::kBlock:
-        cv::rectangle(mat, cv::Rect(a.x, mid - lw * 2, b.x - a.x, lw * 4), Cv(e.colour), cv::FILLED);
-        break;
-    }
+    DrawSwatch(e, cv::Point(x, mid), cv::Point(x + swatch - pad / 2, mid), lw, mid, mat);
     if (y < panel.y + panel.height) {
-      cv::putText(mat, e.text, cv::Point(x + swatch + pad / 2, y), cv::FONT_HERSHEY_SIMPLEX, font,
-                  cv::Scalar(235, 235, 235), thick, cv::LINE_AA);
+      cv::putText(*mat, e.text, cv::Point(x + swatch + pad / 2, y), cv::FONT_HERSHEY_SIMPLEX, t.font,
+                  cv::Scalar(235, 235, 235), t.thick, cv::LINE_AA);
     }
     y += line_h;
   }
+}
+
+}  // namespace
+
+void Annotate(const RenderScene& scene, const RenderParams& params, const Camera& camera, Image* image) {
+  cv::Mat mat(image->height, image->width, CV_8UC3, image->rgb.data());
+  const TextLayout t(image->height);
+  if (params.view == View::kBev) LabelRangeRings(scene, camera, t, *image, &mat);
+  DrawLegend(scene.caption, LegendEntries(scene, params), t, *image, &mat);
 }
 
 }  // namespace velopose::render::detail

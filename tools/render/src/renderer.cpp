@@ -165,12 +165,10 @@ double EstimateHeight(const RenderScene& scene, std::uint32_t id) {
   return 1.5;
 }
 
-void DrawScene(const RenderScene& scene, const RenderParams& params, const Camera& cam) {
-  const double g = scene.ground_z;
-  const double px = static_cast<double>(params.height) / 720.0;  // thin lines scale with the picture
-  const bool bev = params.view == View::kBev;
+// Clears the buffers and loads the camera.
+void BeginFrame(const RenderParams& params, const Camera& cam) {
   glViewport(0, 0, params.width, params.height);
-  const Vec3 clear = bev ? kGround : kSky;
+  const Vec3 clear = params.view == View::kBev ? kGround : kSky;
   glClearColor(static_cast<float>(clear.x()), static_cast<float>(clear.y()), static_cast<float>(clear.z()), 0.0f);
   glClearDepth(1.0);
   glDepthMask(GL_TRUE);
@@ -183,8 +181,12 @@ void DrawScene(const RenderScene& scene, const RenderParams& params, const Camer
   glLoadMatrixd(cam.projection.data());
   glMatrixMode(GL_MODELVIEW);
   glLoadMatrixd(cam.view.data());
+}
 
-  // 1. The ground layers, all at z = ground, in painter's order: each writes the ground's depth.
+// The ground layers, all at z = ground, in painter's order (ground, junctions, lanes, lane
+// borders, range rings): each writes the ground's depth. `px`: pixels per 720th of the height.
+void DrawGround(const RenderScene& scene, double px) {
+  const double g = scene.ground_z;
   UseLayer(Layer::kBase);
   glDepthFunc(GL_ALWAYS);
   const Vec2 ego(scene.ego_x, scene.ego_y);
@@ -229,8 +231,12 @@ void DrawScene(const RenderScene& scene, const RenderParams& params, const Camer
   for (double r : scene.range_rings) {
     if (r > 0) Circle(Vec2::Zero(), r, g, std::clamp(static_cast<int>(r * 6), 64, 720));
   }
+}
 
-  // 2. Opaque solids over the ground, depth-tested.
+// Opaque solids over the ground, depth-tested and back faces culled: the buildings and the ego
+// (not in the sensor view, whose camera is inside it). Leaves culling on.
+void DrawSolids(const RenderScene& scene, const RenderParams& params) {
+  const double g = scene.ground_z;
   glDepthFunc(GL_LESS);
   glEnable(GL_CULL_FACE);
   glCullFace(GL_BACK);
@@ -242,9 +248,12 @@ void DrawScene(const RenderScene& scene, const RenderParams& params, const Camer
     const auto c = Corners(scene.ego_x, scene.ego_y, scene.ego_yaw, scene.ego_length, scene.ego_width);
     Prism({c.begin(), c.end()}, g, g + scene.ego_height, ToVec(kEgoColour), ToVec(kEgoColour), 1.0);
   }
+}
 
-  // 3. The truth boxes' faces, translucent, pushed back a little so their outlines win the depth
-  //    test; they write depth, so in the perspective views they hide the points behind them.
+// The truth boxes' faces, translucent, pushed back a little so their outlines win the depth
+// test; they write depth, so in the perspective views they hide the points behind them.
+void DrawTruthFaces(const RenderScene& scene, const RenderParams& params) {
+  const double g = scene.ground_z;
   UseLayer(Layer::kFill);
   glEnable(GL_POLYGON_OFFSET_FILL);
   glPolygonOffset(1.0f, 2.0f);
@@ -254,13 +263,12 @@ void DrawScene(const RenderScene& scene, const RenderParams& params, const Camer
   }
   glDisable(GL_POLYGON_OFFSET_FILL);
   glDisable(GL_CULL_FACE);
+}
 
-  // 4. Outlines: halos of the xy-occluded boxes, the truth boxes with their heading arrows, the
-  //    estimates, the highlights. All tagged, except the truth in bev: seen from above, a box's
-  //    points lie on its outline, and they are what the picture is for.
-  UseLayer(bev ? Layer::kBase : Layer::kOutline);
-  glDepthFunc(GL_LEQUAL);
-  const float w = static_cast<float>(params.line_width * std::max(1.0, px));
+// The halos of the xy-occluded boxes, then the truth boxes' edges with their heading arrows, in
+// lines `w` wide.
+void DrawTruthOutlines(const RenderScene& scene, float w) {
+  const double g = scene.ground_z;
   glLineWidth(3 * w);
   SetColour(ToVec(kOccludedHaloColour));
   for (const TruthBox& v : scene.vehicles) {
@@ -283,8 +291,12 @@ void DrawScene(const RenderScene& scene, const RenderParams& params, const Camer
     }
     glEnd();
   }
-  UseLayer(Layer::kOutline);
-  // Where estimates coincide the last one drawn shows: the paper's method goes last.
+}
+
+// Each estimate's box in its method's colour. Where estimates coincide the last one drawn
+// shows: the paper's method goes last.
+void DrawEstimates(const RenderScene& scene) {
+  const double g = scene.ground_z;
   std::vector<const EstimateBox*> estimates;
   for (const EstimateBox& est : scene.estimates) estimates.push_back(&est);
   std::stable_sort(estimates.begin(), estimates.end(),
@@ -294,12 +306,34 @@ void DrawScene(const RenderScene& scene, const RenderParams& params, const Camer
     SetColour(ToVec(MethodColour(est.method)));
     BoxEdges(Corners(est.x, est.y, est.yaw, est.length, est.width), g, g + EstimateHeight(scene, est.object_id));
   }
+}
+
+// A circle over each highlighted vehicle.
+void DrawHighlights(const RenderScene& scene) {
+  const double g = scene.ground_z;
   SetColour(ToVec(kHighlightColour));
   for (std::uint32_t id : scene.highlight_ids) {
     for (const TruthBox& v : scene.vehicles) {
       if (v.id == id) Circle(Vec2(v.x, v.y), 0.5 * std::hypot(v.length, v.width) + 1.0, g + v.height, 96);
     }
   }
+}
+
+void DrawScene(const RenderScene& scene, const RenderParams& params, const Camera& cam) {
+  const double px = static_cast<double>(params.height) / 720.0;  // thin lines scale with the picture
+  const bool bev = params.view == View::kBev;
+  BeginFrame(params, cam);
+  DrawGround(scene, px);
+  DrawSolids(scene, params);
+  DrawTruthFaces(scene, params);
+  // Outlines, all tagged except the truth in bev: seen from above, a box's points lie on its
+  // outline, and they are what the picture is for.
+  UseLayer(bev ? Layer::kBase : Layer::kOutline);
+  glDepthFunc(GL_LEQUAL);
+  DrawTruthOutlines(scene, static_cast<float>(params.line_width * std::max(1.0, px)));
+  UseLayer(Layer::kOutline);
+  DrawEstimates(scene);
+  DrawHighlights(scene);
   glFinish();
 }
 
