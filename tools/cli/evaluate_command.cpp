@@ -170,38 +170,111 @@ std::vector<eval::EstimateRecord> ReadRecords(const fs::path& file) {
   return records;
 }
 
+// The scenario with the options' overrides, and what the run is made of.
+struct EvaluatePlan {
+  io::ScenarioConfig sc;
+  int frames = 0;
+  std::uint64_t seed = 0;
+  int worst = 0;            // --render worst=K: K, else 0
+  bool keep_scans = false;  // the pictures are drawn from the kept scans
+};
+
+EvaluatePlan PlanEvaluate(const EvaluateOptions& o) {
+  EvaluatePlan p;
+  p.sc = io::LoadScenario(o.scenario);
+  if (!o.return_model.empty() && !sim::ParseReturnModelKind(o.return_model, &p.sc.return_model)) {
+    throw io::InputError("--return-model: expected ideal or calibrated, got '" + o.return_model + "'");
+  }
+  if (!o.body.empty()) io::SetBodies(&p.sc, o.body, "--body");
+  p.frames = o.frames > 0 ? o.frames : p.sc.frames;
+  p.seed = o.seed.value_or(p.sc.seed);
+  if (p.seed > 2147483647ull) throw io::InputError("--seed: must be in [0, 2147483647] (SUMO's)");
+  p.worst = o.render.empty() ? 0 : WorstK(o.render);
+  if (p.worst < 0) throw io::InputError("--render: expected worst=K with K in [1, 1000], got '" + o.render + "'");
+  p.keep_scans = o.keep_scans || p.worst > 0;
+  return p;
+}
+
+// Everything the per-frame records depend on: a resumed run must be the same run.
+nlohmann::json EvaluateManifest(const EvaluateOptions& o, const EvaluatePlan& p, const eval::EvaluatorParams& ep) {
+  return {{"command", "evaluate"},
+          {"scenario", p.sc.dir},
+          {"seed", p.seed},
+          {"return_model", sim::ToString(p.sc.return_model)}, {"bodies", io::BodiesOf(p.sc)},
+          {"frames_asked", p.frames},
+          {"methods", o.eval.methods},
+          {"segmentation", o.segmentation},
+          {"min_points", o.eval.min_points},
+          {"exec_timeout", o.eval.exec_timeout},
+          {"params", io::EstimatorParamsToYaml(ep.estimator)},
+          {"keep_scans", p.keep_scans},
+          {"timing", !o.no_timing}};
+}
+
+// run.json while the run runs.
+nlohmann::json EvaluateRunJson(const EvaluateOptions& o, const EvaluatePlan& p) {
+  return {{"command", "evaluate"},  {"scenario", p.sc.dir},         {"seed", p.seed}, {"return_model", sim::ToString(p.sc.return_model)}, {"bodies", io::BodiesOf(p.sc)},
+          {"frames_asked", p.frames}, {"segmentation", o.segmentation}, {"methods", o.eval.methods},
+          {"min_points", o.eval.min_points}, {"status", "running"}};
+}
+
+// One new frame: its scan and labels when kept, its estimates, then its records file, which
+// marks it complete.
+void EvaluateFrame(const fs::path& out, const sim::Scan& scan, int k, bool keep_scans,
+                   const eval::SegmentationParams& seg, std::uint64_t seed, eval::Evaluator* evaluator) {
+  if (keep_scans) {
+    io::WriteScanPcd((out / "scans" / (FrameName(k) + ".pcd")).string(), scan);
+    io::WriteLabelsJson((out / "labels" / (FrameName(k) + ".json")).string(), scan.truth);
+  }
+  const std::size_t before = evaluator->records().size();
+  evaluator->AddScan(scan, seg, seed, k);
+  nlohmann::json records = nlohmann::json::array();
+  for (std::size_t i = before; i < evaluator->records().size(); ++i) {
+    records.push_back(eval::RecordToJson(evaluator->records()[i]));
+  }
+  io::WriteFileAtomically(RecordsFile(out, k).string(), nlohmann::json{{"frame", k}, {"records", records}}.dump() + "\n");
+}
+
+// The run's frames, the first `resume_from` read back from their records; how many were done
+// (fewer than asked when the ego leaves the network).
+int EvaluateFrames(const EvaluateOptions& o, const EvaluatePlan& p, const fs::path& out, int resume_from,
+                   ScenarioRunner* runner, eval::Evaluator* evaluator) {
+  eval::SegmentationParams seg;
+  seg.mode = o.segmentation == "clusters" ? eval::Segmentation::kClusters : eval::Segmentation::kOracle;
+  const bool progress = ::isatty(STDERR_FILENO);
+  sim::Scan scan;
+  int done = 0;
+  for (int k = 0; k < p.frames; ++k) {
+    const bool stored = k < resume_from;
+    if (!runner->Frame(k, stored ? nullptr : &scan, o.threads)) {
+      std::cerr << "velopose evaluate: the ego left the network after " << k << " frames\n";
+      break;
+    }
+    if (stored) {
+      evaluator->AddRecords(ReadRecords(RecordsFile(out, k)));
+    } else {
+      EvaluateFrame(out, scan, k, p.keep_scans, seg, p.seed, evaluator);
+    }
+    ++done;
+    if (progress) {
+      std::fprintf(stderr, "\r%s: frame %d/%d, %zu estimates   ", p.sc.name.c_str(), k + 1, p.frames,
+                   evaluator->records().size());
+    }
+  }
+  if (progress) std::fprintf(stderr, "\n");
+  return done;
+}
+
 int RunEvaluate(const EvaluateOptions& o) {
   const auto t_begin = std::chrono::steady_clock::now();
   try {
-    io::ScenarioConfig sc = io::LoadScenario(o.scenario);
-    if (!o.return_model.empty() && !sim::ParseReturnModelKind(o.return_model, &sc.return_model)) {
-      throw io::InputError("--return-model: expected ideal or calibrated, got '" + o.return_model + "'");
-    }
-    if (!o.body.empty()) io::SetBodies(&sc, o.body, "--body");
-    const int frames = o.frames > 0 ? o.frames : sc.frames;
-    const std::uint64_t seed = o.seed.value_or(sc.seed);
-    if (seed > 2147483647ull) throw io::InputError("--seed: must be in [0, 2147483647] (SUMO's)");
-    const int worst = o.render.empty() ? 0 : WorstK(o.render);
-    if (worst < 0) throw io::InputError("--render: expected worst=K with K in [1, 1000], got '" + o.render + "'");
-    const bool keep_scans = o.keep_scans || worst > 0;  // the pictures are drawn from the kept scans
+    const EvaluatePlan plan = PlanEvaluate(o);
     eval::EvaluatorParams ep = MakeEvaluatorParams(o.eval);
     ep.measure_time = !o.no_timing;
     eval::Evaluator evaluator(ep);  // bad methods or parameters fail first
     const Gate gate = LoadGate(o.eval);
     const fs::path out(o.eval.out);
-    // Everything the per-frame records depend on: a resumed run must be the same run.
-    const nlohmann::json manifest = {{"command", "evaluate"},
-                                     {"scenario", sc.dir},
-                                     {"seed", seed},
-                                     {"return_model", sim::ToString(sc.return_model)}, {"bodies", io::BodiesOf(sc)},
-                                     {"frames_asked", frames},
-                                     {"methods", o.eval.methods},
-                                     {"segmentation", o.segmentation},
-                                     {"min_points", o.eval.min_points},
-                                     {"exec_timeout", o.eval.exec_timeout},
-                                     {"params", io::EstimatorParamsToYaml(ep.estimator)},
-                                     {"keep_scans", keep_scans},
-                                     {"timing", !o.no_timing}};
+    const nlohmann::json manifest = EvaluateManifest(o, plan, ep);
     // Every input is read and checked (the sensor, SUMO started on its network, built in a
     // staging folder) before anything is written into the output folder.
     const OutputFolder folder{out, "evaluate", {"run.json", "records", "summary.json", "objects.csv", "report.md", "plots",
@@ -209,71 +282,34 @@ int RunEvaluate(const EvaluateOptions& o) {
     int resume_from = 0;
     bool replace = false;
     if (o.resume) {
-      resume_from = PrepareResume(out, manifest, frames);
+      resume_from = PrepareResume(out, manifest, plan.frames);
     } else {
       replace = CheckOutputFolder(folder, o.overwrite, "pass --overwrite to replace it, --resume to finish it");
     }
     const StagingFolder staging;
-    ScenarioRunner runner(sc, seed, staging.path(), 0);
+    ScenarioRunner runner(plan.sc, plan.seed, staging.path(), 0);
     ClaimOutputFolder(folder, replace);
     io::CreateOutputFolder((out / "records").string());
     io::WriteFileAtomically((out / "records" / "manifest.json").string(), manifest.dump(1) + "\n");
-    nlohmann::json run = {{"command", "evaluate"},  {"scenario", sc.dir},         {"seed", seed}, {"return_model", sim::ToString(sc.return_model)}, {"bodies", io::BodiesOf(sc)},
-                          {"frames_asked", frames}, {"segmentation", o.segmentation}, {"methods", o.eval.methods},
-                          {"min_points", o.eval.min_points}, {"status", "running"}};
+    nlohmann::json run = EvaluateRunJson(o, plan);
     io::WriteFileAtomically((out / "run.json").string(), run.dump(1) + "\n");
     try {
       staging.MoveInto(out / "net");
-      if (keep_scans) {
+      if (plan.keep_scans) {
         io::CreateOutputFolder((out / "scans").string());
         io::CreateOutputFolder((out / "labels").string());
       }
-      eval::SegmentationParams seg;
-      seg.mode = o.segmentation == "clusters" ? eval::Segmentation::kClusters : eval::Segmentation::kOracle;
-
       std::optional<tbb::global_control> limit;
       if (o.threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, o.threads);
-      const bool progress = ::isatty(STDERR_FILENO);
-      sim::Scan scan;
-      int done = 0;
-      for (int k = 0; k < frames; ++k) {
-        const bool stored = k < resume_from;
-        if (!runner.Frame(k, stored ? nullptr : &scan, o.threads)) {
-          std::cerr << "velopose evaluate: the ego left the network after " << k << " frames\n";
-          break;
-        }
-        if (stored) {
-          evaluator.AddRecords(ReadRecords(RecordsFile(out, k)));
-        } else {
-          if (keep_scans) {
-            io::WriteScanPcd((out / "scans" / (FrameName(k) + ".pcd")).string(), scan);
-            io::WriteLabelsJson((out / "labels" / (FrameName(k) + ".json")).string(), scan.truth);
-          }
-          const std::size_t before = evaluator.records().size();
-          evaluator.AddScan(scan, seg, seed, k);
-          nlohmann::json records = nlohmann::json::array();
-          for (std::size_t i = before; i < evaluator.records().size(); ++i) {
-            records.push_back(eval::RecordToJson(evaluator.records()[i]));
-          }
-          // Last: marks the frame complete.
-          io::WriteFileAtomically(RecordsFile(out, k).string(),
-                                  nlohmann::json{{"frame", k}, {"records", records}}.dump() + "\n");
-        }
-        ++done;
-        if (progress) {
-          std::fprintf(stderr, "\r%s: frame %d/%d, %zu estimates   ", sc.name.c_str(), k + 1, frames,
-                       evaluator.records().size());
-        }
-      }
-      if (progress) std::fprintf(stderr, "\n");
-      run["frames"] = done;
+      run["frames"] = EvaluateFrames(o, plan, out, resume_from, &runner, &evaluator);
       run["status"] = "complete";
       if (!o.no_timing) {
         run["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
       }
       // The run's own run.json first: the renderer reads the scenario from it.
       io::WriteFileAtomically((out / "run.json").string(), run.dump(1) + "\n");
-      return FinishEvaluation(out, evaluator, "velopose evaluate " + sc.name, run, "velopose evaluate", gate,
+      const int worst = plan.worst;
+      return FinishEvaluation(out, evaluator, "velopose evaluate " + plan.sc.name, run, "velopose evaluate", gate,
                               worst > 0 ? std::function<std::string()>([&] { return RenderWorst(out, evaluator, worst); })
                                         : nullptr);
     } catch (const std::exception& e) {  // after writing: run.json says the run failed, and why
