@@ -330,84 +330,109 @@ bool ParseSize(const std::string& text, int* w, int* h) {
   return true;
 }
 
+// The renderer's options from the command line's, checked.
+RunRenderOptions MakeRunRenderOptions(const RenderOptions& o) {
+  RunRenderOptions ro;
+  if (!render::ParseView(o.view, &ro.params.view)) {
+    throw io::InputError("--view: expected bev, chase or sensor, got '" + o.view + "'");
+  }
+  if (!ParseSize(o.size, &ro.params.width, &ro.params.height)) {
+    throw io::InputError("--size: expected WxH (e.g. 1280x720), got '" + o.size + "'");
+  }
+  ro.params.bev_half_height = o.extent;
+  std::string error;
+  if (!ro.params.Validate(&error)) {
+    const bool size = error.find("::width") != std::string::npos || error.find("::height") != std::string::npos;
+    throw io::InputError((size ? "--size " + o.size : std::string("--extent")) + ": " + error);
+  }
+  ro.methods = o.methods;
+  ro.focus_id = o.focus;
+  ro.objects_csv = o.objects_csv;
+  return ro;
+}
+
+// The frames --frames asks for (all of the run's without it), every one of them in the run.
+std::vector<int> FramesToDraw(const RenderOptions& o, const RunRenderer& renderer) {
+  std::vector<int> frames = renderer.frames();
+  if (!o.frames.empty()) {
+    int a = 0, b = 0;
+    if (!ParseRange(o.frames, &a, &b)) {
+      throw io::InputError("--frames: expected A..B with A <= B, got '" + o.frames + "'");
+    }
+    frames.clear();
+    for (int k = a; k <= b; ++k) {
+      if (!std::binary_search(renderer.frames().begin(), renderer.frames().end(), k)) {
+        throw io::InputError("frame " + std::to_string(k) + ": not in " + o.run_dir + " (no labels/" + FrameName(k) +
+                             ".json)");
+      }
+      frames.push_back(k);
+    }
+  }
+  if (frames.empty()) throw io::InputError(o.run_dir + ": no frames (labels/ is empty)");
+  return frames;
+}
+
+// Which of `count` frames drawn go on a contact sheet of `n` (at most `count`): evenly spread.
+std::vector<std::size_t> ContactSheetIndices(int n, std::size_t count) {
+  std::vector<std::size_t> index;
+  for (int i = 0; i < n; ++i) {
+    index.push_back(n == 1 ? 0 : static_cast<std::size_t>(std::lround(static_cast<double>(i) * (count - 1) / (n - 1))));
+  }
+  return index;
+}
+
+// The pictures kept for the contact sheet, with their captions, and the time spent per step.
+struct DrawnFrames {
+  std::vector<render::Image> sheet;
+  std::vector<std::string> captions;
+  double read_seconds = 0, draw_seconds = 0;
+};
+
+// Draws each frame into OUT/NNNNNN.png, keeping those at `sheet_index` for the contact sheet.
+DrawnFrames DrawFrames(RunRenderer* renderer, const std::vector<int>& frames,
+                       const std::vector<std::size_t>& sheet_index, const fs::path& out) {
+  DrawnFrames d;
+  const bool progress = ::isatty(STDERR_FILENO);
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const render::RenderScene scene = renderer->Scene(frames[i]);
+    const auto t1 = std::chrono::steady_clock::now();
+    render::Image image = renderer->Draw(scene);
+    d.read_seconds += std::chrono::duration<double>(t1 - t0).count();
+    d.draw_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+    io::WriteFileAtomically((out / (FrameName(frames[i]) + ".png")).string(), render::EncodePng(image));
+    if (std::find(sheet_index.begin(), sheet_index.end(), i) != sheet_index.end()) {
+      d.sheet.push_back(std::move(image));
+      d.captions.push_back("frame " + std::to_string(frames[i]));
+    }
+    if (progress) std::fprintf(stderr, "\rrender: frame %zu/%zu (%06d.png)   ", i + 1, frames.size(), frames[i]);
+  }
+  if (progress) std::fprintf(stderr, "\n");
+  return d;
+}
+
 int RunRender(const RenderOptions& o) {
   try {
-    RunRenderOptions ro;
-    if (!render::ParseView(o.view, &ro.params.view)) {
-      throw io::InputError("--view: expected bev, chase or sensor, got '" + o.view + "'");
-    }
-    if (!ParseSize(o.size, &ro.params.width, &ro.params.height)) {
-      throw io::InputError("--size: expected WxH (e.g. 1280x720), got '" + o.size + "'");
-    }
-    ro.params.bev_half_height = o.extent;
-    std::string error;
-    if (!ro.params.Validate(&error)) {
-      const bool size = error.find("::width") != std::string::npos || error.find("::height") != std::string::npos;
-      throw io::InputError((size ? "--size " + o.size : std::string("--extent")) + ": " + error);
-    }
-    ro.methods = o.methods;
-    ro.focus_id = o.focus;
-    ro.objects_csv = o.objects_csv;
+    const RunRenderOptions ro = MakeRunRenderOptions(o);
     RunRenderer renderer(o.run_dir, ro);
-
     // The frames asked for must all be there, checked before anything is drawn.
-    std::vector<int> frames = renderer.frames();
-    if (!o.frames.empty()) {
-      int a = 0, b = 0;
-      if (!ParseRange(o.frames, &a, &b)) {
-        throw io::InputError("--frames: expected A..B with A <= B, got '" + o.frames + "'");
-      }
-      frames.clear();
-      for (int k = a; k <= b; ++k) {
-        if (!std::binary_search(renderer.frames().begin(), renderer.frames().end(), k)) {
-          throw io::InputError("frame " + std::to_string(k) + ": not in " + o.run_dir + " (no labels/" + FrameName(k) +
-                               ".json)");
-        }
-        frames.push_back(k);
-      }
-    }
-    if (frames.empty()) throw io::InputError(o.run_dir + ": no frames (labels/ is empty)");
+    const std::vector<int> frames = FramesToDraw(o, renderer);
     for (const std::string& note : renderer.notes()) std::cerr << "velopose render: note: " << note << "\n";
-
-    // The contact sheet's frames: evenly spread over the ones drawn.
-    const int n_sheet = std::min<int>(o.contact_sheet, static_cast<int>(frames.size()));
-    std::vector<std::size_t> sheet_index;
-    for (int i = 0; i < n_sheet; ++i) {
-      sheet_index.push_back(n_sheet == 1 ? 0 : static_cast<std::size_t>(std::lround(
-                                                   static_cast<double>(i) * (frames.size() - 1) / (n_sheet - 1))));
-    }
-    std::vector<render::Image> sheet;
-    std::vector<std::string> captions;
-
     const fs::path out(o.out);
     io::CreateOutputFolder(out.string());
-    const bool progress = ::isatty(STDERR_FILENO);
-    double read_seconds = 0, draw_seconds = 0;
-    for (std::size_t i = 0; i < frames.size(); ++i) {
-      const auto t0 = std::chrono::steady_clock::now();
-      const render::RenderScene scene = renderer.Scene(frames[i]);
-      const auto t1 = std::chrono::steady_clock::now();
-      render::Image image = renderer.Draw(scene);
-      read_seconds += std::chrono::duration<double>(t1 - t0).count();
-      draw_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
-      io::WriteFileAtomically((out / (FrameName(frames[i]) + ".png")).string(), render::EncodePng(image));
-      if (std::find(sheet_index.begin(), sheet_index.end(), i) != sheet_index.end()) {
-        sheet.push_back(std::move(image));
-        captions.push_back("frame " + std::to_string(frames[i]));
-      }
-      if (progress) std::fprintf(stderr, "\rrender: frame %zu/%zu (%06d.png)   ", i + 1, frames.size(), frames[i]);
-    }
-    if (progress) std::fprintf(stderr, "\n");
-    if (!sheet.empty()) {
-      const int columns = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(sheet.size()))));
+    const std::vector<std::size_t> sheet_index =
+        ContactSheetIndices(std::min<int>(o.contact_sheet, static_cast<int>(frames.size())), frames.size());
+    const DrawnFrames d = DrawFrames(&renderer, frames, sheet_index, out);
+    if (!d.sheet.empty()) {
+      const int columns = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(d.sheet.size()))));
       const int thumb = std::min(ro.params.width, std::max(160, 1920 / columns));
       io::WriteFileAtomically((out / "contact_sheet.png").string(),
-                              render::EncodePng(render::ContactSheet(sheet, captions, columns, thumb)));
+                              render::EncodePng(render::ContactSheet(d.sheet, d.captions, columns, thumb)));
     }
     std::printf("render: %zu frames (%s, %dx%d) in %s%s; a frame: %.1f ms reading, %.1f ms drawing\n", frames.size(),
                 o.view.c_str(), ro.params.width, ro.params.height, out.string().c_str(),
-                sheet.empty() ? "" : " with contact_sheet.png", 1e3 * read_seconds / frames.size(),
-                1e3 * draw_seconds / frames.size());
+                d.sheet.empty() ? "" : " with contact_sheet.png", 1e3 * d.read_seconds / frames.size(),
+                1e3 * d.draw_seconds / frames.size());
     return kExitOk;
   } catch (const io::InputError& e) {
     std::cerr << "velopose render: " << e.what() << "\n";
