@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -70,7 +71,105 @@ struct ExecEstimator::Process {
     }
     return "";
   }
+
+  // Starts `program` with pipes to its stdin and from its stdout; nullptr and why when it cannot.
+  static std::unique_ptr<Process> Start(const std::string& program, std::string* why);
+  // Writes `request` without blocking past `deadline` (a program that does not read must not
+  // hang the run); "" once it is written, else why not.
+  std::string Send(const std::string& request, Clock::time_point deadline, double timeout);
+  // The next line the program writes, without its '\n', by `deadline`; "" once read, else why not.
+  std::string ReadLine(Clock::time_point deadline, double timeout, std::string* line);
 };
+
+namespace {
+
+// Milliseconds to `deadline`, 0 once it passed: a poll's timeout.
+int MsLeft(Clock::time_point deadline) {
+  return static_cast<int>(std::max<long long>(
+      0, std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count()));
+}
+
+}  // namespace
+
+std::unique_ptr<ExecEstimator::Process> ExecEstimator::Process::Start(const std::string& program, std::string* why) {
+  int in[2], out[2];
+  if (::pipe2(in, O_CLOEXEC) != 0) {
+    *why = std::string("pipe: ") + std::strerror(errno);
+    return nullptr;
+  }
+  if (::pipe2(out, O_CLOEXEC) != 0) {
+    ::close(in[0]);
+    ::close(in[1]);
+    *why = std::string("pipe: ") + std::strerror(errno);
+    return nullptr;
+  }
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_adddup2(&fa, in[0], STDIN_FILENO);
+  posix_spawn_file_actions_adddup2(&fa, out[1], STDOUT_FILENO);
+  std::vector<char*> argv{const_cast<char*>(program.c_str()), nullptr};
+  pid_t pid = -1;
+  const int rc = ::posix_spawn(&pid, program.c_str(), &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  ::close(in[0]);
+  ::close(out[1]);
+  if (rc != 0) {
+    ::close(in[1]);
+    ::close(out[0]);
+    *why = std::string("cannot start: ") + std::strerror(rc);
+    return nullptr;
+  }
+  auto p = std::make_unique<Process>();
+  p->pid = pid;
+  p->to_child = in[1];
+  p->from_child = out[0];
+  ::fcntl(in[1], F_SETFL, ::fcntl(in[1], F_GETFL) | O_NONBLOCK);
+  return p;
+}
+
+std::string ExecEstimator::Process::Send(const std::string& request, Clock::time_point deadline, double timeout) {
+  std::size_t sent = 0;
+  while (sent < request.size()) {
+    pollfd pfd{to_child, POLLOUT, 0};
+    const int ready = ::poll(&pfd, 1, MsLeft(deadline));
+    if (ready == 0) return "did not read its request within " + Seconds(timeout);
+    if (ready < 0 && errno == EINTR) continue;
+    const ssize_t n = ::write(to_child, request.data() + sent, request.size() - sent);
+    if (n < 0 && (errno == EAGAIN || errno == EINTR)) continue;
+    if (n < 0) {
+      const std::string why = ExitReason();
+      return why.empty() ? std::string("write: ") + std::strerror(errno) : why;
+    }
+    sent += static_cast<std::size_t>(n);
+  }
+  return "";
+}
+
+std::string ExecEstimator::Process::ReadLine(Clock::time_point deadline, double timeout, std::string* line) {
+  for (;;) {
+    const std::size_t nl = pending.find('\n');
+    if (nl != std::string::npos) {
+      *line = pending.substr(0, nl);
+      pending.erase(0, nl + 1);
+      return "";
+    }
+    if (pending.size() > (64u << 20)) return "an answer line longer than 64 MiB";
+    pollfd pfd{from_child, POLLIN, 0};
+    const int ready = ::poll(&pfd, 1, MsLeft(deadline));
+    if (ready == 0) return "no answer within " + Seconds(timeout);
+    if (ready < 0 && errno == EINTR) continue;
+    char buf[65536];
+    const ssize_t n = ::read(from_child, buf, sizeof buf);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      // End of file: the program is gone.
+      ::usleep(10000);
+      const std::string why = ExitReason();
+      return why.empty() ? "closed its output" : why;
+    }
+    pending.append(buf, static_cast<std::size_t>(n));
+  }
+}
 
 bool ExecParams::Validate(std::string* error) const {
   struct stat st {};
@@ -182,82 +281,15 @@ estimator::PoseEstimate ExecEstimator::DoEstimate(const estimator::Cluster& clus
     process_.reset();  // killed; started again for the next cluster
     return e;
   };
-  auto ms_left = [&] {
-    return static_cast<int>(std::max<long long>(
-        0, std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count()));
-  };
-  if (!process_) {
-    int in[2], out[2];
-    if (::pipe2(in, O_CLOEXEC) != 0) return fail(std::string("pipe: ") + std::strerror(errno));
-    if (::pipe2(out, O_CLOEXEC) != 0) {
-      ::close(in[0]);
-      ::close(in[1]);
-      return fail(std::string("pipe: ") + std::strerror(errno));
-    }
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_adddup2(&fa, in[0], STDIN_FILENO);
-    posix_spawn_file_actions_adddup2(&fa, out[1], STDOUT_FILENO);
-    std::vector<char*> argv{const_cast<char*>(params_.program.c_str()), nullptr};
-    pid_t pid = -1;
-    const int rc = ::posix_spawn(&pid, params_.program.c_str(), &fa, nullptr, argv.data(), environ);
-    posix_spawn_file_actions_destroy(&fa);
-    ::close(in[0]);
-    ::close(out[1]);
-    if (rc != 0) {
-      ::close(in[1]);
-      ::close(out[0]);
-      return fail(std::string("cannot start: ") + std::strerror(rc));
-    }
-    process_ = std::make_unique<Process>();
-    process_->pid = pid;
-    process_->to_child = in[1];
-    process_->from_child = out[0];
-    ::fcntl(in[1], F_SETFL, ::fcntl(in[1], F_GETFL) | O_NONBLOCK);
-  }
-  Process& p = *process_;
-  // The request, without blocking past the deadline (a program that does not read must not
-  // hang the run).
-  const std::string request = ExecRequest(cluster, seed).dump() + "\n";
-  std::size_t sent = 0;
-  while (sent < request.size()) {
-    pollfd pfd{p.to_child, POLLOUT, 0};
-    const int ready = ::poll(&pfd, 1, ms_left());
-    if (ready == 0) return fail("did not read its request within " + Seconds(params_.timeout));
-    if (ready < 0 && errno == EINTR) continue;
-    const ssize_t n = ::write(p.to_child, request.data() + sent, request.size() - sent);
-    if (n < 0 && (errno == EAGAIN || errno == EINTR)) continue;
-    if (n < 0) {
-      const std::string why = p.ExitReason();
-      return fail(why.empty() ? std::string("write: ") + std::strerror(errno) : why);
-    }
-    sent += static_cast<std::size_t>(n);
-  }
-  // One answer line.
-  for (;;) {
-    const std::size_t nl = p.pending.find('\n');
-    if (nl != std::string::npos) {
-      const std::string line = p.pending.substr(0, nl);
-      p.pending.erase(0, nl + 1);
-      if (!ParseExecAnswer(line, &e)) return fail(e.reason.substr(std::strlen("exec: ")));
-      return e;
-    }
-    if (p.pending.size() > (64u << 20)) return fail("an answer line longer than 64 MiB");
-    pollfd pfd{p.from_child, POLLIN, 0};
-    const int ready = ::poll(&pfd, 1, ms_left());
-    if (ready == 0) return fail("no answer within " + Seconds(params_.timeout));
-    if (ready < 0 && errno == EINTR) continue;
-    char buf[65536];
-    const ssize_t n = ::read(p.from_child, buf, sizeof buf);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      // End of file: the program is gone.
-      ::usleep(10000);
-      const std::string why = p.ExitReason();
-      return fail(why.empty() ? "closed its output" : why);
-    }
-    p.pending.append(buf, static_cast<std::size_t>(n));
-  }
+  std::string why;
+  if (!process_ && !(process_ = Process::Start(params_.program, &why))) return fail(why);
+  why = process_->Send(ExecRequest(cluster, seed).dump() + "\n", deadline, params_.timeout);
+  if (!why.empty()) return fail(why);
+  std::string line;  // one answer line
+  why = process_->ReadLine(deadline, params_.timeout, &line);
+  if (!why.empty()) return fail(why);
+  if (!ParseExecAnswer(line, &e)) return fail(e.reason.substr(std::strlen("exec: ")));
+  return e;
 }
 
 }  // namespace velopose::eval
