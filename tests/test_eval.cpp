@@ -1,7 +1,10 @@
 // velopose::eval: the metrics against hand-computed values, the segmentation on a synthetic scan
 // (ground plane, two cars, one split in two), and the evaluator's determinism across threads.
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <map>
+#include <set>
 
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
@@ -14,6 +17,8 @@
 #include "velopose/eval/metrics.h"
 #include "velopose/eval/report.h"
 #include "velopose/eval/segmentation.h"
+#include "velopose/estimator/pose_estimator.h"
+#include "velopose/style/method_style.h"
 
 namespace velopose::eval {
 namespace {
@@ -33,6 +38,57 @@ EstimateRecord Record(const std::string& method, double range, bool occluded, co
   r.estimate.seconds = 0.001;
   ScoreRecord(&r);
   return r;
+}
+
+std::string PlotsScript(const std::vector<EstimateRecord>& records, const std::vector<std::string>& methods,
+                        const std::string& name) {
+  const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) / ("velopose_plots_" + name);
+  std::filesystem::remove_all(dir);
+  std::string why;
+  WritePlots(dir.string(), records, methods, &why);  // the script is written with or without gnuplot
+  std::ifstream in(dir / "plots.gp");
+  return std::string((std::istreambuf_iterator<char>(in)), {});
+}
+
+TEST(Plots, EachMethodInItsOwnColourTitledAsWritten) {
+  const std::vector<std::string> methods{"lfm", "lfm-sized", "lfm-given-size", "minarea", "exec:./my_est.py", "it's"};
+  std::vector<EstimateRecord> rs;
+  for (const std::string& m : methods) rs.push_back(Record(m, 5 + rs.size(), false, "car", 0.1, 1 * kDeg));
+  const std::string gp = PlotsScript(rs, methods, "colours");
+  EXPECT_NE(gp.find("set terminal pngcairo size 1200,800 font 'DejaVu Sans,11' noenhanced\n"), std::string::npos) << gp;
+  for (const std::string& m : methods) {
+    const std::string title = m == "it's" ? "'it''s'" : "'" + m + "'";
+    EXPECT_NE(gp.find("'" + MethodFileName(m) + ".dat' using 1:2 with points pt 7 ps 0.4 lc rgb '" +
+                      style::Hex(style::MethodColour(m)) + "' title " + title),
+              std::string::npos)
+        << m << "\n" << gp;
+  }
+  EXPECT_NE(style::MethodColour("lfm-sized"), style::MethodColour("lfm-given-size"));
+}
+
+TEST(Plots, TheRangeAxisSpansAtLeastAMetre) {
+  // One car at a fixed distance: the axis is whole metres around it, not its 0.4 mm of spread.
+  const std::string one = PlotsScript({Record("lfm", 4.9968, false, "car", 0.1, 0), Record("lfm", 4.9972, false, "car", 0.1, 0)},
+                                      {"lfm"}, "one_range");
+  EXPECT_NE(one.find("set xrange [4:6]\nset xlabel 'range (m)'"), std::string::npos) << one;
+  // Cars over 25 m: gnuplot's own axis.
+  const std::string many = PlotsScript({Record("lfm", 5, false, "car", 0.1, 0), Record("lfm", 30, false, "car", 0.1, 0)},
+                                       {"lfm"}, "many_ranges");
+  EXPECT_EQ(many.find("set xrange"), std::string::npos) << many;
+  EXPECT_NE(many.find("set autoscale x\nset xlabel 'range (m)'"), std::string::npos) << many;
+}
+
+TEST(MethodStyle, EveryBuiltInMethodHasAColourOfItsOwn) {
+  std::set<std::string> named, colours;
+  for (const style::MethodStyle& s : style::BuiltInMethodStyles()) {
+    named.insert(s.method);
+    EXPECT_TRUE(colours.insert(style::Hex(s.colour)).second) << s.method << " shares " << style::Hex(s.colour);
+  }
+  EXPECT_TRUE(colours.insert(style::Hex(style::MethodColour("exec:x"))).second) << "exec: shares a built-in's colour";
+  for (const std::string& m : estimator::EstimatorNames()) EXPECT_TRUE(named.count(m)) << m << " has no colour";
+  EXPECT_EQ(style::MethodRank("lfm"), 0);
+  EXPECT_EQ(style::MethodRank("anything else"), static_cast<int>(style::BuiltInMethodStyles().size()));
+  EXPECT_EQ(style::Hex({230, 30, 6}), "#e61e06");
 }
 
 TEST(Metrics, MatchHandComputedValues) {

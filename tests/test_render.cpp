@@ -173,6 +173,17 @@ TEST(Render, EstimatesAreDrawnInTheirMethodsColour) {
   EXPECT_FALSE(PointColour(1) == kTruthColour);
 }
 
+TEST(Render, MethodColoursAreNoneOfTheScenerys) {
+  // The legend tells a method from the truth, the ground points, the highlights and the ego.
+  std::vector<std::string> methods{"exec:x", "some-plugin", "another"};
+  for (const style::MethodStyle& s : style::BuiltInMethodStyles()) methods.push_back(s.method);
+  for (const std::string& m : methods) {
+    for (const Colour c : {kTruthColour, kGroundPointColour, kHighlightColour, kOccludedHaloColour, kEgoColour}) {
+      EXPECT_NE(MethodColour(m), c) << m;
+    }
+  }
+}
+
 TEST(Render, ImagesHaveTheRequestedSize) {
   const RenderScene scene = OneBox();
   Renderer renderer;  // one context, resized as the sizes change

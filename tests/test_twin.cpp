@@ -11,6 +11,7 @@
 #include "support/temp_dir_test.h"
 #include "velopose/eval/kitti_scan.h"
 #include "velopose/eval/twin.h"
+#include "velopose/style/method_style.h"
 
 namespace velopose::eval {
 namespace {
@@ -230,9 +231,19 @@ TEST_F(TwinFiles, JsonReportAndPlots) {
   const std::string md((std::istreambuf_iterator<char>(in)), {});
   EXPECT_NE(md.find("| 0000/000100 | 0 | 4 | Car | 12.0 | 200 | 180 | 210 | 0.90 |"), std::string::npos) << md;
   EXPECT_NE(md.find("**not met** (0.50)"), std::string::npos) << md;  // +-35 %
+  // The script is written with or without gnuplot: lfm in its colour, in errors.png and means.png.
   std::string why;
+  const bool drawn = WriteTwinPlots((dir_ / "plots").string(), cars, s, &why);
+  std::ifstream gp_in(dir_ / "plots" / "plots.gp");
+  const std::string gp((std::istreambuf_iterator<char>(gp_in)), {});
+  const std::string lfm = style::Hex(style::MethodColour("lfm"));
+  EXPECT_NE(gp.find("noenhanced"), std::string::npos) << gp;
+  EXPECT_NE(gp.find("'errors_lfm.dat' using 1:2 with points pt 7 ps 0.6 lc rgb '" + lfm + "' title 'lfm'"),
+            std::string::npos) << gp;
+  EXPECT_NE(gp.find("'means.dat' every ::0::0 using 2:3 with points pt 7 ps 1.2 lc rgb '" + lfm + "' notitle"),
+            std::string::npos) << gp;
   if (std::system("command -v gnuplot > /dev/null 2>&1") != 0) GTEST_SKIP() << "no gnuplot";
-  ASSERT_TRUE(WriteTwinPlots((dir_ / "plots").string(), cars, s, &why)) << why;
+  ASSERT_TRUE(drawn) << why;
   for (const char* png : {"counts.png", "errors.png", "means.png"}) {
     EXPECT_GT(fs::file_size(dir_ / "plots" / png), 1000u) << png;
   }

@@ -2,6 +2,13 @@
 
 find_package(TBB REQUIRED)
 
+# velopose::style — each method's colour and legend order, shared by the plots and the pictures.
+add_library(velopose_style style/src/method_style.cpp)
+add_library(velopose::style ALIAS velopose_style)
+target_include_directories(velopose_style PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/style/include>)
+target_link_libraries(velopose_style PRIVATE velopose_warnings)
+target_compile_features(velopose_style PUBLIC cxx_std_17)
+
 # velopose::io — file formats (PCD, KITTI, parameter YAML). The only place that reads files.
 add_library(velopose_io
   io/src/atomic_file.cpp
@@ -55,7 +62,7 @@ add_library(velopose::eval ALIAS velopose_eval)
 target_include_directories(velopose_eval PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/eval/include>)
 target_link_libraries(velopose_eval
   PUBLIC velopose::estimator velopose::sim velopose::io Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE TBB::tbb yaml-cpp velopose_warnings)
+  PRIVATE velopose::style TBB::tbb yaml-cpp velopose_warnings)
 target_compile_features(velopose_eval PUBLIC cxx_std_17)
 
 # velopose::render — off-screen pictures with OSMesa (llvmpipe: no display, no GPU). OSMesa is
@@ -77,7 +84,7 @@ if(VELOPOSE_BUILD_RENDER)
     render/src/triangulate.cpp)
   add_library(velopose::render ALIAS velopose_render)
   target_include_directories(velopose_render PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/render/include>)
-  target_link_libraries(velopose_render PUBLIC Eigen3::Eigen
+  target_link_libraries(velopose_render PUBLIC Eigen3::Eigen velopose::style
                         PRIVATE PkgConfig::OSMesa OpenCV::imgcodecs OpenCV::imgproc velopose_warnings)
   target_compile_features(velopose_render PUBLIC cxx_std_17)
   target_link_libraries(velopose PRIVATE velopose::render)

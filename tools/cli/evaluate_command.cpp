@@ -95,9 +95,7 @@ std::string RenderWorst(const fs::path& out, const eval::Evaluator& evaluator, i
       const eval::EstimateRecord& r = *rs[i];
       if (!one) one = std::make_unique<RunRenderer>(out.string(), o);
       one->set_focus(r.object_id);
-      std::string safe = m;
-      for (char& c : safe) c = std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
-      const std::string name = "worst/" + safe + "_" + std::to_string(i + 1) + ".png";
+      const std::string name = "worst/" + eval::MethodFileName(m) + "_" + std::to_string(i + 1) + ".png";
       one->RenderToPng(r.frame, (out / name).string());
       char line[512];
       std::snprintf(line, sizeof line, "| %d | %d | %u | %s | %.1f | %s | %.3f | %.1f | [png](%s) |\n", i + 1, r.frame,

@@ -3,15 +3,18 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <iomanip>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
 #include "velopose/io/atomic_file.h"
+#include "velopose/style/method_style.h"
 
 namespace velopose::eval {
 namespace {
@@ -354,72 +357,111 @@ bool RunGnuplot(const std::string& dir, const std::string& script_text, const st
   return true;
 }
 
+namespace {
+
+// One method's plotted data: its name and the file name its .dat files are written under.
+struct PlottedMethod {
+  std::string method, file;
+};
+
+// Writes DIR/FILE.dat (frame, position error, orientation error [deg], range) and
+// DIR/FILE_cdf.dat (share, sorted position and orientation errors) of a method's ok estimates;
+// false when it has none. Widens [*range_lo, *range_hi] to the ranges written.
+bool WriteMethodData(const std::string& dir, const std::vector<EstimateRecord>& records, const PlottedMethod& m,
+                     double* range_lo, double* range_hi) {
+  std::ostringstream data, cdf;
+  data << "# frame position_error_m orientation_error_deg range_m\n";
+  std::vector<double> pos, ori;
+  for (const EstimateRecord& r : records) {
+    if (r.method != m.method || !r.estimate.ok()) continue;
+    data << r.frame << ' ' << CsvNumber(r.position_error) << ' ' << CsvNumber(r.orientation_error * 180 / M_PI)
+         << ' ' << CsvNumber(r.range) << '\n';
+    pos.push_back(r.position_error);
+    ori.push_back(r.orientation_error * 180 / M_PI);
+    if (std::isfinite(r.range)) {
+      *range_lo = std::min(*range_lo, r.range);
+      *range_hi = std::max(*range_hi, r.range);
+    }
+  }
+  if (pos.empty()) return false;
+  std::sort(pos.begin(), pos.end());
+  std::sort(ori.begin(), ori.end());
+  cdf << "# share position_error_m orientation_error_deg\n";
+  for (std::size_t i = 0; i < pos.size(); ++i) {
+    cdf << CsvNumber(static_cast<double>(i + 1) / static_cast<double>(pos.size())) << ' ' << CsvNumber(pos[i]) << ' '
+        << CsvNumber(ori[i]) << '\n';
+  }
+  io::WriteFileAtomically((fs::path(dir) / (m.file + ".dat")).string(), data.str());
+  io::WriteFileAtomically((fs::path(dir) / (m.file + "_cdf.dat")).string(), cdf.str());
+  return true;
+}
+
+// The range axis of errors_by_range.png: the data's, widened to whole metres at least
+// kMinRangeSpan wide around it (one car at a fixed distance would otherwise fill a
+// sub-millimetre axis).
+constexpr double kMinRangeSpan = 1.0;  // [m]
+
+std::string RangeAxis(double lo, double hi) {
+  if (!(lo <= hi) || hi - lo >= kMinRangeSpan) return "set autoscale x\n";
+  const double c = 0.5 * (lo + hi);
+  std::ostringstream o;
+  o << "set xrange [" << std::floor(c - 0.5 * kMinRangeSpan) << ":" << std::ceil(c + 0.5 * kMinRangeSpan) << "]\n";
+  return o.str();
+}
+
+// `plot` of column `col` against `xcol` of each method's FILE + `file_suffix`, in the method's
+// colour, titled with its name.
+std::string PlotAll(const std::vector<PlottedMethod>& used, const std::string& file_suffix, int col,
+                    const std::string& with, int xcol) {
+  if (used.empty()) return "plot 0 notitle";
+  std::string s = "plot ";
+  for (std::size_t i = 0; i < used.size(); ++i) {
+    if (i > 0) s += ", \\\n     ";
+    s += "'" + used[i].file + file_suffix + "' using " + std::to_string(xcol) + ":" + std::to_string(col) + " with " +
+         with + " lc rgb '" + style::Hex(style::MethodColour(used[i].method)) + "' title " +
+         GnuplotString(used[i].method);
+  }
+  return s;
+}
+
+}  // namespace
+
+std::string GnuplotString(const std::string& text) {
+  std::string q = "'";
+  for (const char c : text) q += c == '\'' ? std::string("''") : std::string(1, c);
+  return q + "'";
+}
+
+std::string MethodFileName(const std::string& method) {
+  std::string s = method;
+  for (char& c : s) c = std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+  return s;
+}
+
 bool WritePlots(const std::string& dir, const std::vector<EstimateRecord>& records,
                 const std::vector<std::string>& methods, std::string* why) {
   fs::create_directories(dir);
-  // Per method: frame, position error, orientation error [deg], range; then sorted errors.
-  std::vector<std::string> used;
+  std::vector<PlottedMethod> used;
+  double range_lo = std::numeric_limits<double>::infinity(), range_hi = -range_lo;
   for (const std::string& m : methods) {
-    std::ostringstream data, cdf;
-    data << "# frame position_error_m orientation_error_deg range_m\n";
-    std::vector<double> pos, ori;
-    for (const EstimateRecord& r : records) {
-      if (r.method != m || !r.estimate.ok()) continue;
-      data << r.frame << ' ' << CsvNumber(r.position_error) << ' ' << CsvNumber(r.orientation_error * 180 / M_PI)
-           << ' ' << CsvNumber(r.range) << '\n';
-      pos.push_back(r.position_error);
-      ori.push_back(r.orientation_error * 180 / M_PI);
-    }
-    if (pos.empty()) continue;
-    std::sort(pos.begin(), pos.end());
-    std::sort(ori.begin(), ori.end());
-    cdf << "# share position_error_m orientation_error_deg\n";
-    for (std::size_t i = 0; i < pos.size(); ++i) {
-      cdf << CsvNumber(static_cast<double>(i + 1) / static_cast<double>(pos.size())) << ' ' << CsvNumber(pos[i]) << ' '
-          << CsvNumber(ori[i]) << '\n';
-    }
-    const std::string safe = [&] {
-      std::string s = m;
-      for (char& c : s) c = std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
-      return s;
-    }();
-    io::WriteFileAtomically((fs::path(dir) / (safe + ".dat")).string(), data.str());
-    io::WriteFileAtomically((fs::path(dir) / (safe + "_cdf.dat")).string(), cdf.str());
-    used.push_back(safe);
+    const PlottedMethod p{m, MethodFileName(m)};
+    if (WriteMethodData(dir, records, p, &range_lo, &range_hi)) used.push_back(p);
   }
-  // Colours as in the paper (its method red, Petrovskaya's blue) and render's legend.
-  auto colour = [](const std::string& m) -> std::string {
-    if (m == "lfm") return "#d62728";
-    if (m == "petrovskaya") return "#1f77b4";
-    if (m == "lshape") return "#ff7f0e";
-    if (m == "lshape-corrected") return "#ffbb33";
-    if (m == "minarea") return "#c51b8a";
-    return "#17becf";
-  };
   std::ostringstream gp;
   gp << "# Written by velopose evaluate; to restyle, edit and rerun in this folder: gnuplot plots.gp\n"
-     << "set terminal pngcairo size 1200,800 font 'DejaVu Sans,11'\nset grid\nset key outside right top\n";
-  auto plot_all = [&](const std::string& file, int col, const std::string& style, int xcol) {
-    std::string s = "plot ";
-    for (std::size_t i = 0; i < used.size(); ++i) {
-      if (i > 0) s += ", \\\n     ";
-      s += "'" + used[i] + file + "' using " + std::to_string(xcol) + ":" + std::to_string(col) + " with " + style +
-           " lc rgb '" + colour(used[i]) + "' title '" + used[i] + "'";
-    }
-    return used.empty() ? std::string("plot 0 notitle") : s;
-  };
+     << "set terminal pngcairo size 1200,800 font 'DejaVu Sans,11' noenhanced\nset grid\nset key outside right top\n";
   gp << "set output 'errors_by_frame.png'\nset multiplot layout 2,1 title 'Errors against frame (the paper: Fig. 6)'\n"
-     << "set xlabel 'frame'\nset ylabel 'position error (m)'\n" << plot_all(".dat", 2, "points pt 7 ps 0.4", 1) << "\n"
-     << "set ylabel 'orientation error (deg)'\n" << plot_all(".dat", 3, "points pt 7 ps 0.4", 1) << "\n"
+     << "set xlabel 'frame'\nset ylabel 'position error (m)'\n" << PlotAll(used, ".dat", 2, "points pt 7 ps 0.4", 1)
+     << "\nset ylabel 'orientation error (deg)'\n" << PlotAll(used, ".dat", 3, "points pt 7 ps 0.4", 1) << "\n"
      << "unset multiplot\n";
   gp << "set output 'error_cdf.png'\nset multiplot layout 1,2 title 'Error CDFs'\nset ylabel 'share of estimates'\n"
-     << "set logscale x\nset xlabel 'position error (m)'\n" << plot_all("_cdf.dat", 1, "lines lw 2", 2) << "\n"
-     << "set xlabel 'orientation error (deg)'\n" << plot_all("_cdf.dat", 1, "lines lw 2", 3) << "\n"
+     << "set logscale x\nset xlabel 'position error (m)'\n" << PlotAll(used, "_cdf.dat", 1, "lines lw 2", 2) << "\n"
+     << "set xlabel 'orientation error (deg)'\n" << PlotAll(used, "_cdf.dat", 1, "lines lw 2", 3) << "\n"
      << "unset logscale x\nunset multiplot\n";
   gp << "set output 'errors_by_range.png'\nset multiplot layout 2,1 title 'Errors against range'\n"
-     << "set xlabel 'range (m)'\nset ylabel 'position error (m)'\n" << plot_all(".dat", 2, "points pt 7 ps 0.4", 4)
-     << "\nset ylabel 'orientation error (deg)'\n" << plot_all(".dat", 3, "points pt 7 ps 0.4", 4)
-     << "\nunset multiplot\n";
+     << RangeAxis(range_lo, range_hi) << "set xlabel 'range (m)'\nset ylabel 'position error (m)'\n"
+     << PlotAll(used, ".dat", 2, "points pt 7 ps 0.4", 4) << "\nset ylabel 'orientation error (deg)'\n"
+     << PlotAll(used, ".dat", 3, "points pt 7 ps 0.4", 4) << "\nunset multiplot\nset autoscale x\n";
   return RunGnuplot(dir, gp.str(), {"errors_by_frame.png", "error_cdf.png", "errors_by_range.png"}, why);
 }
 

@@ -17,6 +17,7 @@
 
 #include "velopose/eval/report.h"
 #include "velopose/io/atomic_file.h"
+#include "velopose/style/method_style.h"
 
 namespace velopose::eval {
 namespace {
@@ -53,12 +54,6 @@ double Mean(const std::vector<double>& v) {
   double s = 0;
   for (double x : v) s += x;
   return s / static_cast<double>(v.size());
-}
-
-std::string Safe(const std::string& m) {
-  std::string s = m;
-  for (char& c : s) c = std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
-  return s;
 }
 
 }  // namespace
@@ -445,17 +440,16 @@ bool WriteTwinPlots(const std::string& dir, const std::vector<TwinCar>& cars, co
         ++n;
       }
       if (n == 0) continue;
-      io::WriteFileAtomically((fs::path(dir) / ("errors_" + Safe(s.methods[m].method) + ".dat")).string(), d.str());
+      io::WriteFileAtomically((fs::path(dir) / ("errors_" + MethodFileName(s.methods[m].method) + ".dat")).string(), d.str());
       used.push_back(s.methods[m].method);
       means << s.methods[m].method << ' ' << Fixed(s.methods[m].real_position_mean, 4) << ' '
             << Fixed(s.methods[m].sim_position_mean, 4) << '\n';
     }
     io::WriteFileAtomically((fs::path(dir) / "means.dat").string(), means.str());
   }
-  const char* const colours[] = {"#d62728", "#2ca02c", "#9467bd", "#1f77b4", "#ff7f0e", "#c51b8a", "#17becf", "#8c564b"};
   std::ostringstream gp;
   gp << "# Written by velopose replay-kitti; to restyle, edit and rerun in this folder: gnuplot plots.gp\n"
-     << "set terminal pngcairo size 1000,900 font 'DejaVu Sans,11'\nset grid\n";
+     << "set terminal pngcairo size 1000,900 font 'DejaVu Sans,11' noenhanced\nset grid\n";
   gp << "set output 'counts.png'\nset title 'Points on each car: replica (not hidden by the real scan) against real'\n"
      << "set logscale xy\nset xlabel 'real points'\nset ylabel 'simulated points'\nset key inside left top\n"
      << "plot 'counts.dat' using 1:2 with points pt 7 ps 0.8 lc rgb '#1f77b4' title 'a car in a frame', \\\n"
@@ -470,15 +464,20 @@ bool WriteTwinPlots(const std::string& dir, const std::vector<TwinCar>& cars, co
   } else {
     gp << "plot ";
     for (std::size_t i = 0; i < used.size(); ++i) {
-      gp << "'errors_" << Safe(used[i]) << ".dat' using 1:2 with points pt 7 ps 0.6 lc rgb '" << colours[i % 8]
-         << "' title '" << used[i] << "', \\\n     ";
+      gp << "'errors_" << MethodFileName(used[i]) << ".dat' using 1:2 with points pt 7 ps 0.6 lc rgb '"
+         << style::Hex(style::MethodColour(used[i])) << "' title " << GnuplotString(used[i]) << ", \\\n     ";
     }
     gp << "x with lines lc rgb 'black' title 'replica = real'\n";
   }
   gp << "set output 'means.png'\nset title 'Mean position error per method: replica against real'\n"
      << "set xlabel 'real mean position error (m)'\nset ylabel 'replica mean position error (m)'\nset key inside left top\n"
-     << "plot 'means.dat' using 2:3 with points pt 7 ps 1.2 lc rgb '#d62728' notitle, \\\n"
-     << "     'means.dat' using 2:3:1 with labels offset 1,0.6 left notitle, \\\n"
+     << "plot ";
+  // Line i of means.dat is used[i]: each method's point in its colour.
+  for (std::size_t i = 0; i < used.size(); ++i) {
+    gp << "'means.dat' every ::" << i << "::" << i << " using 2:3 with points pt 7 ps 1.2 lc rgb '"
+       << style::Hex(style::MethodColour(used[i])) << "' notitle, \\\n     ";
+  }
+  gp << "'means.dat' using 2:3:1 with labels offset 1,0.6 left notitle, \\\n"
      << "     x with lines lc rgb 'black' title 'replica = real', \\\n"
      << "     0.65 * x with lines dt 2 lc rgb 'gray' title '+-35 %', 1.35 * x with lines dt 2 lc rgb 'gray' notitle\n";
   return RunGnuplot(dir, gp.str(), {"counts.png", "errors.png", "means.png"}, why);

@@ -22,16 +22,14 @@ struct Entry {
   std::string text;
 };
 
-// The methods in the scene: the paper's first, then its baselines, then the rest by name.
+// The methods in the scene: the built-in ones in the order of style::BuiltInMethodStyles (the
+// paper's first), then the rest by name.
 std::vector<std::string> Methods(const RenderScene& scene) {
-  const std::vector<std::string> known{"lfm", "lfm-sized", "lfm-given-size", "petrovskaya", "lshape", "lshape-corrected", "minarea"};
   std::set<std::string> all;
   for (const EstimateBox& e : scene.estimates) all.insert(e.method);
-  std::vector<std::string> out;
-  for (const std::string& m : known) {
-    if (all.erase(m)) out.push_back(m);
-  }
-  out.insert(out.end(), all.begin(), all.end());
+  std::vector<std::string> out(all.begin(), all.end());
+  std::stable_sort(out.begin(), out.end(),
+                   [](const std::string& a, const std::string& b) { return style::MethodRank(a) < style::MethodRank(b); });
   return out;
 }
 

@@ -147,16 +147,6 @@ void LaneBorders(const LaneStrip& lane, std::vector<Vec2>* left, std::vector<Vec
   }
 }
 
-// 0 for the paper's method, then its variant and the baselines, then the rest.
-int DrawRank(const std::string& method) {
-  static const std::array<const char*, 7> kOrder{"lfm",    "lfm-sized", "lfm-given-size",  "petrovskaya",
-                                                 "lshape", "minarea",   "lshape-corrected"};
-  for (std::size_t i = 0; i < kOrder.size(); ++i) {
-    if (method == kOrder[i]) return static_cast<int>(i);
-  }
-  return static_cast<int>(kOrder.size());
-}
-
 // Each estimate's height: the truth box of its object, or 1.5 m.
 double EstimateHeight(const RenderScene& scene, std::uint32_t id) {
   for (const TruthBox& v : scene.vehicles) {
@@ -300,7 +290,7 @@ void DrawEstimates(const RenderScene& scene) {
   std::vector<const EstimateBox*> estimates;
   for (const EstimateBox& est : scene.estimates) estimates.push_back(&est);
   std::stable_sort(estimates.begin(), estimates.end(),
-                   [](const EstimateBox* a, const EstimateBox* b) { return DrawRank(a->method) > DrawRank(b->method); });
+                   [](const EstimateBox* a, const EstimateBox* b) { return style::MethodRank(a->method) > style::MethodRank(b->method); });
   for (const EstimateBox* est_ptr : estimates) {
     const EstimateBox& est = *est_ptr;
     SetColour(ToVec(MethodColour(est.method)));

@@ -4,22 +4,6 @@
 
 namespace velopose::render {
 
-Colour MethodColour(const std::string& method) {
-  if (method == "lfm") return {230, 30, 30};
-  if (method == "lfm-sized") return {255, 120, 120};  // the paper's method, also estimating the size
-  if (method == "lfm-given-size") return {150, 0, 20};  // the paper's method given the size
-  if (method == "petrovskaya") return {50, 110, 255};
-  if (method == "lshape") return {255, 150, 0};
-  if (method == "lshape-corrected") return {255, 210, 80};  // L-shape with the size prior
-  if (method == "minarea") return {230, 0, 230};
-  if (method.rfind("exec:", 0) == 0) return {0, 225, 235};
-  // Others: hashed into colours that none of the named methods use.
-  static constexpr std::array<Colour, 4> kOthers{{{255, 255, 255}, {150, 90, 40}, {120, 120, 255}, {255, 150, 180}}};
-  std::uint32_t h = 2166136261u;  // FNV-1a: the same colour for a name on every machine
-  for (unsigned char c : method) h = (h ^ c) * 16777619u;
-  return kOthers[h % kOthers.size()];
-}
-
 Colour PointColour(std::uint32_t label) {
   if (label == 0) return kGroundPointColour;
   // Light, unsaturated hues away from the truth green, the method red and the ground yellow.

@@ -50,6 +50,14 @@ std::string OrientationSplitTable(const std::map<std::string, MethodSummary>& su
 void WriteReport(const std::string& path, const std::string& title, const std::map<std::string, MethodSummary>& summary,
                  const std::vector<std::string>& methods, const nlohmann::json& run, const std::string& extra);
 
+// A method's name as a file name: every character but ASCII letters and digits becomes '_'
+// ("lfm-sized" -> "lfm_sized").
+std::string MethodFileName(const std::string& method);
+
+// `text` as a gnuplot string literal: in single quotes, a quote doubled. Scripts set
+// `noenhanced`, so the text is drawn as written ('_' and '^' are no sub- and superscripts).
+std::string GnuplotString(const std::string& text);
+
 // Writes `script` as DIR/plots.gp and runs gnuplot on it in DIR, each of `pngs` (the script's
 // `set output` names) drawn under a temporary name and renamed once gnuplot succeeded. False with
 // `why` when gnuplot is missing or fails (its log in DIR/gnuplot.log).
@@ -57,7 +65,8 @@ bool RunGnuplot(const std::string& dir, const std::string& script, const std::ve
                 std::string* why);
 
 // Writes the plots' data and gnuplot script into `dir` and runs gnuplot there: errors against
-// frame index (the paper's Fig. 6), error CDFs, error against range, as PNG. Returns false, with
+// frame index (the paper's Fig. 6), error CDFs, error against range, as PNG; each method in its
+// colour (velopose/style/method_style.h), titled with its name. Returns false, with
 // the reason in *why, when gnuplot is missing or fails (the data and script stay for a rerun).
 bool WritePlots(const std::string& dir, const std::vector<EstimateRecord>& records,
                 const std::vector<std::string>& methods, std::string* why);

@@ -6,12 +6,11 @@
 #include <cstdint>
 #include <string>
 
+#include "velopose/style/method_style.h"
+
 namespace velopose::render {
 
-struct Colour {
-  std::uint8_t r = 0, g = 0, b = 0;
-  bool operator==(const Colour& o) const { return r == o.r && g == o.g && b == o.b; }
-};
+using Colour = style::Rgb;
 
 constexpr Colour kTruthColour{40, 220, 60};          // ground-truth boxes (green)
 constexpr Colour kOccludedHaloColour{255, 255, 255};  // the halo round xy-occluded truth boxes
@@ -19,9 +18,8 @@ constexpr Colour kGroundPointColour{255, 215, 0};     // points labelled 0: grou
 constexpr Colour kEgoColour{200, 200, 210};
 constexpr Colour kHighlightColour{255, 255, 255};
 
-// lfm red (lfm-sized light red), petrovskaya blue, lshape orange, minarea magenta, exec:* cyan;
-// any other method a colour from a small fixed list (the same name always gets the same colour).
-Colour MethodColour(const std::string& method);
+// A method's colour, as in the plots (velopose/style/method_style.h).
+using style::MethodColour;
 
 // Points labelled with object `label` > 0: a fixed palette of colours that are none of the
 // boxes' (no green, no red), by id; kGroundPointColour for 0.
