@@ -203,6 +203,176 @@ Replica BuildReplica(const ReplayOptions& o, const std::vector<io::KittiCarClust
   return r;
 }
 
+// The replica of a frame: the sensor set up as the real scan implies, its spin of the labelled
+// cars (written to OUT/sim/NAME.bin with --keep-scans).
+struct ReplicaSpin {
+  sim::Hdl64eParams params;
+  std::unique_ptr<sim::Hdl64eModel> model;
+  Replica replica;
+  std::vector<Eigen::Vector3f> xyz;  // the spin's points, in the sensor frame as KITTI's are
+  std::vector<int> ring;
+};
+
+ReplicaSpin SpinReplica(const ReplayOptions& o, const io::KittiFrame& f, const std::vector<io::KittiCarCluster>& cars, sim::ReturnModelKind kind,
+                        const sim::Hdl64eCalibration& calibration, const io::PointCloud& cloud,
+                        const eval::GroundPlane& plane, double firings) {
+  ReplicaSpin r;
+  sim::Hdl64eParams& params = r.params;
+  params.mount_height = -plane.c;
+  // The spin rate the frame implies (its firing rate is the spec's).
+  params.rate_hz = std::clamp(params.firing_rate_hz / firings, 5.0, 15.0);
+  params.motion = false;
+  params.returns.kind = kind;
+  sim::VehicleAppearance appearance;
+  ApplySet(o.set, &params.returns, &appearance);
+  r.model = std::make_unique<sim::Hdl64eModel>(calibration, params);
+  sim::StaticWorld world;
+  if (kind == sim::ReturnModelKind::kCalibrated) world.ground_reflectivity = params.returns.materials.asphalt;
+  r.replica = BuildReplica(o, cars, kind, params, appearance, cloud, plane);
+  sim::Hdl64eScanner scanner(*r.model, world);
+  const sim::Scan scan = scanner.Spin(r.replica.state, r.replica.state, o.seed, 0, o.threads);
+  r.xyz.resize(scan.points.size());
+  r.ring.resize(scan.points.size());
+  for (std::size_t i = 0; i < scan.points.size(); ++i) {
+    // The scan is in the sensor frame at z = 0; KITTI's origin is the sensor as well.
+    r.xyz[i] = {scan.points[i].x, scan.points[i].y, scan.points[i].z};
+    r.ring[i] = scan.points[i].ring;
+  }
+  if (o.keep_scans) {
+    io::PointCloud simulated;
+    simulated.xyz = r.xyz;
+    simulated.field_names = {"intensity"};
+    simulated.field_values.assign(1, std::vector<double>(scan.points.size()));
+    for (std::size_t i = 0; i < scan.points.size(); ++i) simulated.field_values[0][i] = scan.points[i].intensity / 255.0;
+    const fs::path file = fs::path(o.out) / "sim" / (f.name + ".bin");
+    fs::create_directories(file.parent_path());
+    io::WriteKittiBin(file.string(), simulated);
+  }
+  return r;
+}
+
+// The real and the replica's clusters of a frame's cars, and which of the replica's points count
+// for some car.
+struct CarClusters {
+  std::vector<eval::LabelledCluster> real, sim;
+  std::vector<bool> on_a_car;
+};
+
+// Per car: the real and simulated points inside the same (grown, cut) box; a simulated point
+// counts only where the real scan's return on its laser and azimuth is not nearer than the car.
+// Appends each car to `twin` and its lines to `text`.
+CarClusters CompareCars(const ReplayOptions& o, const io::KittiFrame& f, int record_frame,
+                        const std::vector<io::KittiCarCluster>& cars, const io::PointCloud& cloud,
+                        const ReplicaSpin& spin, const eval::RingReturns& real_returns,
+                        const eval::ScanGround& real_ground, const eval::ScanGround& sim_ground,
+                        std::vector<eval::TwinCar>* twin, std::ostringstream* text) {
+  const std::vector<Eigen::Vector3f>& sim_xyz = spin.xyz;
+  char line[256];
+  CarClusters out;
+  out.on_a_car.assign(sim_xyz.size(), false);
+  for (std::size_t k = 0; k < cars.size(); ++k) {
+    const io::KittiCarCluster& car = cars[k];
+    eval::TwinCar t;
+    t.frame = f.name;
+    t.record_frame = record_frame;
+    t.label = car.label_index;
+    t.track_id = car.label.track_id;
+    t.type = car.label.type;
+    t.range = std::hypot(car.box.x, car.box.y);
+    t.paint = spin.replica.paints[k];
+    t.real = car.points.size();
+    auto band = [&](const Eigen::Vector3f& p) {
+      return static_cast<std::size_t>(std::clamp(static_cast<int>((p.z() - car.box.z_bottom) / car.box.height * 10), 0, 9));
+    };
+    for (const Eigen::Vector3f& p : car.points) ++t.real_by_height[band(p)];
+    std::vector<Eigen::Vector3f> seen;
+    for (std::size_t i = 0; i < sim_xyz.size(); ++i) {
+      if (!io::InKittiBox(car.box, sim_xyz[i], o.grow, o.above_bottom)) continue;
+      ++t.sim_all;
+      if (eval::HiddenByRealScan(real_returns, spin.ring[i], sim_xyz[i], car.box, o.grow)) continue;
+      seen.push_back(sim_xyz[i]);
+      out.on_a_car[i] = true;
+      ++t.sim_by_height[band(sim_xyz[i])];
+    }
+    t.sim = seen.size();
+    std::snprintf(line, sizeof line, "%d  %d  %s  %.1f  %.2f  %zu  %zu  %zu  %.2f\n", car.label_index,
+                  car.label.track_id, car.label.type.c_str(), t.range, t.paint, t.real, t.sim, t.sim_all, t.ratio());
+    *text << line << "   by tenth of the height, real:";
+    for (int b : t.real_by_height) *text << " " << b;
+    *text << "; simulated:";
+    for (int b : t.sim_by_height) *text << " " << b;
+    *text << "\n";
+    out.real.push_back(eval::KittiCluster(car, f, car.points, cloud.xyz, real_ground));
+    out.sim.push_back(eval::KittiCluster(car, f, seen, sim_xyz, sim_ground));
+    t.object_id = out.real.back().truth.id;
+    twin->push_back(std::move(t));
+  }
+  return out;
+}
+
+// The replica's obstacles: the real scan's off the labelled cars (the scene the replica does not
+// model), and the replica's own points on the cars.
+std::vector<Eigen::Vector3f> ReplicaObstacles(const ReplayOptions& o, const std::vector<io::KittiCarCluster>& cars,
+                                              const eval::ScanGround& real_ground, const ReplicaSpin& spin,
+                                              const std::vector<bool>& on_a_car) {
+  std::vector<Eigen::Vector3f> obstacles;
+  for (const Eigen::Vector3f& p : real_ground.obstacles) {
+    bool on_car = false;
+    for (const io::KittiCarCluster& car : cars) on_car = on_car || io::InKittiBox(car.box, p, o.grow, 0.0);
+    if (!on_car) obstacles.push_back(p);
+  }
+  for (std::size_t i = 0; i < spin.xyz.size(); ++i) {
+    if (on_a_car[i]) obstacles.push_back(spin.xyz[i]);
+  }
+  return obstacles;
+}
+
+// Per ring: ground returns in the 0.5-degree azimuth bins where the real ground is in view:
+// the real ring returned from nothing but the ground there, and the ring below it returned
+// from the ground on the same bearing. That leaves out what the empty world cannot show:
+// buildings, parked and labelled cars, the recording car's own shadow and its antenna masts,
+// which hide a bearing on consecutive rings, while a ring's own drop-outs stay in. The rings'
+// lines go to `text`; returns them as JSON.
+nlohmann::json CompareGroundRings(const ReplayOptions& o, const io::PointCloud& cloud, const std::vector<int>& ring,
+                                  const eval::GroundPlane& plane, const ReplicaSpin& spin, std::ostringstream* text) {
+  const double height = -plane.c;
+  eval::GroundPlane flat;
+  flat.found = true;
+  flat.c = -height;
+  RingCounts real_count, sim_count;
+  const RingBins real = Classify(cloud.xyz, ring, plane, &real_count);
+  Classify(spin.xyz, spin.ring, flat, &sim_count);
+  *text << "ring  elevation_deg  ground_range_m  open_bins  real_ground  sim_ground  ratio\n";
+  char line[256];
+  nlohmann::json jrings = nlohmann::json::array();
+  for (const sim::Beam& b : spin.model->beams()) {
+    const std::size_t r = static_cast<std::size_t>(b.ring);
+    const double ground_range = b.elevation < 0 ? height / std::tan(-b.elevation) : INFINITY;
+    std::size_t open = 0, real_ground_returns = 0, sim_ground_returns = 0;
+    for (std::size_t k = 0; k < static_cast<std::size_t>(kBins); ++k) {
+      // Open: the real ring hit nothing but ground here, and the next lower ring (nearer ground
+      // on the same bearing) returned from the ground, so nothing stands in front.
+      if (real[r][k] == 2 || (r == 0 ? real[r][k] != 1 : real[r - 1][k] != 1)) continue;
+      ++open;
+      real_ground_returns += real_count[r][k];
+      sim_ground_returns += sim_count[r][k];
+    }
+    const bool compared = ground_range <= o.max_ground_range;
+    const double ratio = real_ground_returns > 0
+                             ? static_cast<double>(sim_ground_returns) / static_cast<double>(real_ground_returns)
+                             : 0.0;
+    std::snprintf(line, sizeof line, "%zu  %.2f  %.1f  %zu  %zu  %zu  %.2f%s\n", r, b.elevation * 180 / M_PI,
+                  std::isfinite(ground_range) ? ground_range : -1.0, open, real_ground_returns, sim_ground_returns,
+                  ratio, compared ? "" : "  (not compared)");
+    *text << line;
+    jrings.push_back({{"ring", r}, {"elevation_deg", b.elevation * 180 / M_PI},
+                      {"ground_range", std::isfinite(ground_range) ? ground_range : -1.0}, {"open_bins", open},
+                      {"real", real_ground_returns}, {"sim", sim_ground_returns}, {"ratio", ratio},
+                      {"compared", compared}});
+  }
+  return jrings;
+}
+
 // One frame: the replica's spin, the counts per car and ring, and both clusters of every car into the
 // evaluators. Appends the frame's cars to `twin`. A scan that is not a whole HDL-64E spin in KITTI's
 // order (not 64 rings by its azimuth wraps: a truncated file) is skipped: nullopt, the reason in *skipped.
@@ -226,152 +396,68 @@ std::optional<FrameReplay> ReplayFrame(const ReplayOptions& o, const io::KittiRo
   const eval::GroundPlane plane = eval::FitGround(pts, gp, rng);
   if (!plane.found) throw io::InputError(root.VelodynePath(f) + ": no ground plane found");
   const double height = -plane.c;
-
-  sim::Hdl64eParams params;
-  params.mount_height = height;
-  // The spin rate the frame implies (its firing rate is the spec's).
   const double firings = FiringsPerRevolution(cloud.xyz, ring);
-  params.rate_hz = std::clamp(params.firing_rate_hz / firings, 5.0, 15.0);
-  params.motion = false;
-  params.returns.kind = kind;
-  sim::VehicleAppearance appearance;
-  ApplySet(o.set, &params.returns, &appearance);
-  const sim::Hdl64eModel model(calibration, params);
-  sim::StaticWorld world;
-  if (kind == sim::ReturnModelKind::kCalibrated) world.ground_reflectivity = params.returns.materials.asphalt;
-  const Replica replica = BuildReplica(o, cars, kind, params, appearance, cloud, plane);
-  sim::Hdl64eScanner scanner(model, world);
-  const sim::Scan scan = scanner.Spin(replica.state, replica.state, o.seed, 0, o.threads);
+  const ReplicaSpin spin = SpinReplica(o, f, cars, kind, calibration, cloud, plane, firings);
 
-  std::vector<Eigen::Vector3f> sim_xyz(scan.points.size());
-  std::vector<int> sim_ring(scan.points.size());
-  for (std::size_t i = 0; i < scan.points.size(); ++i) {
-    // The scan is in the sensor frame at z = 0; KITTI's origin is the sensor as well.
-    sim_xyz[i] = {scan.points[i].x, scan.points[i].y, scan.points[i].z};
-    sim_ring[i] = scan.points[i].ring;
-  }
-  if (o.keep_scans) {
-    io::PointCloud simulated;
-    simulated.xyz = sim_xyz;
-    simulated.field_names = {"intensity"};
-    simulated.field_values.assign(1, std::vector<double>(scan.points.size()));
-    for (std::size_t i = 0; i < scan.points.size(); ++i) simulated.field_values[0][i] = scan.points[i].intensity / 255.0;
-    const fs::path file = fs::path(o.out) / "sim" / (f.name + ".bin");
-    fs::create_directories(file.parent_path());
-    io::WriteKittiBin(file.string(), simulated);
-  }
-
-  // Per car: the real and simulated points inside the same (grown, cut) box; a simulated point
-  // counts only where the real scan's return on its laser and azimuth is not nearer than the car.
   const eval::RingReturns real_returns(cloud.xyz, ring, 64, 2 * M_PI / firings);
   const int record_frame = eval::KittiRecordFrame(f, index);
   const eval::ScanGround real_ground =
       eval::FitScanGround(cloud.xyz, eval::EstimateSeed(o.seed, record_frame, 0xFFFFFFFFu, 254));
   const eval::ScanGround sim_ground =
-      eval::FitScanGround(sim_xyz, eval::EstimateSeed(o.seed, record_frame, 0xFFFFFFFFu, 253));
+      eval::FitScanGround(spin.xyz, eval::EstimateSeed(o.seed, record_frame, 0xFFFFFFFFu, 253));
   std::ostringstream text;
   char line[256];
   std::snprintf(line, sizeof line,
                 "frame %s, sensor %.3f m above the ground, %.0f firings per revolution (%.2f Hz), return model %s, "
                 "body %s\n",
-                f.name.c_str(), height, firings, params.rate_hz, o.return_model.c_str(), o.body.c_str());
+                f.name.c_str(), height, firings, spin.params.rate_hz, o.return_model.c_str(), o.body.c_str());
   text << line << "car  track  type  range_m  paint  real  sim  sim_without_real_occluders  ratio\n";
-  std::vector<eval::LabelledCluster> real_clusters, sim_clusters;
-  std::vector<bool> on_a_car(sim_xyz.size(), false);  // a replica's point that counts for some car
-  for (std::size_t k = 0; k < cars.size(); ++k) {
-    const io::KittiCarCluster& car = cars[k];
-    eval::TwinCar t;
-    t.frame = f.name;
-    t.record_frame = record_frame;
-    t.label = car.label_index;
-    t.track_id = car.label.track_id;
-    t.type = car.label.type;
-    t.range = std::hypot(car.box.x, car.box.y);
-    t.paint = replica.paints[k];
-    t.real = car.points.size();
-    auto band = [&](const Eigen::Vector3f& p) {
-      return static_cast<std::size_t>(std::clamp(static_cast<int>((p.z() - car.box.z_bottom) / car.box.height * 10), 0, 9));
-    };
-    for (const Eigen::Vector3f& p : car.points) ++t.real_by_height[band(p)];
-    std::vector<Eigen::Vector3f> seen;
-    for (std::size_t i = 0; i < sim_xyz.size(); ++i) {
-      if (!io::InKittiBox(car.box, sim_xyz[i], o.grow, o.above_bottom)) continue;
-      ++t.sim_all;
-      if (eval::HiddenByRealScan(real_returns, sim_ring[i], sim_xyz[i], car.box, o.grow)) continue;
-      seen.push_back(sim_xyz[i]);
-      on_a_car[i] = true;
-      ++t.sim_by_height[band(sim_xyz[i])];
-    }
-    t.sim = seen.size();
-    std::snprintf(line, sizeof line, "%d  %d  %s  %.1f  %.2f  %zu  %zu  %zu  %.2f\n", car.label_index,
-                  car.label.track_id, car.label.type.c_str(), t.range, t.paint, t.real, t.sim, t.sim_all, t.ratio());
-    text << line << "   by tenth of the height, real:";
-    for (int b : t.real_by_height) text << " " << b;
-    text << "; simulated:";
-    for (int b : t.sim_by_height) text << " " << b;
-    text << "\n";
-    real_clusters.push_back(eval::KittiCluster(car, f, car.points, cloud.xyz, real_ground));
-    sim_clusters.push_back(eval::KittiCluster(car, f, seen, sim_xyz, sim_ground));
-    t.object_id = real_clusters.back().truth.id;
-    twin->push_back(std::move(t));
-  }
-  // The replica's obstacles: the real scan's off the labelled cars (the scene the replica does not
-  // model), and the replica's own points on the cars.
-  std::vector<Eigen::Vector3f> sim_obstacles;
-  for (const Eigen::Vector3f& p : real_ground.obstacles) {
-    bool on_car = false;
-    for (const io::KittiCarCluster& car : cars) on_car = on_car || io::InKittiBox(car.box, p, o.grow, 0.0);
-    if (!on_car) sim_obstacles.push_back(p);
-  }
-  for (std::size_t i = 0; i < sim_xyz.size(); ++i) {
-    if (on_a_car[i]) sim_obstacles.push_back(sim_xyz[i]);
-  }
-  real_eval->AddClusters(real_clusters, real_ground.obstacles, real_ground.sensor_height, o.seed, record_frame);
-  sim_eval->AddClusters(sim_clusters, sim_obstacles, sim_ground.sensor_height, o.seed, record_frame);
-
-  // Per ring: ground returns in the 0.5-degree azimuth bins where the real ground is in view:
-  // the real ring returned from nothing but the ground there, and the ring below it returned
-  // from the ground on the same bearing. That leaves out what the empty world cannot show:
-  // buildings, parked and labelled cars, the recording car's own shadow and its antenna masts,
-  // which hide a bearing on consecutive rings, while a ring's own drop-outs stay in.
-  eval::GroundPlane flat;
-  flat.found = true;
-  flat.c = -height;
-  RingCounts real_count, sim_count;
-  const RingBins real = Classify(cloud.xyz, ring, plane, &real_count);
-  Classify(sim_xyz, sim_ring, flat, &sim_count);
-  text << "ring  elevation_deg  ground_range_m  open_bins  real_ground  sim_ground  ratio\n";
-  nlohmann::json jrings = nlohmann::json::array();
-  for (const sim::Beam& b : model.beams()) {
-    const std::size_t r = static_cast<std::size_t>(b.ring);
-    const double ground_range = b.elevation < 0 ? height / std::tan(-b.elevation) : INFINITY;
-    std::size_t open = 0, real_ground_returns = 0, sim_ground_returns = 0;
-    for (std::size_t k = 0; k < static_cast<std::size_t>(kBins); ++k) {
-      // Open: the real ring hit nothing but ground here, and the next lower ring (nearer ground
-      // on the same bearing) returned from the ground, so nothing stands in front.
-      if (real[r][k] == 2 || (r == 0 ? real[r][k] != 1 : real[r - 1][k] != 1)) continue;
-      ++open;
-      real_ground_returns += real_count[r][k];
-      sim_ground_returns += sim_count[r][k];
-    }
-    const bool compared = ground_range <= o.max_ground_range;
-    const double ratio = real_ground_returns > 0
-                             ? static_cast<double>(sim_ground_returns) / static_cast<double>(real_ground_returns)
-                             : 0.0;
-    std::snprintf(line, sizeof line, "%zu  %.2f  %.1f  %zu  %zu  %zu  %.2f%s\n", r, b.elevation * 180 / M_PI,
-                  std::isfinite(ground_range) ? ground_range : -1.0, open, real_ground_returns, sim_ground_returns,
-                  ratio, compared ? "" : "  (not compared)");
-    text << line;
-    jrings.push_back({{"ring", r}, {"elevation_deg", b.elevation * 180 / M_PI},
-                      {"ground_range", std::isfinite(ground_range) ? ground_range : -1.0}, {"open_bins", open},
-                      {"real", real_ground_returns}, {"sim", sim_ground_returns}, {"ratio", ratio},
-                      {"compared", compared}});
-  }
+  const CarClusters clusters =
+      CompareCars(o, f, record_frame, cars, cloud, spin, real_returns, real_ground, sim_ground, twin, &text);
+  real_eval->AddClusters(clusters.real, real_ground.obstacles, real_ground.sensor_height, o.seed, record_frame);
+  sim_eval->AddClusters(clusters.sim, ReplicaObstacles(o, cars, real_ground, spin, clusters.on_a_car),
+                        sim_ground.sensor_height, o.seed, record_frame);
+  const nlohmann::json jrings = CompareGroundRings(o, cloud, ring, plane, spin, &text);
   FrameReplay fr;
   fr.json = {{"frame", f.name}, {"sensor_height", height}, {"firings_per_revolution", firings},
-             {"rate_hz", params.rate_hz}, {"cars", cars.size()}, {"rings", jrings}};
+             {"rate_hz", spin.params.rate_hz}, {"cars", cars.size()}, {"rings", jrings}};
   fr.text = text.str();
   return fr;
+}
+
+// The options checked before any file is read; the return model they name.
+sim::ReturnModelKind CheckReplayOptions(const ReplayOptions& o) {
+  sim::ReturnModelKind kind;
+  if (!sim::ParseReturnModelKind(o.return_model, &kind)) {
+    throw std::invalid_argument("--return-model must be ideal or calibrated (got " + o.return_model + ")");
+  }
+  {  // bad --set values fail before any file is read
+    sim::ReturnModelParams p;
+    sim::VehicleAppearance a;
+    ApplySet(o.set, &p, &a);
+  }
+  if (o.paint != "auto" && o.paint != "median" && o.paint != "intensity" && o.paint != "palette") {
+    char* end = nullptr;
+    const double r = std::strtod(o.paint.c_str(), &end);
+    if (end == o.paint.c_str() || *end != '\0' || !(r > 0 && r <= 1)) {
+      throw std::invalid_argument("--paint must be auto, intensity, median, palette or a reflectivity in (0, 1] (got " +
+                                  o.paint + ")");
+    }
+  }
+  return kind;
+}
+
+// run.json while the run runs.
+nlohmann::json ReplayRunJson(const ReplayOptions& o, const io::KittiRoot& root, const std::vector<io::KittiFrame>& frames,
+                             const EvaluationOptions& eo) {
+  std::vector<std::string> names;
+  for (const io::KittiFrame& f : frames) names.push_back(f.name);
+  return {{"command", "replay-kitti"}, {"root", fs::absolute(o.root).string()},
+          {"layout", root.layout() == io::KittiLayout::kTracking ? "tracking" : "object"},
+          {"frames", names}, {"types", o.types}, {"grow", o.grow}, {"above_bottom", o.above_bottom},
+          {"return_model", o.return_model}, {"body", o.body}, {"calibration", o.calibration},
+          {"paint", o.paint}, {"set", o.set}, {"methods", eo.methods}, {"min_points", eo.min_points},
+          {"seed", o.seed}, {"status", "running"}};
 }
 
 int RunReplay(const ReplayOptions& o) {
@@ -379,23 +465,7 @@ int RunReplay(const ReplayOptions& o) {
   fs::path run_file;  // once written: a failure after it marks the run failed
   nlohmann::json run_started;
   try {
-    sim::ReturnModelKind kind;
-    if (!sim::ParseReturnModelKind(o.return_model, &kind)) {
-      throw std::invalid_argument("--return-model must be ideal or calibrated (got " + o.return_model + ")");
-    }
-    {  // bad --set values fail before any file is read
-      sim::ReturnModelParams p;
-      sim::VehicleAppearance a;
-      ApplySet(o.set, &p, &a);
-    }
-    if (o.paint != "auto" && o.paint != "median" && o.paint != "intensity" && o.paint != "palette") {
-      char* end = nullptr;
-      const double r = std::strtod(o.paint.c_str(), &end);
-      if (end == o.paint.c_str() || *end != '\0' || !(r > 0 && r <= 1)) {
-        throw std::invalid_argument("--paint must be auto, intensity, median, palette or a reflectivity in (0, 1] (got " +
-                                    o.paint + ")");
-      }
-    }
+    const sim::ReturnModelKind kind = CheckReplayOptions(o);
     EvaluationOptions eo = o.eval;
     if (eo.methods.empty()) eo.methods = estimator::EstimatorNames();
     eval::Evaluator real_eval(MakeEvaluatorParams(eo)), sim_eval(MakeEvaluatorParams(eo));  // bad methods fail first
@@ -407,14 +477,7 @@ int RunReplay(const ReplayOptions& o) {
     // After the options and the root have been checked.
     const OutputFolder folder{out, "replay-kitti", {"run.json", "replay.txt", "twin.json", "report.md", "plots", "sim"}};
     ClaimOutputFolder(folder, CheckOutputFolder(folder, o.overwrite, "pass --overwrite to replace it"));
-    std::vector<std::string> names;
-    for (const io::KittiFrame& f : frames) names.push_back(f.name);
-    nlohmann::json run = {{"command", "replay-kitti"}, {"root", fs::absolute(o.root).string()},
-                          {"layout", root.layout() == io::KittiLayout::kTracking ? "tracking" : "object"},
-                          {"frames", names}, {"types", o.types}, {"grow", o.grow}, {"above_bottom", o.above_bottom},
-                          {"return_model", o.return_model}, {"body", o.body}, {"calibration", o.calibration},
-                          {"paint", o.paint}, {"set", o.set}, {"methods", eo.methods}, {"min_points", eo.min_points},
-                          {"seed", o.seed}, {"status", "running"}};
+    nlohmann::json run = ReplayRunJson(o, root, frames, eo);
     io::WriteFileAtomically((out / "run.json").string(), run.dump(1) + "\n");
     run_file = out / "run.json";
     run_started = run;
