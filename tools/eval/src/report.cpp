@@ -193,7 +193,7 @@ EstimateRecord RecordFromJson(const nlohmann::json& j) {
   const nlohmann::json& sz = Key(j, "size", T::array, 2);
   e.length = Real(sz[0]);
   e.width = Real(sz[1]);
-  // Optional: records written before headings were told apart have none.
+  // Optional: a record without it gives no heading.
   e.has_heading = j.contains("has_heading") && Key(j, "has_heading", T::boolean).get<bool>();
   e.seconds = Real(Key(j, "seconds", T::number_float));
   ScoreRecord(&r);
