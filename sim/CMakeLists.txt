@@ -7,9 +7,15 @@ find_package(Sumo REQUIRED)  # cmake/FindSumo.cmake
 add_library(velopose_sim
   src/body.cpp
   src/calibration.cpp
+  src/chunk_tracer.cpp
+  src/embree_scene.cpp
+  src/ground_truth.cpp
   src/hdl64e_model.cpp
   src/hdl64e_scanner.cpp
+  src/ray_table.cpp
   src/return_model.cpp
+  src/spin_motion.cpp
+  src/surface_table.cpp
   src/sumo_backend_libsumo.cpp
   src/sumo_backend_libtraci.cpp
   src/sumo_traffic.cpp
@@ -24,6 +30,11 @@ target_link_libraries(velopose_sim
   PUBLIC Eigen3::Eigen
   PRIVATE embree TBB::tbb Sumo::libsumo Sumo::libtraci velopose_warnings)
 set_target_properties(velopose_sim PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# The scalar lanes (sim/src/lane_form.h) round every operation as the SSE lanes do, on targets
+# with fused multiply-add too.
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(velopose_sim PRIVATE -ffp-contract=off)
+endif()
 # Where the bundled calibrations live (sim/calibration/): io resolves names like 64e_s2-nominal.
 set(VELOPOSE_CALIBRATION_DIR "${CMAKE_CURRENT_SOURCE_DIR}/calibration" CACHE PATH
     "Directory of the bundled HDL-64E calibration files")

@@ -13,6 +13,8 @@
 namespace velopose::sim {
 
 class EmbreeScene;
+class RayTable;
+enum class LaneForm : int;
 
 class Hdl64eScanner {
  public:
@@ -49,11 +51,12 @@ class Hdl64eScanner {
   PlanarPose last_ego_;
   struct ChunkSlots;
   std::unique_ptr<ChunkSlots> slots_;  // Spin's returns per work unit, reused across spins
-  // The beams' origins and directions in the sensor frame, [column][ox oy oz dx dy dz][beam].
-  std::vector<float> ray_table_;
+  std::unique_ptr<RayTable> rays_;  // the beams' rays in the sensor frame, per column
   std::vector<float> fading_table_;  // the calibrated model's fading quantiles (return_model.h)
   struct BarePackets;
   std::unique_ptr<BarePackets> bare_;
+  LaneForm lane_form_;  // SSE where the build has it, else scalar (sim/src/lane_form.h)
+  friend void SetLaneForm(Hdl64eScanner* scanner, LaneForm form);
 };
 
 // design.md's xy-occlusion: `target`'s footprint is behind other footprints (`others`, world
