@@ -147,22 +147,31 @@ VELOPOSE_LANES_INLINE bool CalibratedLane(const ReturnConstants& c, const Surfac
 // The drop-out's uniform in [0, 1) from a ray's bits 40-63 (exact through int32).
 inline float DropUniform(std::uint64_t bits) { return static_cast<float>(static_cast<std::int32_t>(bits >> 40)) * 0x1.0p-24f; }
 
+// The hit's unit normal in the world and the incidence, of ray j: Embree's normal turned by the
+// surface's yaw at the firing time (a small angle's cosine and sine to third order: a vehicle
+// turns a few degrees at most). *cos_incidence = |cos(incidence)|, *normal_z the normal's z.
+VELOPOSE_LANES_INLINE void IncidenceScalar(const HitLanes& h, const LaneInputs& in, int j, float* cos_incidence,
+                                           float* normal_z) {
+  const Surface& s = *in.surface[j];
+  const float a = in.spin_fraction * s.turn, a2 = a * a;
+  const float ca = 1.f - 0.5f * a2, sa = a - a2 * a * (1.f / 6);
+  const float cs = s.cos0 * ca - s.sin0 * sa, sn = s.sin0 * ca + s.cos0 * sa;
+  const float nx = h.normal_x[j], ny = h.normal_y[j], nz = h.normal_z[j];
+  const float n2 = nx * nx + ny * ny + nz * nz, norm2 = n2 > 1e-30f ? n2 : 1e-30f;  // as maxps
+  const float inv = 1.f / std::sqrt(norm2);
+  const float wx = inv * (cs * nx - sn * ny), wy = inv * (sn * nx + cs * ny), wz = inv * nz;
+  *cos_incidence = std::fabs(wx * h.dir_x[j] + wy * h.dir_y[j] + wz * h.dir_z[j]);
+  *normal_z = wz;
+}
+
 // Four rays, one at a time. `normal`: the rays' standard normal draws (0 without range noise).
 VELOPOSE_LANES_INLINE void ReturnLanesScalar(const ReturnConstants& c, const HitLanes& h, const LaneInputs& in,
                                              const float* normal, LaneReturns* out) {
   out->mask = 0;
   for (int j = 0; j < 4; ++j) {
     const Surface& s = *in.surface[j];
-    // The hit's normal in the world: turned by the surface's yaw at the firing time (a small
-    // angle's cosine and sine to third order: a vehicle turns a few degrees at most).
-    const float a = in.spin_fraction * s.turn, a2 = a * a;
-    const float ca = 1.f - 0.5f * a2, sa = a - a2 * a * (1.f / 6);
-    const float cs = s.cos0 * ca - s.sin0 * sa, sn = s.sin0 * ca + s.cos0 * sa;
-    const float nx = h.normal_x[j], ny = h.normal_y[j], nz = h.normal_z[j];
-    const float n2 = nx * nx + ny * ny + nz * nz, norm2 = n2 > 1e-30f ? n2 : 1e-30f;  // as maxps
-    const float inv = 1.f / std::sqrt(norm2);
-    const float wx = inv * (cs * nx - sn * ny), wy = inv * (sn * nx + cs * ny), wz = inv * nz;
-    const float cos_incidence = std::fabs(wx * h.dir_x[j] + wy * h.dir_y[j] + wz * h.dir_z[j]);
+    float cos_incidence, wz;
+    IncidenceScalar(h, in, j, &cos_incidence, &wz);
     const float refl = in.reflectivity[j], tfar = h.range[j], r2 = tfar * tfar;
     float signal = refl * cos_incidence;
     bool ok = refl > 0.f && tfar >= c.min_range;
@@ -190,30 +199,18 @@ VELOPOSE_LANES_INLINE void ReturnLanesScalar(const ReturnConstants& c, const Hit
 }
 
 #if defined(__SSE2__)
-// Four rays at once: per-lane lookups were made by the caller, the arithmetic is in SSE, the
-// calibrated model's material lookups lane by lane. `normal`: the rays' standard normal draws.
-VELOPOSE_LANES_INLINE void ReturnLanesSse(const ReturnConstants& c, const HitLanes& h, const LaneInputs& in, __m128 normal,
-                                          LaneReturns* out) {
-  // The lanes' values gathered in registers: a vector loaded from four scalar stores just
-  // made waits for them (no store forwarding), ~15 cycles a time. The drop-out's uniform in [0, 1).
-  std::int32_t drop_bits[4];
-  for (int j = 0; j < 4; ++j) drop_bits[j] = static_cast<std::int32_t>(in.bits[j] >> 40);
-  const __m128 vrefl = _mm_set_ps(in.reflectivity[3], in.reflectivity[2], in.reflectivity[1], in.reflectivity[0]);
-  const __m128 vdraw = _mm_mul_ps(_mm_cvtepi32_ps(_mm_set_epi32(drop_bits[3], drop_bits[2], drop_bits[1], drop_bits[0])),
-                                  _mm_set1_ps(0x1.0p-24f));
+// IncidenceScalar of the four rays at once.
+VELOPOSE_LANES_INLINE void IncidenceSse(const HitLanes& h, const LaneInputs& in, __m128* cos_incidence, __m128* normal_z) {
   // The surfaces' yaw at the spin's start and turn over it, one lane each: rows of four
   // floats (reflectivity, cos0, sin0, turn) of the surface table, transposed.
   __m128 vrefl0 = _mm_loadu_ps(&in.surface[0]->reflectivity), vc0 = _mm_loadu_ps(&in.surface[1]->reflectivity);
   __m128 vs0 = _mm_loadu_ps(&in.surface[2]->reflectivity), vturn = _mm_loadu_ps(&in.surface[3]->reflectivity);
   _MM_TRANSPOSE4_PS(vrefl0, vc0, vs0, vturn);
   (void)vrefl0;  // the reflectivity is taken lane by lane (the static mesh's per triangle)
-  const __m128 tfar = _mm_loadu_ps(h.range);
   const __m128 nx = _mm_loadu_ps(h.normal_x), ny = _mm_loadu_ps(h.normal_y), nz = _mm_loadu_ps(h.normal_z);
   const __m128 norm2 = _mm_max_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(nx, nx), _mm_mul_ps(ny, ny)), _mm_mul_ps(nz, nz)),
                                   _mm_set1_ps(1e-30f));
   const __m128 inv = _mm_div_ps(_mm_set1_ps(1.f), _mm_sqrt_ps(norm2));
-  // The hit's normal in the world: turned by the surface's yaw at the firing time (a small
-  // angle's cosine and sine to third order: a vehicle turns a few degrees at most).
   const __m128 a = _mm_mul_ps(_mm_set1_ps(in.spin_fraction), vturn);
   const __m128 a2 = _mm_mul_ps(a, a);
   const __m128 ca = _mm_sub_ps(_mm_set1_ps(1.f), _mm_mul_ps(_mm_set1_ps(0.5f), a2));
@@ -225,7 +222,24 @@ VELOPOSE_LANES_INLINE void ReturnLanesSse(const ReturnConstants& c, const HitLan
   const __m128 wz = _mm_mul_ps(inv, nz);
   const __m128 dot = _mm_add_ps(_mm_add_ps(_mm_mul_ps(wx, _mm_loadu_ps(h.dir_x)), _mm_mul_ps(wy, _mm_loadu_ps(h.dir_y))),
                                 _mm_mul_ps(wz, _mm_loadu_ps(h.dir_z)));
-  const __m128 cos_incidence = _mm_andnot_ps(_mm_set1_ps(-0.f), dot);  // |dot|
+  *cos_incidence = _mm_andnot_ps(_mm_set1_ps(-0.f), dot);  // |dot|
+  *normal_z = wz;
+}
+
+// Four rays at once: per-lane lookups were made by the caller, the arithmetic is in SSE, the
+// calibrated model's material lookups lane by lane. `normal`: the rays' standard normal draws.
+VELOPOSE_LANES_INLINE void ReturnLanesSse(const ReturnConstants& c, const HitLanes& h, const LaneInputs& in, __m128 normal,
+                                          LaneReturns* out) {
+  // The lanes' values gathered in registers: a vector loaded from four scalar stores just
+  // made waits for them (no store forwarding), ~15 cycles a time. The drop-out's uniform in [0, 1).
+  std::int32_t drop_bits[4];
+  for (int j = 0; j < 4; ++j) drop_bits[j] = static_cast<std::int32_t>(in.bits[j] >> 40);
+  const __m128 vrefl = _mm_set_ps(in.reflectivity[3], in.reflectivity[2], in.reflectivity[1], in.reflectivity[0]);
+  const __m128 vdraw = _mm_mul_ps(_mm_cvtepi32_ps(_mm_set_epi32(drop_bits[3], drop_bits[2], drop_bits[1], drop_bits[0])),
+                                  _mm_set1_ps(0x1.0p-24f));
+  const __m128 tfar = _mm_loadu_ps(h.range);
+  __m128 cos_incidence, wz;
+  IncidenceSse(h, in, &cos_incidence, &wz);
   // Detection: received signal ~ reflectivity cos(incidence) / range^2.
   __m128 signal = _mm_mul_ps(vrefl, cos_incidence);
   const __m128 r2 = _mm_mul_ps(tfar, tfar);
