@@ -41,6 +41,12 @@ velopose_test(kitti_object velopose::io)
 velopose_test(estimator_params_yaml velopose::io)
 velopose_test(hdl64e_scanner velopose::sim velopose::io)
 velopose_test(body velopose::sim velopose::io)
+# The scanner's lane forms against each other and the return model: sim's private headers.
+velopose_test(lane_forms velopose::sim velopose::io)
+target_include_directories(test_lane_forms PRIVATE ${PROJECT_SOURCE_DIR}/sim/src)
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(test_lane_forms PRIVATE -ffp-contract=off)  # as velopose_sim's
+endif()
 velopose_test(return_model velopose::sim velopose::io nlohmann_json::nlohmann_json)
 add_dependencies(test_return_model velopose)
 velopose_test(scan_io velopose::io)
