@@ -7,7 +7,9 @@
 #include <set>
 
 #include <gtest/gtest.h>
+#if defined(__SSE2__)
 #include <xmmintrin.h>
+#endif
 
 #include "support/scan_bytes.h"
 #include "velopose/io/calibration_yaml.h"
@@ -320,12 +322,16 @@ TEST(Hdl64eScanner, TheRealUnitsCalibrationLoadsAndScans) {
 }
 
 TEST(Hdl64eScanner, LeavesTheCallersFloatingPointModeAlone) {
+#if defined(__SSE2__)
   Hdl64eScanner scanner(Nominal(Hdl64eParams{}), Wall(10.0));
   WorldState s;
   const unsigned before = _mm_getcsr();
   scanner.Spin(s, s, 1, 0, 1);  // one thread: the caller's own traces the rays
   scanner.TraceBare(1);
   EXPECT_EQ(_mm_getcsr(), before);
+#else
+  GTEST_SKIP() << "the check reads x86's MXCSR";
+#endif
 }
 
 TEST(Hdl64eScanner, BadVehiclesAreRefusedByName) {

@@ -119,8 +119,8 @@ class FlushDenormals {
   }
   ~FlushDenormals() { asm volatile("msr fpcr, %0" : : "r"(saved_)); }
 #else
-  FlushDenormals() = default;
-  ~FlushDenormals() = default;
+  FlushDenormals() {}
+  ~FlushDenormals() {}
 #endif
   FlushDenormals(const FlushDenormals&) = delete;
   FlushDenormals& operator=(const FlushDenormals&) = delete;
