@@ -1,7 +1,8 @@
 #pragma once
 // Which returns the HDL-64E S2 reports: the received-signal model. Pure functions and
-// parameters; the per-ray evaluation in the scanner's loop follows ReceivedSignal and
-// DetectionProbability exactly. docs/sensor.md ("Return model") gives every value's source.
+// parameters; the scanner evaluates the same model per ray in float (sim/src/return_lanes.h;
+// tests/test_lane_forms.cpp compares the two). docs/sensor.md ("Return model") gives every
+// value's source.
 //
 //   received signal  S = gain(block) * reflectivity * cos(incidence)^incidence_exponent / range^2
 //   detected         when S * F >= reflectivity_ref / range_ref^2, F a log-normal fading factor
