@@ -35,6 +35,14 @@ set_target_properties(velopose_sim PROPERTIES POSITION_INDEPENDENT_CODE ON)
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(velopose_sim PRIVATE -ffp-contract=off)
 endif()
-# Where the bundled calibrations live (sim/calibration/): io resolves names like 64e_s2-nominal.
+# The bundled calibrations (sim/calibration/): io resolves names like 64e_s2-nominal. Installed to
+# <prefix>/<datadir>/velopose/calibration, which an installed binary finds from its own place by
+# VELOPOSE_CALIBRATION_FROM_BINDIR; binaries in the build tree read the source tree's.
+include(GNUInstallDirs)
 set(VELOPOSE_CALIBRATION_DIR "${CMAKE_CURRENT_SOURCE_DIR}/calibration" CACHE PATH
-    "Directory of the bundled HDL-64E calibration files")
+    "Directory of the bundled HDL-64E calibration files for binaries in the build tree")
+set(VELOPOSE_CALIBRATION_INSTALL_DIR "${CMAKE_INSTALL_DATADIR}/velopose/calibration")
+file(RELATIVE_PATH VELOPOSE_CALIBRATION_FROM_BINDIR "${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_BINDIR}"
+     "${CMAKE_INSTALL_PREFIX}/${VELOPOSE_CALIBRATION_INSTALL_DIR}")
+set(VELOPOSE_CALIBRATION_FROM_BINDIR "${VELOPOSE_CALIBRATION_FROM_BINDIR}" PARENT_SCOPE)
+install(DIRECTORY calibration/ DESTINATION ${VELOPOSE_CALIBRATION_INSTALL_DIR} FILES_MATCHING PATTERN "*.yaml")

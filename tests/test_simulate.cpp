@@ -122,6 +122,30 @@ TEST_F(Simulate, AStaticSceneNeedsNoTraffic) {
 
 namespace {
 
+TEST_F(Simulate, AnInstalledBinaryFindsTheCalibrationsUnderItsPrefix) {
+  // The binary in PREFIX/bin with a calibration only PREFIX/share/velopose/calibration holds.
+  const fs::path prefix = dir_ / "prefix", bin = prefix / "bin" / "velopose";
+  const fs::path bundled = (bin.parent_path() / VELOPOSE_CALIBRATION_FROM_BINDIR).lexically_normal();
+  fs::create_directories(bin.parent_path());
+  fs::create_directories(bundled);
+  fs::copy_file(VELOPOSE_BINARY, bin);
+  fs::copy_file(std::string(VELOPOSE_SOURCE_DIR) + "/sim/calibration/64e_s2-nominal.yaml", bundled / "test-unit.yaml");
+  const fs::path sc = dir_ / "square";
+  fs::create_directories(sc);
+  std::ofstream(sc / "scenario.yaml") << "ego: {pose: [0, 0, 0]}\n"
+                                         "sensor: {calibration: test-unit}\n"
+                                         "static_vehicles: [{id: target, pose: [10, 0, 0.5], length: 4.8, width: 1.8, height: 1.5}]\n"
+                                         "frames: 1\n";
+  const Result installed = velopose::testing::Shell(bin.string() + " simulate " + sc.string() + " --out " + (dir_ / "a").string());
+  EXPECT_EQ(installed.exit_code, 0) << installed.err;
+  EXPECT_TRUE(fs::exists(dir_ / "a" / "scans" / "000000.pcd"));
+  // The build tree's binary reads the source tree's calibrations, which have no test-unit.
+  const Result built = Velopose("simulate " + sc.string() + " --out " + (dir_ / "b").string());
+  EXPECT_EQ(built.exit_code, 2);
+  EXPECT_NE(built.err.find("bundled names in " + std::string(VELOPOSE_SOURCE_DIR) + "/sim/calibration"), std::string::npos)
+      << built.err;
+}
+
 TEST_F(Simulate, OpenSquareCirclesTheTargetWhichIsInEveryScan) {
   const fs::path out = dir_ / "os";
   const std::string sc = std::string(VELOPOSE_SOURCE_DIR) + "/scenarios/open-square";

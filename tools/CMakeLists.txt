@@ -19,7 +19,8 @@ target_include_directories(velopose_io PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_
 target_link_libraries(velopose_io
   PUBLIC velopose::estimator velopose::sim Eigen3::Eigen
   PRIVATE yaml-cpp nlohmann_json::nlohmann_json velopose_warnings)
-target_compile_definitions(velopose_io PRIVATE VELOPOSE_CALIBRATION_DIR="${VELOPOSE_CALIBRATION_DIR}")
+target_compile_definitions(velopose_io PRIVATE VELOPOSE_CALIBRATION_DIR="${VELOPOSE_CALIBRATION_DIR}"
+                           VELOPOSE_CALIBRATION_FROM_BINDIR="${VELOPOSE_CALIBRATION_FROM_BINDIR}")
 
 add_executable(velopose
   cli/main.cpp

@@ -33,7 +33,19 @@ T Get(const std::string& path, const YAML::Node& laser, const std::string& where
 
 }  // namespace
 
-std::string BundledCalibrationDir() { return VELOPOSE_CALIBRATION_DIR; }
+std::string BundledCalibrationDir() {
+  // Installed: <prefix>/<bindir>/velopose finds <prefix>/<datadir>/velopose/calibration by the
+  // relative path from the one to the other. Otherwise (a build tree's binaries and tests) the
+  // source tree's sim/calibration.
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const fs::path installed = (exe.parent_path() / VELOPOSE_CALIBRATION_FROM_BINDIR).lexically_normal();
+    if (fs::is_directory(installed, ec)) return installed.string();
+  }
+  return VELOPOSE_CALIBRATION_DIR;
+}
 
 sim::Hdl64eCalibration LoadCalibration(const std::string& name_or_path) {
   namespace fs = std::filesystem;

@@ -17,7 +17,8 @@ namespace velopose::io {
 // field, or a set of lasers that is not 0..63 once each.
 sim::Hdl64eCalibration LoadCalibration(const std::string& name_or_path);
 
-// The bundled calibrations' directory.
+// The bundled calibrations' directory: the install prefix's share/velopose/calibration for an
+// installed binary, the source tree's sim/calibration for one in the build tree.
 std::string BundledCalibrationDir();
 
 }  // namespace velopose::io
