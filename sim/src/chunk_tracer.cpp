@@ -38,8 +38,8 @@ ColumnPoses PosesOf(const SpinContext& ctx, int c0) {
   return poses;
 }
 
-// Ray k of a packet's column in the world: lanes first..first+3 of `rh` from four beams of the
-// ray table (`t` = RayTable::At), turned and moved to where the sensor was when the column fired.
+// Four beams of one column (`t` = RayTable::At(column, b0)) and where the sensor was when the
+// column fired: Pack turns and moves them into lanes first..first+3 of a packet.
 struct ColumnRays {
   const float* t;
   float cos_yaw, sin_yaw, x, y, z;
