@@ -7,9 +7,15 @@ find_package(Sumo REQUIRED)  # cmake/FindSumo.cmake
 add_library(velopose_sim
   src/body.cpp
   src/calibration.cpp
+  src/chunk_tracer.cpp
+  src/embree_scene.cpp
+  src/ground_truth.cpp
   src/hdl64e_model.cpp
   src/hdl64e_scanner.cpp
+  src/ray_table.cpp
   src/return_model.cpp
+  src/spin_motion.cpp
+  src/surface_table.cpp
   src/sumo_backend_libsumo.cpp
   src/sumo_backend_libtraci.cpp
   src/sumo_traffic.cpp
@@ -25,6 +31,19 @@ target_link_libraries(velopose_sim
   PRIVATE embree TBB::tbb Sumo::libsumo Sumo::libtraci velopose_warnings)
 target_compile_features(velopose_sim PUBLIC cxx_std_17)
 set_target_properties(velopose_sim PROPERTIES POSITION_INDEPENDENT_CODE ON)
-# Where the bundled calibrations live (sim/calibration/): io resolves names like 64e_s2-nominal.
+# The scalar lanes (sim/src/lane_form.h) round every operation as the SSE lanes do, on targets
+# with fused multiply-add too.
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(velopose_sim PRIVATE -ffp-contract=off)
+endif()
+# The bundled calibrations (sim/calibration/): io resolves names like 64e_s2-nominal. Installed to
+# <prefix>/<datadir>/velopose/calibration, which an installed binary finds from its own place by
+# VELOPOSE_CALIBRATION_FROM_BINDIR; binaries in the build tree read the source tree's.
+include(GNUInstallDirs)
 set(VELOPOSE_CALIBRATION_DIR "${CMAKE_CURRENT_SOURCE_DIR}/calibration" CACHE PATH
-    "Directory of the bundled HDL-64E calibration files")
+    "Directory of the bundled HDL-64E calibration files for binaries in the build tree")
+set(VELOPOSE_CALIBRATION_INSTALL_DIR "${CMAKE_INSTALL_DATADIR}/velopose/calibration")
+file(RELATIVE_PATH VELOPOSE_CALIBRATION_FROM_BINDIR "${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_BINDIR}"
+     "${CMAKE_INSTALL_PREFIX}/${VELOPOSE_CALIBRATION_INSTALL_DIR}")
+set(VELOPOSE_CALIBRATION_FROM_BINDIR "${VELOPOSE_CALIBRATION_FROM_BINDIR}" PARENT_SCOPE)
+install(DIRECTORY calibration/ DESTINATION ${VELOPOSE_CALIBRATION_INSTALL_DIR} FILES_MATCHING PATTERN "*.yaml")

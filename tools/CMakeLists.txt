@@ -27,7 +27,8 @@ target_link_libraries(velopose_io
   PUBLIC velopose::estimator velopose::sim Eigen3::Eigen
   PRIVATE yaml-cpp nlohmann_json::nlohmann_json velopose_warnings)
 target_compile_features(velopose_io PUBLIC cxx_std_17)
-target_compile_definitions(velopose_io PRIVATE VELOPOSE_CALIBRATION_DIR="${VELOPOSE_CALIBRATION_DIR}")
+target_compile_definitions(velopose_io PRIVATE VELOPOSE_CALIBRATION_DIR="${VELOPOSE_CALIBRATION_DIR}"
+                           VELOPOSE_CALIBRATION_FROM_BINDIR="${VELOPOSE_CALIBRATION_FROM_BINDIR}")
 
 add_executable(velopose
   cli/main.cpp
