@@ -5,6 +5,8 @@
 #include <fstream>
 #include <map>
 #include <set>
+#include <algorithm>
+#include <cstdint>
 
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
@@ -13,11 +15,13 @@
 #include "velopose/estimator/point_preparation.h"
 #include "velopose/eval/baseline.h"
 #include "velopose/eval/evaluator.h"
+#include "velopose/eval/kitti_scan.h"
 #include "velopose/eval/exec_estimator.h"
 #include "velopose/eval/metrics.h"
 #include "velopose/eval/report.h"
 #include "velopose/eval/segmentation.h"
 #include "velopose/estimator/pose_estimator.h"
+#include "velopose/io/point_cloud.h"
 #include "velopose/style/method_style.h"
 
 namespace velopose::eval {
@@ -126,6 +130,86 @@ TEST(Metrics, MatchHandComputedValues) {
     EXPECT_TRUE(j["methods"]["lfm"].contains(k)) << k;
   }
   EXPECT_TRUE(j["methods"]["lfm"]["by_occlusion"].contains("visible"));
+}
+
+// The size errors: over the ok estimates that have a size, estimate minus truth, mean absolute
+// and mean; null for a method without sizes.
+TEST(Metrics, SizeErrorsMatchHandComputedValues) {
+  auto sized = [](double length, double width, estimator::Status status = estimator::Status::kOk) {
+    EstimateRecord r = Record("lfm-sized", 10, false, "car", 0.1, 0, status);
+    r.true_length = 4.5;
+    r.true_width = 1.8;
+    r.estimate.has_size = true;
+    r.estimate.length = length;
+    r.estimate.width = width;
+    return r;
+  };
+  std::vector<EstimateRecord> rs = {sized(4.8, 1.8), sized(4.0, 1.7), sized(5.5, 2.0),
+                                    sized(9.0, 9.0, estimator::Status::kTooFewPoints),
+                                    Record("lfm", 10, false, "car", 0.1, 0)};
+  const auto s = Summarize(rs);
+  const MetricSet& m = s.at("lfm-sized").overall;
+  EXPECT_EQ(m.with_size, 3u);  // the failure's size is not counted
+  EXPECT_NEAR(m.length_error_mean, (0.3 + 0.5 + 1.0) / 3, 1e-12);
+  EXPECT_NEAR(m.length_bias, (0.3 - 0.5 + 1.0) / 3, 1e-12);
+  EXPECT_NEAR(m.width_error_mean, (0.0 + 0.1 + 0.2) / 3, 1e-12);
+  EXPECT_NEAR(m.width_bias, (0.0 - 0.1 + 0.2) / 3, 1e-12);
+  EXPECT_EQ(s.at("lfm").overall.with_size, 0u);
+  EXPECT_TRUE(std::isnan(s.at("lfm").overall.length_error_mean));
+  const nlohmann::json j = SummaryJson(s, {});
+  EXPECT_NEAR(j["methods"]["lfm-sized"]["size"]["length_bias"].get<double>(), 0.8 / 3, 1e-12);
+  EXPECT_TRUE(j["methods"]["lfm"]["size"]["width_error_mean"].is_null());
+  const std::string table = SizeTable(s, {"lfm", "lfm-sized"});
+  EXPECT_NE(table.find("| lfm-sized | all | 3 | 0.600 | 0.267 | 0.100 | 0.033 |"), std::string::npos) << table;
+  EXPECT_EQ(table.find("| lfm |"), std::string::npos) << table;
+}
+
+// A KITTI scan's rings from its order: each laser's points in increasing azimuth, top laser first.
+TEST(KittiRings, RecoverTheLasersFromTheFilesOrder) {
+  std::vector<Eigen::Vector3f> xyz;
+  std::vector<std::uint16_t> expected;
+  for (int laser = 0; laser < 64; ++laser) {
+    const double elevation = (2.0 - 26.8 * laser / 63.0) * kDeg;
+    for (int k = 0; k < 50; ++k) {
+      const double a = -M_PI + (k + 0.5) * 2 * M_PI / 50;
+      xyz.emplace_back(20 * std::cos(a), 20 * std::sin(a), 20 * std::tan(elevation));
+      expected.push_back(static_cast<std::uint16_t>(63 - laser));  // the lowest laser is ring 0
+    }
+    if (laser == 10) {
+      xyz.emplace_back(0.0f, 0.0f, 0.0f);  // a dropped return (KITTI writes none, others write zeros)
+      expected.push_back(63 - laser);
+    }
+  }
+  EXPECT_EQ(KittiRings(xyz), expected);
+  // Points in no laser order, or too few lasers: no rings.
+  std::vector<Eigen::Vector3f> by_azimuth = xyz;  // every laser's points interleaved: one sweep
+  std::stable_sort(by_azimuth.begin(), by_azimuth.end(), [](const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
+    return std::atan2(a.y(), a.x()) < std::atan2(b.y(), b.x());
+  });
+  EXPECT_TRUE(KittiRings(by_azimuth).empty());
+  EXPECT_TRUE(KittiRings({xyz.begin(), xyz.begin() + 500}).empty());
+  // A real scan (65 sweeps: it starts and ends ahead of the car): elevations rise with the ring.
+  const std::filesystem::path scan = std::filesystem::path(VELOPOSE_SOURCE_DIR) /
+                                     "../shared/data/kitti-tracking/training/velodyne/0000/000120.bin";
+  if (!std::filesystem::exists(scan)) GTEST_SKIP() << scan << " is absent";
+  const io::PointCloud cloud = io::ReadKittiBin(scan.string());
+  const std::vector<std::uint16_t> rings = KittiRings(cloud.xyz);
+  ASSERT_EQ(rings.size(), cloud.xyz.size());
+  std::map<int, std::vector<double>> ground;  // tan(elevation) of the returns 5-30 m away, per ring
+  for (std::size_t i = 0; i < rings.size(); ++i) {
+    const Eigen::Vector3f& p = cloud.xyz[i];
+    const double r = std::hypot(p.x(), p.y());
+    if (r > 5 && r < 30) ground[rings[i]].push_back(p.z() / r);
+  }
+  double last = -1e9;
+  int rising = 0;
+  for (auto& [ring, t] : ground) {
+    std::nth_element(t.begin(), t.begin() + t.size() / 2, t.end());
+    rising += t[t.size() / 2] > last;
+    last = t[t.size() / 2];
+  }
+  EXPECT_GE(ground.size(), 60u);
+  EXPECT_GE(rising, static_cast<int>(ground.size()) - 3);
 }
 
 // The orientation errors told apart: near 0 (< 10 degrees), near 90 (> 80: an axis swap), the

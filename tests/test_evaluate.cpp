@@ -389,6 +389,11 @@ TEST_F(Evaluate, KittiTrackingFramesAreEstimated) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json s = Summary(out);
   EXPECT_EQ(s["run"]["layout"], "tracking");
+  EXPECT_EQ(s["run"]["frames_with_range_image"].get<int>(), 0);  // without --rings
+  const fs::path ringed = dir_ / "tr";
+  ASSERT_EQ(Velopose("evaluate-kitti " + root.string() + " 100 130 --types Car,Van --methods lfm --rings --out " +
+                     ringed.string()).exit_code, 0);
+  EXPECT_EQ(Summary(ringed)["run"]["frames_with_range_image"].get<int>(), 2);
   EXPECT_GE(s["methods"]["lfm"]["count"].get<int>(), 8);
   EXPECT_LT(s["methods"]["lfm-sized"]["position_error_mean"].get<double>(), 1.0);
   std::ifstream in(out / "objects.csv");

@@ -27,6 +27,7 @@
 #include "output_folder.h"
 #include "scenario_runner.h"
 #include "velopose/estimator/virtual_scan.h"
+#include "velopose/estimator/range_image.h"
 #include "velopose/eval/kitti_scan.h"
 #include "velopose/eval/report.h"
 #include "velopose/eval/segmentation.h"
@@ -336,6 +337,7 @@ struct EvaluateKittiOptions {
   std::uint64_t seed = 1;
   int threads = 0;
   bool overwrite = false;
+  bool rings = false;  // recover each point's ring from the file's order and build the range image
 };
 
 // KITTI object or tracking layout: each labelled box's points (grown, above its bottom) are its
@@ -346,7 +348,8 @@ int RunEvaluateKitti(const EvaluateKittiOptions& o) {
   try {
     const io::KittiRoot root(o.root);
     const std::vector<io::KittiFrame> frames = root.Select(o.frames);
-    eval::Evaluator evaluator(MakeEvaluatorParams(o.eval));
+    const eval::EvaluatorParams params = MakeEvaluatorParams(o.eval);
+    eval::Evaluator evaluator(params);
     const Gate gate = LoadGate(o.eval);
     const fs::path out(o.eval.out);
     // Every label and calibration read, every scan checked as far as it can be without reading
@@ -373,6 +376,7 @@ int RunEvaluateKitti(const EvaluateKittiOptions& o) {
       if (o.threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, o.threads);
       const bool progress = ::isatty(STDERR_FILENO);
       nlohmann::json per_frame = nlohmann::json::array();
+      std::size_t with_rings = 0;
       for (std::size_t k = 0; k < frames.size(); ++k) {
         const io::KittiFrame& f = frames[k];
         const int record_frame = eval::KittiRecordFrame(f, k);
@@ -387,11 +391,23 @@ int RunEvaluateKitti(const EvaluateKittiOptions& o) {
                                {"type", car.label.type}, {"range", clusters.back().truth.range},
                                {"points", car.points.size()}});
         }
-        evaluator.AddClusters(clusters, ground.obstacles, ground.sensor_height, o.seed, record_frame);
+        // The see-through check and lfm-sized's height bound read the scan's range image.
+        std::shared_ptr<const estimator::RangeImage> image;
+        if (o.rings) {
+          const std::vector<std::uint16_t> rings = eval::KittiRings(cloud.xyz);
+          if (!rings.empty()) {
+            image = std::make_shared<const estimator::RangeImage>(
+                estimator::BuildRangeImage(cloud.xyz, rings, {0.0, 0.0}, params.range_image));
+            ++with_rings;
+          }
+        }
+        evaluator.AddClusters(clusters, ground.obstacles, ground.sensor_height, o.seed, record_frame, image);
         if (progress) std::fprintf(stderr, "\rKITTI: frame %zu/%zu   ", k + 1, frames.size());
       }
       if (progress) std::fprintf(stderr, "\n");
       run["frames"] = frames.size();
+      // Frames whose rings were recovered from the file's order: the range image's checks ran there.
+      run["frames_with_range_image"] = with_rings;
       run["clusters"] = per_frame;
       run["status"] = "complete";
       run["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
@@ -438,6 +454,10 @@ void AddEvaluateKittiCommand(CLI::App& app, Runner* run) {
       ->check(ThreadCount())
       ->capture_default_str();
   cmd->add_flag("--overwrite", o->overwrite, "Replace an earlier evaluation's output folder");
+  cmd->add_flag("--rings", o->rings,
+                "Recover each point's ring from the file's order (each laser's points in azimuth order) and build "
+                "the scan's range image: the see-through check and lfm-sized's height bound then run (off by "
+                "default: on the shared real scans they cost accuracy, docs/results.md)");
   cmd->callback([o, run]() { *run = [o]() { return RunEvaluateKitti(*o); }; });
 }
 

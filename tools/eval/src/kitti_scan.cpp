@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 namespace velopose::eval {
@@ -19,6 +20,25 @@ ScanGround FitScanGround(const std::vector<Eigen::Vector3f>& xyz, std::uint64_t 
   }
   if (g.plane.found) g.sensor_height = -g.plane.c;
   return g;
+}
+
+std::vector<std::uint16_t> KittiRings(const std::vector<Eigen::Vector3f>& xyz) {
+  std::vector<std::uint16_t> segment(xyz.size(), 0);
+  std::uint16_t k = 0;
+  double last = std::numeric_limits<double>::quiet_NaN();
+  for (std::size_t i = 0; i < xyz.size(); ++i) {
+    const Eigen::Vector3f& p = xyz[i];
+    if (p.allFinite() && (p.x() != 0.0f || p.y() != 0.0f)) {
+      const double a = std::atan2(static_cast<double>(p.y()), static_cast<double>(p.x()));
+      if (a < last - M_PI && ++k > 200) return {};
+      last = a;
+    }
+    segment[i] = k;
+  }
+  const int segments = k + 1;
+  if (segments < 60 || segments > 70) return {};
+  for (std::uint16_t& s : segment) s = static_cast<std::uint16_t>(segments - 1 - s);
+  return segment;
 }
 
 int KittiRecordFrame(const io::KittiFrame& frame, std::size_t index) {

@@ -23,6 +23,13 @@ struct ScanGround {
 };
 ScanGround FitScanGround(const std::vector<Eigen::Vector3f>& xyz, std::uint64_t seed);
 
+// Each point's ring, recovered from a KITTI scan's order: the file holds the lasers one after the
+// other, top first, each in increasing azimuth from -pi to pi (the first and the last partial: a
+// scan starts and ends ahead of the car), so a step back in azimuth of more than pi starts the
+// next laser. Rings are numbered from the lowest laser up (0), as the simulator's. Empty when the
+// scan has not 60-70 such segments (not an HDL-64E scan in the file's order): no range image then.
+std::vector<std::uint16_t> KittiRings(const std::vector<Eigen::Vector3f>& xyz);
+
 // The id the records give a frame: its number (KittiFrame::number), else `index` (a stem that is not a number).
 int KittiRecordFrame(const io::KittiFrame& frame, std::size_t index);
 
