@@ -418,7 +418,7 @@ TEST_F(Evaluate, KittiTrackingFramesAreEstimated) {
   EXPECT_NE(bad.err.find("no frame '000099'"), std::string::npos) << bad.err;
 }
 
-// The paper's estimator with size classes on real cars (issue contract): every Car and Van with
+// The paper's estimator with size classes on real cars, held to its targets: every Car and Van with
 // 40+ points of the two object frames and the tracking sequence, scored by evaluate-kitti: the
 // position error mean under 0.25 m, the orientation error mean under 3 degrees, at least 95 %
 // under 5 degrees, none turned by more than 45 degrees. The size errors are in the summary.

@@ -285,7 +285,7 @@ nlohmann::json ReadJson(const fs::path& file) {
   return nlohmann::json::parse(in);
 }
 
-// The replay of the two real frames (issue 9's targets): every labelled car with at least 20 real
+// The replay of the two real frames: every labelled car with at least 20 real
 // points within 0.75-1.33 of them (the simulated points counted where the real scan does not hide
 // them), and every ring that meets the ground within 60 m within 0.8-1.25 of the real ground returns.
 TEST(ReturnModel, ReplayOfTheKittiFramesMeetsTheTargets) {
