@@ -1,6 +1,7 @@
 # velopose::estimator: the pure algorithm. Eigen and OpenCV imgproc only: no file I/O, no printing.
 add_library(velopose_estimator
   src/likelihood_field_model.cpp
+  src/given_size_lfm_estimator.cpp
   src/lfm_estimator.cpp
   src/lshape_estimator.cpp
   src/params.cpp
@@ -8,6 +9,8 @@ add_library(velopose_estimator
   src/point_preparation.cpp
   src/pose_estimator.cpp
   src/scaling_series.cpp
+  src/size_evidence.cpp
+  src/sized_lfm_estimator.cpp
   src/types.cpp
   src/range_image.cpp
   src/virtual_scan.cpp)

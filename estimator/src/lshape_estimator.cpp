@@ -23,23 +23,20 @@ Eigen::Vector2d Centroid(const PointsXY& points) {
   return {mx / n, my / n};
 }
 
-// The valid points both methods fit: not voxelised, since the criteria count returns (a face
-// seen edge-on should weigh by its points, as in the paper's laser scans).
-PreparedPoints ValidPoints(const Cluster& cluster, const EstimatorParams& params) {
-  return PreparePoints(cluster, 0.0, params.max_abs_coordinate, 1.0, static_cast<std::size_t>(params.max_points));
+}  // namespace
+
+// Not voxelised, since the criteria count returns (a face seen edge-on should weigh by its
+// points, as in the paper's laser scans); never fewer than 3 points: two fix no rectangle's
+// heading.
+PointRule RectangleFitPointRule(const EstimatorParams& params) {
+  PointRule rule;
+  rule.max_abs_coordinate = params.max_abs_coordinate;
+  rule.max_points = static_cast<std::size_t>(params.max_points);
+  rule.min_points = static_cast<std::size_t>(std::max(params.min_points, 3));
+  return rule;
 }
 
-// Fewer valid points than min_points (and never fewer than 3: two points fix no rectangle's
-// heading) give kTooFewPoints; the reason reads like the LFM's.
-bool TooFewPoints(const PreparedPoints& prep, const EstimatorParams& params, PoseEstimate* e) {
-  const std::size_t needed = static_cast<std::size_t>(std::max(params.min_points, 3));
-  if (prep.num_valid >= needed) return false;
-  e->status = Status::kTooFewPoints;
-  e->reason = "needs at least " + std::to_string(needed) + " valid points, got " + std::to_string(prep.num_valid) +
-              (prep.num_dropped > 0 ? " (" + std::to_string(prep.num_dropped) + " dropped as non-finite or too far)"
-                                    : std::string());
-  return true;
-}
+namespace {
 
 void ValidateOrThrow(const EstimatorParams& params) {
   std::string error;
@@ -370,13 +367,9 @@ LShapeFit FitLShapeSeenFrom(const PointsXY& points, const Eigen::Vector2d& senso
 
 LShapeEstimator::LShapeEstimator(const EstimatorParams& params) : params_(params) { ValidateOrThrow(params_); }
 
-PoseEstimate LShapeEstimator::DoEstimate(const Cluster& cluster, Rng& /*rng: the search is exhaustive*/) const {
+PoseEstimate LShapeEstimator::EstimateFromPoints(const Cluster& cluster, const PreparedPoints& prep,
+                                                 Rng& /*rng: the search is exhaustive*/) const {
   PoseEstimate e;
-  e.num_points = cluster.points.size();
-  const PreparedPoints prep = ValidPoints(cluster, params_);
-  e.num_dropped = prep.num_dropped;
-  e.num_used = prep.points.size();
-  if (TooFewPoints(prep, params_, &e)) return e;
   // Collinear or coincident points are fitted too: the rectangle degenerates to a segment
   // (width 0, yaw along it) or a point (length and width 0, yaw 0), all finite.
   const LShapeFit fit = FitLShapeSeenFrom(prep.points, cluster.sensor_origin, params_.lshape);
@@ -445,13 +438,9 @@ CorrectedLShapeEstimator::CorrectedLShapeEstimator(const EstimatorParams& params
   ValidateOrThrow(params_);
 }
 
-PoseEstimate CorrectedLShapeEstimator::DoEstimate(const Cluster& cluster, Rng& /*rng: deterministic*/) const {
+PoseEstimate CorrectedLShapeEstimator::EstimateFromPoints(const Cluster& cluster, const PreparedPoints& prep,
+                                                          Rng& /*rng: deterministic*/) const {
   PoseEstimate e;
-  e.num_points = cluster.points.size();
-  const PreparedPoints prep = ValidPoints(cluster, params_);
-  e.num_dropped = prep.num_dropped;
-  e.num_used = prep.points.size();
-  if (TooFewPoints(prep, params_, &e)) return e;
   const LShapeFit fit = FitLShapeSeenFrom(prep.points, cluster.sensor_origin, params_.lshape);
   const SizeCorrection c = CorrectSize(fit.pose, fit.length, fit.width, cluster.sensor_origin, params_.size_prior);
   e.status = Status::kOk;
@@ -466,13 +455,9 @@ PoseEstimate CorrectedLShapeEstimator::DoEstimate(const Cluster& cluster, Rng& /
 
 MinAreaEstimator::MinAreaEstimator(const EstimatorParams& params) : params_(params) { ValidateOrThrow(params_); }
 
-PoseEstimate MinAreaEstimator::DoEstimate(const Cluster& cluster, Rng& /*rng: deterministic*/) const {
+PoseEstimate MinAreaEstimator::EstimateFromPoints(const Cluster& /*cluster*/, const PreparedPoints& prep,
+                                                  Rng& /*rng: deterministic*/) const {
   PoseEstimate e;
-  e.num_points = cluster.points.size();
-  const PreparedPoints prep = ValidPoints(cluster, params_);
-  e.num_dropped = prep.num_dropped;
-  e.num_used = prep.points.size();
-  if (TooFewPoints(prep, params_, &e)) return e;
   // The LFM paper's Algorithm 1, line 1: C_mb, theta_mb = minAreaRect(Z).
   double long_side = 0, short_side = 0;
   MinAreaRectPose(prep.points, &e.pose, &long_side, &short_side);
@@ -487,13 +472,9 @@ PoseEstimate MinAreaEstimator::DoEstimate(const Cluster& cluster, Rng& /*rng: de
 
 PcaBoxEstimator::PcaBoxEstimator(const EstimatorParams& params) : params_(params) { ValidateOrThrow(params_); }
 
-PoseEstimate PcaBoxEstimator::DoEstimate(const Cluster& cluster, Rng& /*rng: closed form*/) const {
+PoseEstimate PcaBoxEstimator::EstimateFromPoints(const Cluster& /*cluster*/, const PreparedPoints& prep,
+                                                 Rng& /*rng: closed form*/) const {
   PoseEstimate e;
-  e.num_points = cluster.points.size();
-  const PreparedPoints prep = ValidPoints(cluster, params_);
-  e.num_dropped = prep.num_dropped;
-  e.num_used = prep.points.size();
-  if (TooFewPoints(prep, params_, &e)) return e;
   const PointsXY& p = prep.points;
   const std::size_t n = p.size();
   const Eigen::Vector2d mean = Centroid(p);

@@ -7,14 +7,38 @@
 
 namespace velopose::estimator {
 
+bool IsValidPoint(const Eigen::Vector3f& p, const Eigen::Vector2d& origin, double max_abs_coordinate) {
+  const bool finite = std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z());
+  return finite && std::abs(p.x() - origin.x()) <= max_abs_coordinate &&
+         std::abs(p.y() - origin.y()) <= max_abs_coordinate;
+}
+
+std::ptrdiff_t HighestValidPoint(const Cluster& cluster, double max_abs_coordinate) {
+  std::ptrdiff_t top = -1;
+  for (std::size_t i = 0; i < cluster.points.size(); ++i) {
+    const Eigen::Vector3f& p = cluster.points[i];
+    if (IsValidPoint(p, cluster.sensor_origin, max_abs_coordinate) &&
+        (top < 0 || p.z() > cluster.points[static_cast<std::size_t>(top)].z()))
+      top = static_cast<std::ptrdiff_t>(i);
+  }
+  return top;
+}
+
+std::string TooFewPointsReason(const PreparedPoints& prep, std::size_t needed) {
+  return "needs at least " + std::to_string(needed) + " valid points, got " + std::to_string(prep.num_valid) +
+         (prep.num_dropped > 0 ? " (" + std::to_string(prep.num_dropped) + " dropped as non-finite or too far)"
+                               : std::string());
+}
+
+PreparedPoints PreparePoints(const Cluster& cluster, const PointRule& rule) {
+  return PreparePoints(cluster, rule.voxel_size, rule.max_abs_coordinate, rule.weight_exponent, rule.max_points);
+}
+
 PreparedPoints PreparePoints(const Cluster& cluster, double voxel_size, double max_abs_coordinate,
                              double weight_exponent, std::size_t max_points) {
   PreparedPoints out;
   const double ox = cluster.sensor_origin.x(), oy = cluster.sensor_origin.y();
-  auto valid = [&](const Eigen::Vector3f& p) {
-    const bool finite = std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z());
-    return finite && std::abs(p.x() - ox) <= max_abs_coordinate && std::abs(p.y() - oy) <= max_abs_coordinate;
-  };
+  auto valid = [&](const Eigen::Vector3f& p) { return IsValidPoint(p, cluster.sensor_origin, max_abs_coordinate); };
   // A first pass counts the valid points, so that the copies below never hold more than
   // max_points of them, however large the cluster.
   for (const Eigen::Vector3f& p : cluster.points) out.num_valid += valid(p);

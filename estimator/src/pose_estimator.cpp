@@ -1,6 +1,5 @@
 #include "velopose/estimator/pose_estimator.h"
 
-#include <algorithm>
 #include <chrono>
 #include <mutex>
 #include <utility>
@@ -15,25 +14,66 @@ namespace velopose::estimator {
 PoseEstimate PoseEstimator::Estimate(const Cluster& cluster, Rng& rng) const {
   const auto t0 = std::chrono::steady_clock::now();
   PoseEstimate e;
+  const std::optional<PointRule> rule = point_rule();
+  std::optional<PreparedPoints> prep;
   try {
-    e = DoEstimate(cluster, rng);
+    if (rule) {
+      prep = PreparePoints(cluster, *rule);
+      if (prep->num_valid < rule->min_points) {
+        e.status = Status::kTooFewPoints;
+        e.reason = TooFewPointsReason(*prep, rule->min_points);
+      } else {
+        e = EstimateFromPoints(cluster, *prep, rng);
+      }
+    } else {
+      e = DoEstimate(cluster, rng);
+    }
   } catch (const std::exception& ex) {
     e = PoseEstimate{};
     e.status = Status::kError;
     e.reason = std::string("estimation failed: ") + ex.what();
+  }
+  if (prep) {
+    e.num_dropped = prep->num_dropped;
+    e.num_used = prep->points.size();
   }
   e.num_points = cluster.points.size();
   e.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return e;
 }
 
+PoseEstimate PoseEstimator::DoEstimate(const Cluster& /*cluster*/, Rng& /*rng*/) const {
+  throw std::logic_error(name() + " implements neither DoEstimate nor EstimateFromPoints");
+}
+
+PoseEstimate PoseEstimator::EstimateFromPoints(const Cluster& /*cluster*/, const PreparedPoints& /*points*/,
+                                               Rng& /*rng*/) const {
+  throw std::logic_error(name() + " gives a point rule but implements no EstimateFromPoints");
+}
+
 namespace {
 
-std::vector<std::string> BuiltInNames() { return {"lfm", "lfm-sized", "lfm-given-size", "petrovskaya", "lshape", "lshape-corrected", "minarea", "pca"}; }
+template <typename Method>
+std::pair<std::string, EstimatorFactory> BuiltIn(const std::string& name) {
+  return {name, [](const EstimatorParams& params) -> std::unique_ptr<PoseEstimator> {
+            return std::make_unique<Method>(params);
+          }};
+}
 
+// The methods by name: the built-in ones first, in a stable order, then the registered ones in
+// the order of registration.
 struct Registry {
   std::mutex mutex;
-  std::vector<std::pair<std::string, EstimatorFactory>> methods;
+  std::vector<std::pair<std::string, EstimatorFactory>> methods{
+      BuiltIn<LikelihoodFieldEstimator>("lfm"),
+      BuiltIn<SizedLikelihoodFieldEstimator>("lfm-sized"),
+      BuiltIn<GivenSizeLikelihoodFieldEstimator>("lfm-given-size"),
+      BuiltIn<PetrovskayaEstimator>("petrovskaya"),
+      BuiltIn<LShapeEstimator>("lshape"),
+      BuiltIn<CorrectedLShapeEstimator>("lshape-corrected"),
+      BuiltIn<MinAreaEstimator>("minarea"),
+      BuiltIn<PcaBoxEstimator>("pca"),
+  };
 };
 
 Registry& TheRegistry() {
@@ -45,8 +85,6 @@ Registry& TheRegistry() {
 
 bool RegisterEstimator(const std::string& name, EstimatorFactory factory) {
   if (name.empty() || name.rfind("exec:", 0) == 0 || !factory) return false;
-  const std::vector<std::string> built_in = BuiltInNames();
-  if (std::find(built_in.begin(), built_in.end(), name) != built_in.end()) return false;
   Registry& r = TheRegistry();
   std::lock_guard<std::mutex> lock(r.mutex);
   for (const auto& [n, f] : r.methods) {
@@ -57,7 +95,7 @@ bool RegisterEstimator(const std::string& name, EstimatorFactory factory) {
 }
 
 std::vector<std::string> EstimatorNames() {
-  std::vector<std::string> names = BuiltInNames();
+  std::vector<std::string> names;
   Registry& r = TheRegistry();
   std::lock_guard<std::mutex> lock(r.mutex);
   for (const auto& [n, f] : r.methods) names.push_back(n);
@@ -67,14 +105,6 @@ std::vector<std::string> EstimatorNames() {
 std::unique_ptr<PoseEstimator> CreateEstimator(const std::string& method, const EstimatorParams& params,
                                                std::string* error) {
   if (!params.Validate(error)) return nullptr;
-  if (method == "lfm") return std::make_unique<LikelihoodFieldEstimator>(params);
-  if (method == "lfm-sized") return std::make_unique<SizedLikelihoodFieldEstimator>(params);
-  if (method == "lfm-given-size") return std::make_unique<GivenSizeLikelihoodFieldEstimator>(params);
-  if (method == "petrovskaya") return std::make_unique<PetrovskayaEstimator>(params);
-  if (method == "lshape") return std::make_unique<LShapeEstimator>(params);
-  if (method == "lshape-corrected") return std::make_unique<CorrectedLShapeEstimator>(params);
-  if (method == "minarea") return std::make_unique<MinAreaEstimator>(params);
-  if (method == "pca") return std::make_unique<PcaBoxEstimator>(params);
   {
     EstimatorFactory factory;
     {

@@ -3,10 +3,7 @@
 // annealed as in III-B, searched by the Scaling Series of Algorithm 1 from the min-area
 // rectangle.
 
-#include <map>
-#include <memory>
-#include <mutex>
-#include <utility>
+#include <optional>
 #include <vector>
 
 #include "velopose/estimator/likelihood_field_model.h"
@@ -14,6 +11,10 @@
 #include "velopose/estimator/pose_estimator.h"
 
 namespace velopose::estimator {
+
+// The points the likelihood-field methods fit: max_abs_coordinate, voxel_size,
+// voxel_weight_exponent, max_points and min_points of `params`.
+PointRule LikelihoodFieldPointRule(const EstimatorParams& params);
 
 class LikelihoodFieldEstimator final : public PoseEstimator {
  public:
@@ -23,9 +24,11 @@ class LikelihoodFieldEstimator final : public PoseEstimator {
 
   std::string name() const override { return "lfm"; }
 
-  // DoEstimate with the flip check on or off (params.h, FlipCheckParams); lfm-sized runs its
-  // classes without it and checks the class it keeps.
-  PoseEstimate EstimateWith(const Cluster& cluster, Rng& rng, bool flip_check) const;
+  // The estimate from the cluster's points prepared by point_rule(), at least its min_points
+  // valid, with the flip check on or off (params.h, FlipCheckParams); lfm-sized runs its
+  // classes without it and checks the class it keeps. num_points, num_dropped and num_used are
+  // left to the caller.
+  PoseEstimate EstimateWith(const Cluster& cluster, const PreparedPoints& points, Rng& rng, bool flip_check) const;
 
   // Eq. 2 in log form: alpha * sum_i sum_j c_j I(q_i^V, R_j) for `pose` at annealing `level`
   // (0 .. N-1 relaxed, N real), exact (erf) or from the precomputed field.
@@ -38,7 +41,8 @@ class LikelihoodFieldEstimator final : public PoseEstimator {
   double alpha() const { return alpha_; }
 
  protected:
-  PoseEstimate DoEstimate(const Cluster& cluster, Rng& rng) const override;
+  std::optional<PointRule> point_rule() const override { return LikelihoodFieldPointRule(params_); }
+  PoseEstimate EstimateFromPoints(const Cluster& cluster, const PreparedPoints& points, Rng& rng) const override;
 
  private:
   // The see-through check (params.h, SeeThroughParams); returns the poses it scored.
@@ -53,46 +57,12 @@ class LikelihoodFieldEstimator final : public PoseEstimator {
   std::vector<PrecomputedField> fields_;      // one per level when use_precomputed_field
 };
 
-// Method `lfm-sized`: the paper's estimator once per size class (params.h, SizeClassParams); of
-// the classes that explain the points, the one the height evidence favours most per area (the
-// smallest when heights do not tell). Reports the class's L x W as the size.
-class SizedLikelihoodFieldEstimator final : public PoseEstimator {
- public:
-  explicit SizedLikelihoodFieldEstimator(const EstimatorParams& params);
-  std::string name() const override { return "lfm-sized"; }
-
- protected:
-  PoseEstimate DoEstimate(const Cluster& cluster, Rng& rng) const override;
-
- private:
-  EstimatorParams params_;
-  std::vector<std::unique_ptr<LikelihoodFieldEstimator>> per_class_;  // smallest area first
-  std::vector<SizeClass> classes_;                                     // the same order
-};
-
-// Method `lfm-given-size`: the paper's estimator with the L x W a recognition step gives
-// (Cluster::length, width) instead of the fixed 4.8 x 1.8 m: Algorithm 1 as published, which
-// takes L as input. Separates the pose error from the size error; without a size the answer is
-// Status::kError. One LikelihoodFieldEstimator per size seen (to the millimetre), built on first
-// use (~0.1 s) and kept; thread-safe.
-class GivenSizeLikelihoodFieldEstimator final : public PoseEstimator {
- public:
-  explicit GivenSizeLikelihoodFieldEstimator(const EstimatorParams& params);
-  std::string name() const override { return "lfm-given-size"; }
-
- protected:
-  PoseEstimate DoEstimate(const Cluster& cluster, Rng& rng) const override;
-
- private:
-  const LikelihoodFieldEstimator& ForSize(double length, double width) const;
-
-  EstimatorParams params_;
-  mutable std::mutex mutex_;
-  mutable std::map<std::pair<long, long>, std::unique_ptr<LikelihoodFieldEstimator>> per_size_;
-};
-
 // Algorithm 1, line 1: the min-area rectangle of the xy points, its yaw along the longer side.
 // Returns false for an empty set.
 bool MinAreaRectPose(const PointsXY& points, Pose2* pose, double* long_side, double* short_side);
 
 }  // namespace velopose::estimator
+
+// The paper's estimator with the vehicle's size estimated or given: one include gives all three.
+#include "velopose/estimator/given_size_lfm_estimator.h"
+#include "velopose/estimator/sized_lfm_estimator.h"

@@ -4,6 +4,7 @@
 // bare min-area rectangle (`minarea`). None needs a seed, a fixed model size or the virtual
 // scan; all report the size (has_size), yaw along the side they call the length.
 
+#include <optional>
 #include <string>
 
 #include "velopose/estimator/point_preparation.h"
@@ -55,6 +56,10 @@ struct SizeCorrection {
 SizeCorrection CorrectSize(const Pose2& pose, double length, double width, const Eigen::Vector2d& sensor,
                            const SizePriorParams& params);
 
+// The points the rectangle fits (lshape, lshape-corrected, minarea, pca) take: the valid
+// points, not voxelised, at least max(min_points, 3) of them.
+PointRule RectangleFitPointRule(const EstimatorParams& params);
+
 // Method `lshape`: FitLShapeSeenFrom on the valid points, not voxelised (every return counts, as
 // the paper scores laser points), from the cluster's sensor origin. Deterministic; the generator
 // is not used.
@@ -68,7 +73,8 @@ class LShapeEstimator final : public PoseEstimator {
   const EstimatorParams& params() const { return params_; }
 
  protected:
-  PoseEstimate DoEstimate(const Cluster& cluster, Rng& rng) const override;
+  std::optional<PointRule> point_rule() const override { return RectangleFitPointRule(params_); }
+  PoseEstimate EstimateFromPoints(const Cluster& cluster, const PreparedPoints& points, Rng& rng) const override;
 
  private:
   EstimatorParams params_;
@@ -86,7 +92,8 @@ class CorrectedLShapeEstimator final : public PoseEstimator {
   const EstimatorParams& params() const { return params_; }
 
  protected:
-  PoseEstimate DoEstimate(const Cluster& cluster, Rng& rng) const override;
+  std::optional<PointRule> point_rule() const override { return RectangleFitPointRule(params_); }
+  PoseEstimate EstimateFromPoints(const Cluster& cluster, const PreparedPoints& points, Rng& rng) const override;
 
  private:
   EstimatorParams params_;
@@ -106,7 +113,8 @@ class MinAreaEstimator final : public PoseEstimator {
   const EstimatorParams& params() const { return params_; }
 
  protected:
-  PoseEstimate DoEstimate(const Cluster& cluster, Rng& rng) const override;
+  std::optional<PointRule> point_rule() const override { return RectangleFitPointRule(params_); }
+  PoseEstimate EstimateFromPoints(const Cluster& cluster, const PreparedPoints& points, Rng& rng) const override;
 
  private:
   EstimatorParams params_;
@@ -123,7 +131,8 @@ class PcaBoxEstimator final : public PoseEstimator {
   bool reads_range_image() const override { return false; }
 
  protected:
-  PoseEstimate DoEstimate(const Cluster& cluster, Rng& rng) const override;
+  std::optional<PointRule> point_rule() const override { return RectangleFitPointRule(params_); }
+  PoseEstimate EstimateFromPoints(const Cluster& cluster, const PreparedPoints& points, Rng& rng) const override;
 
  private:
   EstimatorParams params_;

@@ -2,6 +2,8 @@
 // Turns a cluster into the 2D points a model scores: invalid points dropped and counted,
 // z discarded (Eq. 1 ignores it), optionally merged on an xy grid.
 
+#include <cstddef>
+#include <string>
 #include <vector>
 
 #include "velopose/estimator/types.h"
@@ -23,6 +25,23 @@ struct PreparedPoints {
   std::size_t num_thinned = 0;  // of those, left out to keep at most max_points
 };
 
+// The rule for a valid point: every coordinate finite and |x - origin.x|, |y - origin.y| <=
+// max_abs_coordinate.
+bool IsValidPoint(const Eigen::Vector3f& p, const Eigen::Vector2d& origin, double max_abs_coordinate);
+
+// The index of the cluster's highest valid point (IsValidPoint, from its sensor origin), -1 when none.
+std::ptrdiff_t HighestValidPoint(const Cluster& cluster, double max_abs_coordinate);
+
+// How a method wants the cluster's points prepared (PreparePoints), and the fewest valid ones it
+// needs.
+struct PointRule {
+  double max_abs_coordinate = 1e4;
+  double voxel_size = 0.0;
+  double weight_exponent = 1.0;
+  std::size_t max_points = 200000;
+  std::size_t min_points = 0;
+};
+
 // Drops points with a non-finite coordinate or |x - origin.x|, |y - origin.y| > max_abs_coordinate,
 // keeps every k-th of the valid points when there are more than max_points (k = ceil(valid /
 // max_points): memory and time stay bounded, deterministically), then, when voxel_size > 0, replaces the points of each voxel_size x voxel_size cell by their
@@ -34,5 +53,10 @@ struct PreparedPoints {
 // the search) that of the number of occupied cells either way.
 PreparedPoints PreparePoints(const Cluster& cluster, double voxel_size, double max_abs_coordinate,
                              double weight_exponent = 1.0, std::size_t max_points = 200000);
+PreparedPoints PreparePoints(const Cluster& cluster, const PointRule& rule);
+
+// The reason for Status::kTooFewPoints: "needs at least `needed` valid points, got n", with the
+// number dropped when any were.
+std::string TooFewPointsReason(const PreparedPoints& prep, std::size_t needed);
 
 }  // namespace velopose::estimator

@@ -4,17 +4,22 @@
 
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "velopose/estimator/params.h"
+#include "velopose/estimator/point_preparation.h"
 #include "velopose/estimator/scaling_series.h"
 #include "velopose/estimator/types.h"
 
 namespace velopose::estimator {
 
-// A method implements DoEstimate; callers call Estimate, which times it, fills num_points and
-// turns an exception into Status::kError, so every method reports alike.
+// Callers call Estimate, which times the method, fills num_points and turns an exception into
+// Status::kError, so every method reports alike. A method implements either DoEstimate (it
+// takes the cluster as given) or point_rule and EstimateFromPoints: Estimate then prepares the
+// cluster's points by the rule, fills num_dropped and num_used, answers Status::kTooFewPoints
+// below the rule's min_points, and hands the prepared points to EstimateFromPoints.
 class PoseEstimator {
  public:
   virtual ~PoseEstimator() = default;
@@ -30,7 +35,14 @@ class PoseEstimator {
   PoseEstimate Estimate(const Cluster& cluster, Rng& rng) const;
 
  protected:
-  virtual PoseEstimate DoEstimate(const Cluster& cluster, Rng& rng) const = 0;
+  // The rule for the points the method fits; none (the default) leaves the cluster to DoEstimate.
+  virtual std::optional<PointRule> point_rule() const { return std::nullopt; }
+  // The estimate from the cluster as given (a method without a point rule). The default throws
+  // std::logic_error.
+  virtual PoseEstimate DoEstimate(const Cluster& cluster, Rng& rng) const;
+  // The estimate from `points`, the cluster's points prepared by point_rule(), at least its
+  // min_points valid (a method with a point rule). The default throws std::logic_error.
+  virtual PoseEstimate EstimateFromPoints(const Cluster& cluster, const PreparedPoints& points, Rng& rng) const;
 };
 
 // Makes a user's estimator from the parameters (which it may ignore).
