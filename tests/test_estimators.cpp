@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <optional>
+#include <stdexcept>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -148,6 +150,68 @@ TEST(Estimators, AUserMethodRegistersUnderItsName) {
   EXPECT_DOUBLE_EQ(r.pose.x, 11.0);
   EXPECT_DOUBLE_EQ(r.pose.y, 3.0);
   EXPECT_EQ(r.num_points, 2u);  // filled by Estimate, not the method
+}
+
+// A user's method with a point rule: the mean of the prepared points.
+class PreparedMeanEstimator final : public PoseEstimator {
+ public:
+  std::string name() const override { return "prepared-mean"; }
+
+ protected:
+  std::optional<PointRule> point_rule() const override {
+    PointRule rule;
+    rule.max_abs_coordinate = 100.0;
+    rule.min_points = 3;
+    return rule;
+  }
+  PoseEstimate EstimateFromPoints(const Cluster&, const PreparedPoints& prep, Rng&) const override {
+    if (prep.points.size() > 3) throw std::runtime_error("four points");
+    PoseEstimate e;
+    for (std::size_t i = 0; i < prep.points.size(); ++i) {
+      e.pose.x += prep.points.x[i] / static_cast<double>(prep.points.size());
+      e.pose.y += prep.points.y[i] / static_cast<double>(prep.points.size());
+    }
+    e.status = Status::kOk;
+    return e;
+  }
+};
+
+TEST(Estimators, EstimatePreparesCountsAndRefusesByThePointRule) {
+  const PreparedMeanEstimator method;
+  Rng rng(1);
+  Cluster c;
+  c.sensor_origin = {500.0, 0.0};  // the rule's bound is from the sensor
+  c.points = {{510, 2, 0}, {512, 4, 0}, {700, 0, 0}, {NAN, 0, 0}};
+  PoseEstimate e = method.Estimate(c, rng);
+  EXPECT_EQ(e.status, Status::kTooFewPoints);
+  EXPECT_EQ(e.reason, "needs at least 3 valid points, got 2 (2 dropped as non-finite or too far)");
+  EXPECT_EQ(e.num_points, 4u);
+  EXPECT_EQ(e.num_dropped, 2u);
+  EXPECT_EQ(e.num_used, 2u);
+  c.points.push_back({511, 6, 0});
+  e = method.Estimate(c, rng);
+  ASSERT_TRUE(e.ok()) << e.reason;
+  EXPECT_NEAR(e.pose.x, 511.0, 1e-4);
+  EXPECT_NEAR(e.pose.y, 4.0, 1e-4);
+  EXPECT_EQ(e.num_dropped, 2u);
+  EXPECT_EQ(e.num_used, 3u);
+  c.points.push_back({511, 8, 0});
+  e = method.Estimate(c, rng);  // the method throws: an error, the counts kept
+  EXPECT_EQ(e.status, Status::kError);
+  EXPECT_EQ(e.reason, "estimation failed: four points");
+  EXPECT_EQ(e.num_used, 4u);
+}
+
+TEST(Estimators, TheHighestValidPointIsValidByPreparePointsRule) {
+  Cluster c;
+  c.sensor_origin = {9000.0, 0.0};
+  c.points = {{9010, 1, 1.5}, {9012, 1, 1.0}, {-2000, 0, 9.0}, {9011, 1, NAN}};
+  // |x| > 1e4 for none, but |x - origin.x| > 1e4 for the third: not valid, though highest.
+  EXPECT_EQ(HighestValidPoint(c, 1e4), 0);
+  EXPECT_EQ(PreparePoints(c, 0.0, 1e4).num_valid, 2u);
+  for (std::size_t i = 0; i < c.points.size(); ++i) {
+    EXPECT_EQ(IsValidPoint(c.points[i], c.sensor_origin, 1e4), i < 2) << i;
+  }
 }
 
 TEST(Estimators, OnlyTheBoxFittersReportASize) {

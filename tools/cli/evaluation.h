@@ -17,7 +17,7 @@ namespace velopose::cli {
 
 struct EvaluationOptions {
   std::string out;
-  std::vector<std::string> methods{"lfm", "lfm-sized", "lfm-given-size", "petrovskaya", "lshape", "minarea", "lshape-corrected"};
+  std::vector<std::string> methods = eval::EvaluatorParams{}.methods;  // the evaluation's default methods
   int min_points = 10;
   std::string params_file;  // estimator parameters (YAML), empty = defaults
   std::string baseline;     // a stored summary.json to gate on, empty = none

@@ -19,7 +19,9 @@
 namespace velopose::eval {
 
 struct EvaluatorParams {
-  // Built-in names (estimator::EstimatorNames) or exec:PROGRAM.
+  // Built-in names (estimator::EstimatorNames) or exec:PROGRAM. The default, the methods the
+  // evaluation compares in the order of its tables (`--methods` shows it), leaves out pca, the
+  // exec: protocol's reference.
   std::vector<std::string> methods{"lfm", "lfm-sized", "lfm-given-size", "petrovskaya", "lshape", "minarea", "lshape-corrected"};
   int min_points = 10;  // vehicles with fewer points in their cluster are not estimated
   double exec_timeout = 10.0;  // [s], per answer of an exec:PROGRAM method (exec_estimator.h)
