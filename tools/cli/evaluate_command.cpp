@@ -27,7 +27,6 @@
 #include "output_folder.h"
 #include "scenario_runner.h"
 #include "velopose/estimator/virtual_scan.h"
-#include "velopose/estimator/range_image.h"
 #include "velopose/eval/kitti_scan.h"
 #include "velopose/eval/report.h"
 #include "velopose/eval/segmentation.h"
@@ -348,8 +347,7 @@ int RunEvaluateKitti(const EvaluateKittiOptions& o) {
   try {
     const io::KittiRoot root(o.root);
     const std::vector<io::KittiFrame> frames = root.Select(o.frames);
-    const eval::EvaluatorParams params = MakeEvaluatorParams(o.eval);
-    eval::Evaluator evaluator(params);
+    eval::Evaluator evaluator(MakeEvaluatorParams(o.eval));
     const Gate gate = LoadGate(o.eval);
     const fs::path out(o.eval.out);
     // Every label and calibration read, every scan checked as far as it can be without reading
@@ -392,15 +390,9 @@ int RunEvaluateKitti(const EvaluateKittiOptions& o) {
                                {"points", car.points.size()}});
         }
         // The see-through check and lfm-sized's height bound read the scan's range image.
-        std::shared_ptr<const estimator::RangeImage> image;
-        if (o.rings) {
-          const std::vector<std::uint16_t> rings = eval::KittiRings(cloud.xyz);
-          if (!rings.empty()) {
-            image = std::make_shared<const estimator::RangeImage>(
-                estimator::BuildRangeImage(cloud.xyz, rings, {0.0, 0.0}, params.range_image));
-            ++with_rings;
-          }
-        }
+        const std::shared_ptr<const estimator::RangeImage> image =
+            o.rings ? evaluator.RangeImageOf(cloud.xyz, eval::KittiRings(cloud.xyz)) : nullptr;
+        with_rings += image != nullptr;
         evaluator.AddClusters(clusters, ground.obstacles, ground.sensor_height, o.seed, record_frame, image);
         if (progress) std::fprintf(stderr, "\rKITTI: frame %zu/%zu   ", k + 1, frames.size());
       }

@@ -77,10 +77,16 @@ void Evaluator::AddScan(const sim::Scan& scan, const SegmentationParams& segment
       xyz[i] = {scan.points[i].x, scan.points[i].y, scan.points[i].z};
       rings[i] = scan.points[i].ring;
     }
-    range_image = std::make_shared<const estimator::RangeImage>(
-        estimator::BuildRangeImage(xyz, rings, {0.0, 0.0}, params_.range_image));
+    range_image = RangeImageOf(xyz, rings);
   }
   AddClusters(clusters, seg.obstacles, scan.truth.sensor_pose_world.z, seed, frame, std::move(range_image));
+}
+
+std::shared_ptr<const estimator::RangeImage> Evaluator::RangeImageOf(const std::vector<Eigen::Vector3f>& xyz,
+                                                                     const std::vector<std::uint16_t>& rings) const {
+  if (!needs_range_image_ || rings.empty()) return nullptr;
+  return std::make_shared<const estimator::RangeImage>(
+      estimator::BuildRangeImage(xyz, rings, {0.0, 0.0}, params_.range_image));
 }
 
 void Evaluator::AddClusters(const std::vector<LabelledCluster>& clusters,

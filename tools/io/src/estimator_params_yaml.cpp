@@ -4,7 +4,6 @@
 #include <functional>
 #include <sstream>
 #include <string>
-#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -92,13 +91,11 @@ std::vector<std::pair<const char*, double*>> ClassNumbers(estimator::SizePriorCl
           {"min_width", &c.min_width},   {"max_width", &c.max_width},   {"default_width", &c.default_width}};
 }
 
-// A size class's optional key `needs_height` (default false); size-prior classes have none.
-template <typename Class>
-constexpr bool HasNeedsHeight() {
-  return std::is_same_v<Class, estimator::SizeClass>;
+// The optional true/false keys of a class (false unless given), in the order they are written.
+std::vector<std::pair<const char*, bool*>> ClassFlags(estimator::SizeClass& c) {
+  return {{"needs_height", &c.needs_height}};
 }
-void SetNeedsHeight(estimator::SizeClass* c, bool v) { c->needs_height = v; }
-void SetNeedsHeight(estimator::SizePriorClass*, bool) {}
+std::vector<std::pair<const char*, bool*>> ClassFlags(estimator::SizePriorClass&) { return {}; }
 
 const char* ClassNoun(const estimator::SizeClass*) { return "a size class"; }
 const char* ClassNoun(const estimator::SizePriorClass*) { return "a size-prior class"; }
@@ -109,11 +106,11 @@ std::string ClassShape() {
   Class c{};
   std::string s = "{name";
   for (const auto& [key, value] : ClassNumbers(c)) s += std::string(", ") + key;
-  if (HasNeedsHeight<Class>()) s += ", optional needs_height";
+  for (const auto& [key, value] : ClassFlags(c)) s += std::string(", optional ") + key;
   return s + "}";
 }
 
-// SECTION.classes: a list of maps, one per class, every key required. A list given replaces the
+// SECTION.classes: a list of maps, one per class, every numeric key required. A list given replaces the
 // whole default list.
 template <typename Class>
 Binding BindClasses(const std::string& section, std::vector<Class>* field) {
@@ -130,8 +127,9 @@ Binding BindClasses(const std::string& section, std::vector<Class>* field) {
               const auto numbers = ClassNumbers(sc);
               for (const auto& kv : c) {
                 const std::string k = kv.first.IsScalar() ? kv.first.Scalar() : "?";
-                bool ok = k == "name" || (HasNeedsHeight<Class>() && k == "needs_height");
+                bool ok = k == "name";
                 for (const auto& [key, value] : numbers) ok = ok || k == key;
+                for (const auto& [key, value] : ClassFlags(sc)) ok = ok || k == key;
                 if (!ok) throw NestedError{kv.first, at + "." + k, "unknown key"};
               }
               auto value_of = [&](const char* k) {
@@ -156,11 +154,13 @@ Binding BindClasses(const std::string& section, std::vector<Class>* field) {
                   throw NestedError{v, at + "." + k, kExpectedType + Got(v)};
                 }
               }
-              if (const YAML::Node v = c["needs_height"]; v && HasNeedsHeight<Class>()) {
+              for (const auto& [k, value] : ClassFlags(sc)) {
+                const YAML::Node v = c[k];
+                if (!v) continue;
                 try {
-                  SetNeedsHeight(&sc, v.as<bool>());
+                  *value = v.as<bool>();
                 } catch (const YAML::Exception&) {
-                  throw NestedError{v, at + ".needs_height", "expected true or false, got " + Got(v)};
+                  throw NestedError{v, at + "." + k, "expected true or false, got " + Got(v)};
                 }
               }
               classes.push_back(sc);
@@ -172,7 +172,7 @@ Binding BindClasses(const std::string& section, std::vector<Class>* field) {
             for (Class& c : *field) {
               e << YAML::Flow << YAML::BeginMap << YAML::Key << "name" << YAML::Value << c.name;
               for (const auto& [key, value] : ClassNumbers(c)) e << YAML::Key << key << YAML::Value << *value;
-              if constexpr (HasNeedsHeight<Class>()) e << YAML::Key << "needs_height" << YAML::Value << c.needs_height;
+              for (const auto& [key, value] : ClassFlags(c)) e << YAML::Key << key << YAML::Value << *value;
               e << YAML::EndMap;
             }
             e << YAML::EndSeq;

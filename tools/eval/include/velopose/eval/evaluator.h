@@ -65,6 +65,11 @@ class Evaluator {
                    double sensor_height, std::uint64_t seed, int frame,
                    std::shared_ptr<const estimator::RangeImage> range_image = nullptr);
 
+  // The range image of a scan's points (sensor frame, ground included) with their rings, for
+  // AddClusters; null when no method reads one or there are no rings.
+  std::shared_ptr<const estimator::RangeImage> RangeImageOf(const std::vector<Eigen::Vector3f>& xyz,
+                                                            const std::vector<std::uint16_t>& rings) const;
+
   // Records computed earlier (evaluate --resume reads them back from its per-frame files),
   // appended as if their frame had been added again.
   void AddRecords(std::vector<EstimateRecord> records);
