@@ -5,6 +5,23 @@ target_link_libraries(velopose-bench-estimator PRIVATE velopose::estimator velop
                       velopose_warnings)
 add_test(NAME bench_estimator_runs
          COMMAND velopose-bench-estimator --benchmark_min_time=0.01 --benchmark_filter=Field/1000)
+# BM_CrowdedFrame/<method> (bench_frame.cpp): one recorded crowded-crossroads scan, every vehicle
+# estimated on one thread; it reads the scan with velopose::io and estimates with velopose::eval.
+if(VELOPOSE_BUILD_TOOLS)
+  target_sources(velopose-bench-estimator PRIVATE bench_frame.cpp)
+  target_compile_definitions(velopose-bench-estimator PRIVATE VELOPOSE_BENCH_FRAME)
+  target_link_libraries(velopose-bench-estimator PRIVATE velopose::eval velopose::io TBB::tbb)
+  set(_frames ${CMAKE_CURRENT_BINARY_DIR}/crowded-frame)
+  add_test(NAME bench_frame_scan
+           COMMAND velopose simulate ${PROJECT_SOURCE_DIR}/scenarios/crowded-crossroads --frames 10
+                   --out ${_frames} --overwrite)
+  set_tests_properties(bench_frame_scan PROPERTIES FIXTURES_SETUP crowded_frame)
+  add_test(NAME bench_frame_runs
+           COMMAND velopose-bench-estimator --frame=${_frames}/scans/000009.pcd --benchmark_min_time=0.01
+                   --benchmark_filter=CrowdedFrame)
+  set_tests_properties(bench_frame_runs PROPERTIES FIXTURES_REQUIRED crowded_frame
+                       FAIL_REGULAR_EXPRESSION "error_occurred|ERROR OCCURRED")
+endif()
 
 # velopose-bench-sim: a full HDL-64E spin of a crossroads beside the bare Embree loop.
 if(VELOPOSE_BUILD_TOOLS)  # the calibration is read with velopose::io

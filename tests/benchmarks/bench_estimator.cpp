@@ -12,6 +12,9 @@
 #include <benchmark/benchmark.h>
 
 #include "support/synthetic_cluster.h"
+#ifdef VELOPOSE_BENCH_FRAME
+#include "bench_frame.h"
+#endif
 #include "velopose/estimator/lfm_estimator.h"
 #include "velopose/estimator/pose_estimator.h"
 #include "velopose/estimator/virtual_scan.h"
@@ -143,6 +146,9 @@ BENCHMARK(BM_BuildFields)->Unit(benchmark::kMillisecond);
 
 int main(int argc, char** argv) {
   velopose::estimator::RegisterMethodBenchmarks();
+#ifdef VELOPOSE_BENCH_FRAME
+  velopose::eval::RegisterFrameBenchmarks(&argc, argv);
+#endif
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();

@@ -1,0 +1,93 @@
+// BM_CrowdedFrame/<method>: every vehicle of one recorded scan estimated by one method on one
+// thread, as `velopose evaluate` does it (oracle segmentation, the scan's virtual scan, range
+// image and ground), lshape beside the likelihood-field methods in the same run so that the
+// ratio can be read on any machine. The scan is a `velopose simulate` frame:
+//   velopose simulate scenarios/crowded-crossroads --frames 10 --out out/crowded-frames
+//   velopose-bench-estimator --frame=out/crowded-frames/scans/000009.pcd --benchmark_filter=CrowdedFrame
+// (its labels are read from ../labels/000009.json). Without --frame these benchmarks are skipped.
+#include "bench_frame.h"
+
+#include <cstring>
+#include <filesystem>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+#include <oneapi/tbb/task_arena.h>
+
+#include "velopose/eval/evaluator.h"
+#include "velopose/io/point_cloud.h"
+#include "velopose/io/scan_io.h"
+
+namespace velopose::eval {
+namespace {
+
+struct Frame {
+  sim::Scan scan;
+  int frame = 0;
+  std::string error;  // why there is no frame
+};
+
+Frame& TheFrame() {
+  static Frame f;
+  return f;
+}
+
+Frame LoadFrame(const std::string& pcd) {
+  Frame f;
+  try {
+    const std::filesystem::path p(pcd);
+    const std::filesystem::path labels = p.parent_path().parent_path() / "labels" / p.filename().replace_extension(".json");
+    f.scan.points = io::CloudToScanPoints(io::ReadPcd(pcd), pcd);
+    f.scan.truth = io::ReadLabelsJson(labels.string());
+    f.frame = f.scan.truth.frame;
+  } catch (const std::exception& e) {
+    f.error = e.what();
+  }
+  return f;
+}
+
+void BM_CrowdedFrame(benchmark::State& state, const std::string& method) {
+  const Frame& f = TheFrame();
+  if (f.scan.points.empty()) {
+    state.SkipWithError((f.error.empty() ? std::string("no --frame=SCAN.pcd given") : f.error).c_str());
+    return;
+  }
+  EvaluatorParams params;
+  params.methods = {method};
+  Evaluator evaluator(params);
+  const SegmentationParams oracle;
+  tbb::task_arena one_thread(1);
+  std::size_t before = 0, vehicles = 0;
+  for (auto _ : state) {
+    one_thread.execute([&] { evaluator.AddScan(f.scan, oracle, 1, f.frame); });
+    vehicles = evaluator.records().size() - before;
+    before = evaluator.records().size();
+  }
+  state.counters["vehicles"] = static_cast<double>(vehicles);
+  state.counters["per_vehicle"] =
+      benchmark::Counter(static_cast<double>(vehicles) * static_cast<double>(state.iterations()),
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
+}  // namespace
+
+void RegisterFrameBenchmarks(int* argc, char** argv) {
+  for (int i = 1; i < *argc; ++i) {
+    if (std::strncmp(argv[i], "--frame=", 8) == 0) {
+      TheFrame() = LoadFrame(argv[i] + 8);
+      for (int j = i; j + 1 < *argc; ++j) argv[j] = argv[j + 1];
+      --*argc;
+      break;
+    }
+  }
+  for (const char* m : {"lshape", "lfm", "lfm-sized", "lfm-given-size"}) {
+    benchmark::RegisterBenchmark((std::string("BM_CrowdedFrame/") + m).c_str(), BM_CrowdedFrame, std::string(m))
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+  }
+}
+
+}  // namespace velopose::eval
