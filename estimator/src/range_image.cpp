@@ -5,6 +5,7 @@
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+#include <vector>
 
 #include "velopose/estimator/check_field.h"
 
@@ -124,12 +125,26 @@ int SeeThroughRays(const RangeImage& image, const Pose2& pose, double length, do
     if (t0 > t1) return false;
     return r > t1 + tolerance;  // nearer than t0 - tolerance: occluded; else on the box
   };
+  // A ring whose rays cannot be within [z_low, z_high] anywhere over the footprint (their xy
+  // distance from the origin there lies in [d_min, d_max]) sees through nothing: `through` would
+  // say false for each of its rays, so they are not traced. The bounds are widened a little, so
+  // that every ring `through` could count is traced.
+  const double d_min = std::hypot(std::max(std::abs(lx) - hl, 0.0), std::max(std::abs(ly) - hw, 0.0)) * (1 - 1e-9);
+  const double d_max = std::hypot(std::abs(lx) + hl, std::abs(ly) + hw) * (1 + 1e-9) + 1e-9;
+  std::vector<char> traced(static_cast<std::size_t>(image.num_rings), 0);
+  for (int ring = 0; ring < image.num_rings; ++ring) {
+    const double te = image.tan_elevation[ring];
+    if (!std::isfinite(te)) continue;
+    const double za = te * d_min, zb = te * d_max;
+    const double z_from = std::min(za, zb) - 1e-9, z_to = std::max(za, zb) + 1e-9;
+    traced[static_cast<std::size_t>(ring)] = std::abs(te) < 1e-12 || (z_to >= z_low && z_from <= z_high);
+  }
   const double half_bin = 0.5 * image.bin_width;
   for (int k = 0; k < count; ++k) {
     const int bin = (first + k) % image.num_bins;
     for (int ring = 0; ring < image.num_rings; ++ring) {
+      if (!traced[static_cast<std::size_t>(ring)]) continue;
       const double te = image.tan_elevation[ring];
-      if (!std::isfinite(te)) continue;
       const std::size_t cell = static_cast<std::size_t>(ring) * image.num_bins + bin;
       const float r = image.range[cell];
       const double a = image.bearing[cell];
