@@ -5,7 +5,6 @@
 #include <limits>
 #include <sstream>
 #include <stdexcept>
-#include <vector>
 
 #include "velopose/estimator/check_field.h"
 
@@ -131,21 +130,14 @@ int SeeThroughRays(const RangeImage& image, const Pose2& pose, double length, do
   // that every ring `through` could count is traced.
   const double d_min = std::hypot(std::max(std::abs(lx) - hl, 0.0), std::max(std::abs(ly) - hw, 0.0)) * (1 - 1e-9);
   const double d_max = std::hypot(std::abs(lx) + hl, std::abs(ly) + hw) * (1 + 1e-9) + 1e-9;
-  std::vector<char> traced(static_cast<std::size_t>(image.num_rings), 0);
+  const double half_bin = 0.5 * image.bin_width;
   for (int ring = 0; ring < image.num_rings; ++ring) {
     const double te = image.tan_elevation[ring];
     if (!std::isfinite(te)) continue;
     const double za = te * d_min, zb = te * d_max;
-    const double z_from = std::min(za, zb) - 1e-9, z_to = std::max(za, zb) + 1e-9;
-    traced[static_cast<std::size_t>(ring)] = std::abs(te) < 1e-12 || (z_to >= z_low && z_from <= z_high);
-  }
-  const double half_bin = 0.5 * image.bin_width;
-  for (int k = 0; k < count; ++k) {
-    const int bin = (first + k) % image.num_bins;
-    for (int ring = 0; ring < image.num_rings; ++ring) {
-      if (!traced[static_cast<std::size_t>(ring)]) continue;
-      const double te = image.tan_elevation[ring];
-      const std::size_t cell = static_cast<std::size_t>(ring) * image.num_bins + bin;
+    if (std::abs(te) >= 1e-12 && (std::max(za, zb) + 1e-9 < z_low || std::min(za, zb) - 1e-9 > z_high)) continue;
+    for (int k = 0; k < count; ++k) {
+      const std::size_t cell = static_cast<std::size_t>(ring) * image.num_bins + (first + k) % image.num_bins;
       const float r = image.range[cell];
       const double a = image.bearing[cell];
       if (std::isfinite(r)) {

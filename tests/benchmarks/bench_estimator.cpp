@@ -1,6 +1,7 @@
 // Timing of the paper's estimator (method lfm) at its default parameters (M = 20, N = 8), and
 // of every method CreateEstimator knows (EstimatorNames(): the LFM with its flip check, lfm-sized,
-// petrovskaya, lshape, minarea) on the same clusters.
+// petrovskaya, lshape, minarea) on the same clusters; with the tools, BM_CrowdedFrame/<method>
+// on a recorded scan (bench_frame.cpp).
 //   velopose-bench-estimator --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <algorithm>
 #include <cmath>

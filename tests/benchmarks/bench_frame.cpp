@@ -27,7 +27,6 @@ namespace {
 
 struct Frame {
   sim::Scan scan;
-  int frame = 0;
   std::string error;  // why there is no frame
 };
 
@@ -43,7 +42,6 @@ Frame LoadFrame(const std::string& pcd) {
     const std::filesystem::path labels = p.parent_path().parent_path() / "labels" / p.filename().replace_extension(".json");
     f.scan.points = io::CloudToScanPoints(io::ReadPcd(pcd), pcd);
     f.scan.truth = io::ReadLabelsJson(labels.string());
-    f.frame = f.scan.truth.frame;
   } catch (const std::exception& e) {
     f.error = e.what();
   }
@@ -70,7 +68,7 @@ void BM_CrowdedFrame(benchmark::State& state, const std::string& method) {
   tbb::task_arena one_thread(1);
   std::size_t before = evaluator.records().size(), vehicles = 0;
   for (auto _ : state) {
-    one_thread.execute([&] { evaluator.AddScan(f.scan, oracle, 1, f.frame); });
+    one_thread.execute([&] { evaluator.AddScan(f.scan, oracle, 1, f.scan.truth.frame); });
     vehicles = evaluator.records().size() - before;
     before = evaluator.records().size();
   }
