@@ -28,10 +28,11 @@ using synthetic::TargetGrid;
 
 constexpr double kDeg = M_PI / 180.0;
 
-// Gives a single-vehicle cluster the virtual scan of a scene that holds only that vehicle.
-Cluster WithVirtualScan(Cluster c) {
-  c.virtual_scan = std::make_shared<VirtualScan>(BuildVirtualScan(c.points, c.sensor_origin, VirtualScanParams{}));
-  return c;
+// A single-vehicle scan: the virtual scan of a scene that holds only the cluster's vehicle.
+ScanContext LoneScan(const Cluster& c) {
+  ScanContext scan;
+  scan.virtual_scan = std::make_shared<VirtualScan>(BuildVirtualScan(c.points, c.sensor_origin, VirtualScanParams{}));
+  return scan;
 }
 
 // The built-in methods (a test below registers one of its own).
@@ -65,9 +66,10 @@ TEST_P(EveryMethod, RecoversUnoccludedCarsAt5To40m) {
   Rng cluster_rng(11);
   std::vector<double> position, orientation;
   for (std::size_t i = 0; i < targets.size(); ++i) {
-    const Cluster c = WithVirtualScan(SyntheticCluster(targets[i], SyntheticScanParams{}, cluster_rng));
+    const Cluster c = SyntheticCluster(targets[i], SyntheticScanParams{}, cluster_rng);
+    const ScanContext scan = LoneScan(c);
     Rng rng(100 + i);
-    const PoseEstimate e = est->Estimate(c, rng);
+    const PoseEstimate e = est->Estimate(c, scan, rng);
     ASSERT_TRUE(e.ok()) << tol.method << " at target " << i << ": " << e.reason;
     EXPECT_EQ(e.num_points, c.points.size());
     EXPECT_GE(e.seconds, 0.0);
@@ -114,7 +116,7 @@ class CentroidEstimator final : public PoseEstimator {
   std::string name() const override { return "centroid"; }
 
  protected:
-  PoseEstimate DoEstimate(const Cluster& c, Rng&) const override {
+  PoseEstimate DoEstimate(const Cluster& c, const ScanContext&, Rng&) const override {
     PoseEstimate e;
     if (c.points.empty()) {
       e.status = Status::kTooFewPoints;
@@ -164,7 +166,7 @@ class PreparedMeanEstimator final : public PoseEstimator {
     rule.min_points = 3;
     return rule;
   }
-  PoseEstimate EstimateFromPoints(const Cluster&, const PreparedPoints& prep, Rng&) const override {
+  PoseEstimate EstimateFromPoints(const Cluster&, const ScanContext&, const PreparedPoints& prep, Rng&) const override {
     if (prep.points.size() > 3) throw std::runtime_error("four points");
     PoseEstimate e;
     for (std::size_t i = 0; i < prep.points.size(); ++i) {
@@ -218,10 +220,11 @@ TEST(Estimators, OnlyTheBoxFittersReportASize) {
   BoxTarget t;
   t.pose = {12.0, 4.0, 0.3};
   Rng cluster_rng(3);
-  const Cluster c = WithVirtualScan(SyntheticCluster(t, SyntheticScanParams{}, cluster_rng));
+  const Cluster c = SyntheticCluster(t, SyntheticScanParams{}, cluster_rng);
+  const ScanContext scan = LoneScan(c);
   for (const std::string& m : BuiltIns()) {
     Rng rng(1);
-    const PoseEstimate e = Make(m)->Estimate(c, rng);
+    const PoseEstimate e = Make(m)->Estimate(c, scan, rng);
     ASSERT_TRUE(e.ok()) << m << ": " << e.reason;
     const bool sized = m == "lshape" || m == "lshape-corrected" || m == "minarea" || m == "lfm-sized" || m == "pca";
     EXPECT_EQ(e.has_size, sized) << m;
@@ -241,6 +244,7 @@ TEST(Estimators, OnlyTheBoxFittersReportASize) {
 struct OcclusionScene {
   BoxTarget occluder, target;
   Cluster occluder_points, target_points;  // target: only the points not behind the occluder
+  ScanContext scan;                         // both's
 };
 
 // True when the segment from the sensor (0, 0, h) to `p` (sensor frame) crosses `box` first.
@@ -282,9 +286,7 @@ OcclusionScene MakeOcclusionScene() {
   }
   std::vector<Eigen::Vector3f> scene = s.occluder_points.points;
   scene.insert(scene.end(), s.target_points.points.begin(), s.target_points.points.end());
-  const auto vs = std::make_shared<VirtualScan>(BuildVirtualScan(scene, {0, 0}, VirtualScanParams{}));
-  s.occluder_points.virtual_scan = vs;
-  s.target_points.virtual_scan = vs;
+  s.scan.virtual_scan = std::make_shared<VirtualScan>(BuildVirtualScan(scene, {0, 0}, VirtualScanParams{}));
   return s;
 }
 
@@ -292,17 +294,17 @@ TEST(Estimators, PetrovskayaCannotSeeAVanHiddenInTheTopViewTheLfmCan) {
   const OcclusionScene s = MakeOcclusionScene();
   ASSERT_GT(s.target_points.points.size(), 100u) << "the van must show points over the car";
   Rng rng(5);
-  const PoseEstimate p = Make("petrovskaya")->Estimate(s.target_points, rng);
+  const PoseEstimate p = Make("petrovskaya")->Estimate(s.target_points, s.scan, rng);
   EXPECT_EQ(p.status, Status::kNotVisible) << p.reason;
   EXPECT_NE(p.reason.find("virtual scan"), std::string::npos) << p.reason;
   // The occluder itself is in plain view for both.
   Rng rng2(5);
-  const PoseEstimate occ = Make("petrovskaya")->Estimate(s.occluder_points, rng2);
+  const PoseEstimate occ = Make("petrovskaya")->Estimate(s.occluder_points, s.scan, rng2);
   ASSERT_TRUE(occ.ok()) << occ.reason;
   EXPECT_LT(std::hypot(occ.pose.x - s.occluder.pose.x, occ.pose.y - s.occluder.pose.y), 0.3);
   // The paper's claim: the LFM estimates the hidden van from the points over the occluder.
   Rng rng3(5);
-  const PoseEstimate l = Make("lfm")->Estimate(s.target_points, rng3);
+  const PoseEstimate l = Make("lfm")->Estimate(s.target_points, s.scan, rng3);
   ASSERT_TRUE(l.ok()) << l.reason;
   EXPECT_LT(std::hypot(l.pose.x - s.target.pose.x, l.pose.y - s.target.pose.y), 0.5);
   EXPECT_LT(OrientationError(l.pose.yaw, s.target.pose.yaw), 10 * kDeg);
@@ -324,10 +326,11 @@ TEST(Estimators, TheFlipCheckTurnsEndOnCarsTheRightWay) {
       for (double off : {-0.05, 0.0, 0.05}) {
         BoxTarget t;
         t.pose = {range * std::cos(bearing), range * std::sin(bearing), WrapHalfPi(bearing + off)};
-        const Cluster c = WithVirtualScan(SyntheticCluster(t, SyntheticScanParams{}, cluster_rng));
+        const Cluster c = SyntheticCluster(t, SyntheticScanParams{}, cluster_rng);
+        const ScanContext scan = LoneScan(c);
         Rng a(3), b(3);
-        flips_plain += OrientationError(plain->Estimate(c, a).pose.yaw, t.pose.yaw) > 45 * kDeg;
-        const PoseEstimate e = checked->Estimate(c, b);
+        flips_plain += OrientationError(plain->Estimate(c, scan, a).pose.yaw, t.pose.yaw) > 45 * kDeg;
+        const PoseEstimate e = checked->Estimate(c, scan, b);
         flips_checked += OrientationError(e.pose.yaw, t.pose.yaw) > 45 * kDeg;
         EXPECT_LT(OrientationError(e.pose.yaw, t.pose.yaw), 5 * kDeg) << range << " " << bearing;
         ++n;
@@ -359,21 +362,22 @@ TEST(Estimators, PetrovskayaScoresTheTruePoseAboveShiftedOnes) {
   SyntheticScanParams exact;
   exact.range_noise = 0;
   Rng cluster_rng(3);
-  const Cluster c = WithVirtualScan(SyntheticCluster(t, exact, cluster_rng));
+  const Cluster c = SyntheticCluster(t, exact, cluster_rng);
+  const ScanContext scan = LoneScan(c);
   const PetrovskayaEstimator est{EstimatorParams{}};
   const double dx = t.pose.x / std::hypot(t.pose.x, t.pose.y), dy = t.pose.y / std::hypot(t.pose.x, t.pose.y);
   int rays = 0;
-  const double truth = est.LogLikelihood(*c.virtual_scan, t.pose, 0.0, &rays);
+  const double truth = est.LogLikelihood(*scan.virtual_scan, t.pose, 0.0, &rays);
   EXPECT_GT(rays, 10);
   EXPECT_GT(truth, -0.1 * rays * 1.6);  // nearly every ray on the surface (edge bins may miss)
-  const double far = est.LogLikelihood(*c.virtual_scan, {t.pose.x + 0.5 * dx, t.pose.y + 0.5 * dy, t.pose.yaw}, 0.0);
-  const double near = est.LogLikelihood(*c.virtual_scan, {t.pose.x - 0.5 * dx, t.pose.y - 0.5 * dy, t.pose.yaw}, 0.0);
+  const double far = est.LogLikelihood(*scan.virtual_scan, {t.pose.x + 0.5 * dx, t.pose.y + 0.5 * dy, t.pose.yaw}, 0.0);
+  const double near = est.LogLikelihood(*scan.virtual_scan, {t.pose.x - 0.5 * dx, t.pose.y - 0.5 * dy, t.pose.yaw}, 0.0);
   EXPECT_LT(far, truth - 10);
   EXPECT_LT(near, truth - 10);
   // Annealing flattens: the same shift costs less at the most relaxed level.
-  const double relaxed_truth = est.LogLikelihood(*c.virtual_scan, t.pose, 1.0);
+  const double relaxed_truth = est.LogLikelihood(*scan.virtual_scan, t.pose, 1.0);
   const double relaxed_far =
-      est.LogLikelihood(*c.virtual_scan, {t.pose.x + 0.5 * dx, t.pose.y + 0.5 * dy, t.pose.yaw}, 1.0);
+      est.LogLikelihood(*scan.virtual_scan, {t.pose.x + 0.5 * dx, t.pose.y + 0.5 * dy, t.pose.yaw}, 1.0);
   EXPECT_LT(relaxed_truth - relaxed_far, 0.2 * (truth - far));
 }
 
@@ -384,12 +388,13 @@ TEST(Estimators, EveryMethodGivesDefinedResultsOnBadInput) {
   bad[2].points = {{5, 5, 0}, {5.1f, 5, 0}};
   for (int i = 0; i < 30; ++i) bad[3].points.push_back({5.0f + 0.1f * i, 2.0f + 0.05f * i, 0.0f});  // collinear
   bad[4].points = {{nan, 0, 0}, {inf, 1, 0}, {0, nan, 0}, {3, 3, nan}, {6, 6, 0}};
-  for (Cluster& c : bad) c = WithVirtualScan(c);
+  std::vector<ScanContext> scans;
+  for (const Cluster& c : bad) scans.push_back(LoneScan(c));
   for (const std::string& m : BuiltIns()) {
     const std::unique_ptr<PoseEstimator> est = Make(m);
     for (std::size_t i = 0; i < bad.size(); ++i) {
       Rng rng(9);
-      const PoseEstimate e = est->Estimate(bad[i], rng);
+      const PoseEstimate e = est->Estimate(bad[i], scans[i], rng);
       EXPECT_EQ(e.num_points, bad[i].points.size());
       if (i != 3) {
         EXPECT_EQ(e.status, Status::kTooFewPoints) << m << " input " << i << ": " << e.reason;
@@ -410,11 +415,12 @@ TEST(Estimators, EveryMethodIsDeterministicForAGivenSeed) {
   BoxTarget t;
   t.pose = {-14, 6, -0.7};
   Rng cluster_rng(8);
-  const Cluster c = WithVirtualScan(SyntheticCluster(t, SyntheticScanParams{}, cluster_rng));
+  const Cluster c = SyntheticCluster(t, SyntheticScanParams{}, cluster_rng);
+  const ScanContext scan = LoneScan(c);
   for (const std::string& m : BuiltIns()) {
     const std::unique_ptr<PoseEstimator> est = Make(m);
     Rng a(77), b(77);
-    const PoseEstimate ea = est->Estimate(c, a), eb = est->Estimate(c, b);
+    const PoseEstimate ea = est->Estimate(c, scan, a), eb = est->Estimate(c, scan, b);
     EXPECT_EQ(ea.pose.x, eb.pose.x) << m;
     EXPECT_EQ(ea.pose.y, eb.pose.y) << m;
     EXPECT_EQ(ea.pose.yaw, eb.pose.yaw) << m;
@@ -431,7 +437,8 @@ TEST(Estimators, TenMillionPointsAreThinnedToMaxPoints) {
   Cluster seen = SyntheticCluster(car, SyntheticScanParams{}, rng);
   ASSERT_GT(seen.points.size(), 500u);
   seen.ground_z = -1.73;
-  seen.virtual_scan = std::make_shared<VirtualScan>(BuildVirtualScan(seen.points, {0, 0}, VirtualScanParams{}));
+  ScanContext scan;
+  scan.virtual_scan = std::make_shared<VirtualScan>(BuildVirtualScan(seen.points, {0, 0}, VirtualScanParams{}));
   // 10 million points: each of the synthetic scan's repeated, with sub-millimetre jitter.
   Cluster big = seen;
   big.points.clear();
@@ -447,8 +454,8 @@ TEST(Estimators, TenMillionPointsAreThinnedToMaxPoints) {
   for (const std::string& m : BuiltIns()) {
     const std::unique_ptr<PoseEstimator> est = Make(m);
     Rng r(1), r_seen(1);
-    const PoseEstimate e = est->Estimate(big, r);
-    const PoseEstimate own = est->Estimate(seen, r_seen);
+    const PoseEstimate e = est->Estimate(big, scan, r);
+    const PoseEstimate own = est->Estimate(seen, scan, r_seen);
     ASSERT_TRUE(e.ok() && own.ok()) << m << ": " << e.reason << own.reason;
     EXPECT_EQ(e.num_points, 10000000u) << m;
     EXPECT_LE(e.num_used, static_cast<std::size_t>(params.max_points)) << m;

@@ -28,11 +28,14 @@ struct Scene {
   // hides them at every height the sensor reaches.
   Box wall{{7.74, -6.75, 0.853}, 2.56, 0.4, 4.0};
   Cluster truck_points;
+  ScanContext scan;
 };
 
 Scene Cast() {
   Scene s;
-  s.truck_points = test::CastBoxes({s.truck, s.wall}, 0).target;
+  test::BoxScan cast = test::CastBoxes({s.truck, s.wall}, 0);
+  s.truck_points = std::move(cast.target);
+  s.scan = std::move(cast.scan);
   return s;
 }
 
@@ -52,7 +55,7 @@ TEST(SeeThrough, TheWallLeavesOnlyTheTrucksRearInView) {
 
 TEST(SeeThrough, RaysPastTheRearEndRuleOutBoxesThatReachThere) {
   const Scene s = Cast();
-  const RangeImage& image = *s.truck_points.range_image;
+  const RangeImage& image = *s.scan.range_image;
   EXPECT_EQ(image.num_rings, 64);
   EXPECT_NEAR(std::atan(image.tan_elevation[0]) / kDeg, -24.8, 0.01);
   EXPECT_NEAR(std::atan(image.tan_elevation[63]) / kDeg, 2.0, 0.01);
@@ -83,9 +86,12 @@ TEST(SeeThrough, PlacesATruckOfWhichOnlyTheRearIsSeen) {
   double worst_plain = 0.0, worst_checked = 0.0;
   for (std::uint64_t seed = 1; seed <= 4; ++seed) {
     Rng a(seed), b(seed);
-    const PoseEstimate p = plain->Estimate(s.truck_points, a);
-    const PoseEstimate e = checked->Estimate(s.truck_points, b);
+    const PoseEstimate p = plain->Estimate(s.truck_points, s.scan, a);
+    const PoseEstimate e = checked->Estimate(s.truck_points, s.scan, b);
     ASSERT_TRUE(p.ok() && e.ok()) << p.reason << e.reason;
+    EXPECT_EQ(p.checks & kSeeThroughCheck, 0u);
+    EXPECT_NE(e.checks & kSeeThroughCheck, 0u);
+    EXPECT_NE(e.checks & kFlipCheck, 0u);  // the scan's virtual scan is there
     EXPECT_TRUE(e.has_size);
     EXPECT_EQ(e.length, 10.0);
     // The side's direction is plain in both; only the slide along it is in doubt.

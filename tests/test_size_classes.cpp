@@ -21,17 +21,25 @@ using test::Box;
 struct Answer {
   double length = 0.0;
   double position_error = 0.0;
+  std::uint32_t checks = 0;
 };
 
-Answer SizedAnswer(const Cluster& cluster, const Box& truth, const EstimatorParams& params = EstimatorParams{}) {
+Answer SizedAnswer(const test::BoxScan& cast, const Box& truth, const EstimatorParams& params = EstimatorParams{});
+
+Answer SizedAnswer(const Cluster& cluster, const ScanContext& scan, const Box& truth,
+                   const EstimatorParams& params = EstimatorParams{}) {
   std::string error;
   const std::unique_ptr<PoseEstimator> est = CreateEstimator("lfm-sized", params, &error);
   EXPECT_TRUE(est) << error;
   Rng rng(7);
-  const PoseEstimate e = est->Estimate(cluster, rng);
+  const PoseEstimate e = est->Estimate(cluster, scan, rng);
   EXPECT_TRUE(e.ok()) << e.reason;
   EXPECT_TRUE(e.has_size);
-  return {e.length, std::hypot(e.pose.x - truth.pose.x, e.pose.y - truth.pose.y)};
+  return {e.length, std::hypot(e.pose.x - truth.pose.x, e.pose.y - truth.pose.y), e.checks};
+}
+
+Answer SizedAnswer(const test::BoxScan& cast, const Box& truth, const EstimatorParams& params) {
+  return SizedAnswer(cast.target, cast.scan, truth, params);
 }
 
 // Facades round a square (half-side 84 m) as in the scenarios: the upper lasers, which point
@@ -59,10 +67,11 @@ Box EndOn(double range, double length, double width, double height) {
 TEST(SizeClasses, AFrontSeenEndOnTellsABusFromATruck) {
   for (const double range : {50.0, 60.0}) {
     const Box bus = EndOn(range, 12.0, 2.55, 3.1), truck = EndOn(range, 10.0, 2.5, 3.6);
-    Cluster bus_front = test::CastBoxes(Square({bus}), 0, false).target;
-    const Cluster truck_front = test::CastBoxes(Square({truck}), 0, false).target;
-    ASSERT_GT(bus_front.points.size(), 40u);
+    const test::BoxScan bus_front = test::CastBoxes(Square({bus}), 0, false);
+    const test::BoxScan truck_front = test::CastBoxes(Square({truck}), 0, false);
+    ASSERT_GT(bus_front.target.points.size(), 40u);
     const Answer b = SizedAnswer(bus_front, bus), t = SizedAnswer(truck_front, truck);
+    EXPECT_NE(b.checks & kRayAboveHeight, 0u) << range;
     std::printf("end-on at %.0f m: bus taken for %.1f m (%.2f m off), truck for %.1f m (%.2f m off)\n", range,
                 b.length, b.position_error, t.length, t.position_error);
     EXPECT_EQ(b.length, 12.0) << range;
@@ -70,8 +79,10 @@ TEST(SizeClasses, AFrontSeenEndOnTellsABusFromATruck) {
     EXPECT_LT(b.position_error, 0.3) << range;
     EXPECT_LT(t.position_error, 0.3) << range;
     // Without the scan around it (KITTI, `velopose estimate`) only the cluster is known.
-    bus_front.range_image.reset();
-    const Answer alone = SizedAnswer(bus_front, bus);
+    ScanContext no_image = bus_front.scan;
+    no_image.range_image.reset();
+    const Answer alone = SizedAnswer(bus_front.target, no_image, bus);
+    EXPECT_EQ(alone.checks & kRayAboveHeight, 0u) << range;
     std::printf("  without the range image: bus taken for %.1f m (%.2f m off)\n", alone.length, alone.position_error);
   }
 }
@@ -83,8 +94,7 @@ TEST(SizeClasses, AFrontSeenEndOnTellsABusFromATruck) {
 TEST(SizeClasses, ATopAboveTheFieldOfViewIsNotAVans) {
   const Box truck{{20.0, -20.0, M_PI_2}, 10.0, 2.5, 3.6};
   const Box wall{{7.74, -6.75, 0.853}, 2.56, 0.4, 4.0};
-  const Cluster c = test::CastBoxes({truck, wall}, 0, false).target;
-  const Answer a = SizedAnswer(c, truck);
+  const Answer a = SizedAnswer(test::CastBoxes({truck, wall}, 0, false), truck);
   std::printf("truck with its top above the field of view: taken for %.1f m (%.2f m off)\n", a.length,
               a.position_error);
   EXPECT_EQ(a.length, 10.0);
@@ -95,8 +105,7 @@ TEST(SizeClasses, ATopAboveTheFieldOfViewIsNotAVans) {
 // is low in the van's band: still a van, not a truck and not a car (its points reach 2.0 m).
 TEST(SizeClasses, AVanWhoseTopIsCutOffStaysAVan) {
   const Box van{{9.5, 3.0, 0.0}, 5.4, 2.0, 2.3};
-  const Cluster c = test::CastBoxes({van}, 0, false).target;
-  const Answer a = SizedAnswer(c, van);
+  const Answer a = SizedAnswer(test::CastBoxes({van}, 0, false), van);
   EXPECT_EQ(a.length, 5.5);
   EXPECT_LT(a.position_error, 0.3);
 }
@@ -106,8 +115,8 @@ TEST(SizeClasses, AVanWhoseTopIsCutOffStaysAVan) {
 TEST(SizeClasses, ACarSeenAlongItsSideGetsItsClass) {
   const Box small{{12.0, 4.0, 0.0}, 3.7, 1.65, 1.45};
   const Box large{{12.0, 4.0, 0.0}, 4.95, 1.9, 1.6};
-  EXPECT_EQ(SizedAnswer(test::CastBoxes({small}, 0, false).target, small).length, 4.0);
-  EXPECT_EQ(SizedAnswer(test::CastBoxes({large}, 0, false).target, large).length, 4.8);
+  EXPECT_EQ(SizedAnswer(test::CastBoxes({small}, 0, false), small).length, 4.0);
+  EXPECT_EQ(SizedAnswer(test::CastBoxes({large}, 0, false), large).length, 4.8);
 }
 
 // A car-derived van (KITTI's tracked Van: 4.43 x 1.82 x 2.00 m) seen end-on at 35 m shows its rear
@@ -117,13 +126,13 @@ TEST(SizeClasses, ACarSeenAlongItsSideGetsItsClass) {
 // its smaller area would win), and the car stays a car.
 TEST(SizeClasses, ASmallVanNeedsItsHeight) {
   const Box small_van = EndOn(35.0, 4.43, 1.82, 2.0);
-  const Answer v = SizedAnswer(test::CastBoxes(Square({small_van}), 0, false).target, small_van);
+  const Answer v = SizedAnswer(test::CastBoxes(Square({small_van}), 0, false), small_van);
   EXPECT_EQ(v.length, 4.4);
   EXPECT_LT(v.position_error, 0.15);
   const Box car = EndOn(20.0, 4.8, 1.8, 1.5);
-  Cluster c = test::CastBoxes(Square({car}), 0, false).target;
-  c.ground_z = std::numeric_limits<double>::quiet_NaN();
-  c.range_image.reset();
+  test::BoxScan c = test::CastBoxes(Square({car}), 0, false);
+  c.target.ground_z = std::numeric_limits<double>::quiet_NaN();
+  c.scan.range_image.reset();
   EXPECT_EQ(SizedAnswer(c, car).length, 4.8);
   EstimatorParams any_height;
   for (SizeClass& k : any_height.size_classes.classes) k.needs_height = false;

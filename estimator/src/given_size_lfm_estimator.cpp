@@ -26,7 +26,7 @@ const LikelihoodFieldEstimator& GivenSizeLikelihoodFieldEstimator::ForSize(doubl
   return *it->second;
 }
 
-PoseEstimate GivenSizeLikelihoodFieldEstimator::DoEstimate(const Cluster& cluster, Rng& rng) const {
+PoseEstimate GivenSizeLikelihoodFieldEstimator::DoEstimate(const Cluster& cluster, const ScanContext& scan, Rng& rng) const {
   // Sizes a vehicle can have: 0.5-30 m long, 0.3-5 m wide, length the longer side.
   if (!(cluster.length >= 0.5 && cluster.length <= 30.0 && cluster.width >= 0.3 && cluster.width <= 5.0 &&
         cluster.width <= cluster.length)) {
@@ -38,7 +38,7 @@ PoseEstimate GivenSizeLikelihoodFieldEstimator::DoEstimate(const Cluster& cluste
     return e;
   }
   const LikelihoodFieldEstimator& est = ForSize(cluster.length, cluster.width);
-  PoseEstimate e = est.Estimate(cluster, rng);
+  PoseEstimate e = est.Estimate(cluster, scan, rng);
   e.has_size = true;
   e.length = est.params().model.length;
   e.width = est.params().model.width;

@@ -98,13 +98,13 @@ PointRule LikelihoodFieldPointRule(const EstimatorParams& params) {
   return rule;
 }
 
-PoseEstimate LikelihoodFieldEstimator::EstimateFromPoints(const Cluster& cluster, const PreparedPoints& points,
-                                                          Rng& rng) const {
-  return EstimateWith(cluster, points, rng, params_.flip_check.enabled);
+PoseEstimate LikelihoodFieldEstimator::EstimateFromPoints(const Cluster& cluster, const ScanContext& scan,
+                                                          const PreparedPoints& points, Rng& rng) const {
+  return EstimateWith(cluster, scan, points, rng, params_.flip_check.enabled);
 }
 
-PoseEstimate LikelihoodFieldEstimator::EstimateWith(const Cluster& cluster, const PreparedPoints& prep, Rng& rng,
-                                                    bool flip_check) const {
+PoseEstimate LikelihoodFieldEstimator::EstimateWith(const Cluster& cluster, const ScanContext& scan,
+                                                    const PreparedPoints& prep, Rng& rng, bool flip_check) const {
   PoseEstimate e;
   // Algorithm 1, line 1: C_mb, theta_mb = minAreaRect(Z).
   Pose2 initial;
@@ -116,7 +116,8 @@ PoseEstimate LikelihoodFieldEstimator::EstimateWith(const Cluster& cluster, cons
   // Lines 2-12, V0 of radius L/2 in position.
   ScalingSeriesResult r = search_.Estimate(initial, 0.5 * params_.model.length, score, rng);
   std::size_t evaluated = r.poses_evaluated;
-  if (flip_check && cluster.virtual_scan && cluster.virtual_scan->num_bins() > 0) {
+  if (flip_check && scan.virtual_scan && scan.virtual_scan->num_bins() > 0) {
+    e.checks |= kFlipCheck;
     // Beyond the paper (params.h, FlipCheckParams): the same search around the pose turned by
     // 90 degrees; on a tie, the virtual scan's free space decides.
     const Pose2 turned{r.best.x, r.best.y, WrapHalfPi(r.best.yaw + M_PI_2)};
@@ -126,15 +127,16 @@ PoseEstimate LikelihoodFieldEstimator::EstimateWith(const Cluster& cluster, cons
     if (OrientationError(f.best.yaw, r.best.yaw) > M_PI_4 &&
         f.score >= r.score - params_.flip_check.margin * per_point) {
       const LikelihoodFieldParams& m = params_.model;
-      const double keep = RayModelLogLikelihood(*cluster.virtual_scan, r.best, m.length, m.width,
+      const double keep = RayModelLogLikelihood(*scan.virtual_scan, r.best, m.length, m.width,
                                                 params_.petrovskaya, 0.0);
-      const double flip = RayModelLogLikelihood(*cluster.virtual_scan, f.best, m.length, m.width,
+      const double flip = RayModelLogLikelihood(*scan.virtual_scan, f.best, m.length, m.width,
                                                 params_.petrovskaya, 0.0);
       if (flip > keep) r = f;
     }
   }
-  if (params_.see_through.enabled && cluster.range_image && std::isfinite(cluster.ground_z)) {
-    evaluated += SeeThroughShift(cluster, prep.points, score, &r);
+  if (params_.see_through.enabled && scan.range_image && std::isfinite(cluster.ground_z)) {
+    e.checks |= kSeeThroughCheck;
+    evaluated += SeeThroughShift(cluster, *scan.range_image, prep.points, score, &r);
   }
   e.pose = {r.best.x, r.best.y, WrapHalfPi(r.best.yaw)};
   e.score = r.score;
@@ -143,13 +145,13 @@ PoseEstimate LikelihoodFieldEstimator::EstimateWith(const Cluster& cluster, cons
   return e;
 }
 
-std::size_t LikelihoodFieldEstimator::SeeThroughShift(const Cluster& cluster, const PointsXY& points,
-                                                       const PoseScorer& score, ScalingSeriesResult* result) const {
+std::size_t LikelihoodFieldEstimator::SeeThroughShift(const Cluster& cluster, const RangeImage& image,
+                                                       const PointsXY& points, const PoseScorer& score,
+                                                       ScalingSeriesResult* result) const {
   const SeeThroughParams& st = params_.see_through;
   const double z_low = cluster.ground_z + st.height_margin;
   const double z_top = HighestValidZ(cluster, params_.max_abs_coordinate) - st.height_margin;
   if (!(z_top > z_low)) return 0;
-  const RangeImage& image = *cluster.range_image;
   const double length = params_.model.length, width = params_.model.width;
   const Pose2 start = result->best;
   int best_rays = SeeThroughRays(image, start, length, width, z_low, z_top, st.range_tolerance, st.empty_rays);

@@ -367,8 +367,8 @@ LShapeFit FitLShapeSeenFrom(const PointsXY& points, const Eigen::Vector2d& senso
 
 LShapeEstimator::LShapeEstimator(const EstimatorParams& params) : params_(params) { ValidateOrThrow(params_); }
 
-PoseEstimate LShapeEstimator::EstimateFromPoints(const Cluster& cluster, const PreparedPoints& prep,
-                                                 Rng& /*rng: the search is exhaustive*/) const {
+PoseEstimate LShapeEstimator::EstimateFromPoints(const Cluster& cluster, const ScanContext& /*scan*/,
+                                                 const PreparedPoints& prep, Rng& /*rng: the search is exhaustive*/) const {
   PoseEstimate e;
   // Collinear or coincident points are fitted too: the rectangle degenerates to a segment
   // (width 0, yaw along it) or a point (length and width 0, yaw 0), all finite.
@@ -438,8 +438,8 @@ CorrectedLShapeEstimator::CorrectedLShapeEstimator(const EstimatorParams& params
   ValidateOrThrow(params_);
 }
 
-PoseEstimate CorrectedLShapeEstimator::EstimateFromPoints(const Cluster& cluster, const PreparedPoints& prep,
-                                                          Rng& /*rng: deterministic*/) const {
+PoseEstimate CorrectedLShapeEstimator::EstimateFromPoints(const Cluster& cluster, const ScanContext& /*scan*/,
+                                                          const PreparedPoints& prep, Rng& /*rng: deterministic*/) const {
   PoseEstimate e;
   const LShapeFit fit = FitLShapeSeenFrom(prep.points, cluster.sensor_origin, params_.lshape);
   const SizeCorrection c = CorrectSize(fit.pose, fit.length, fit.width, cluster.sensor_origin, params_.size_prior);
@@ -455,8 +455,8 @@ PoseEstimate CorrectedLShapeEstimator::EstimateFromPoints(const Cluster& cluster
 
 MinAreaEstimator::MinAreaEstimator(const EstimatorParams& params) : params_(params) { ValidateOrThrow(params_); }
 
-PoseEstimate MinAreaEstimator::EstimateFromPoints(const Cluster& /*cluster*/, const PreparedPoints& prep,
-                                                  Rng& /*rng: deterministic*/) const {
+PoseEstimate MinAreaEstimator::EstimateFromPoints(const Cluster& /*cluster*/, const ScanContext& /*scan*/,
+                                                  const PreparedPoints& prep, Rng& /*rng: deterministic*/) const {
   PoseEstimate e;
   // The LFM paper's Algorithm 1, line 1: C_mb, theta_mb = minAreaRect(Z).
   double long_side = 0, short_side = 0;
@@ -472,8 +472,8 @@ PoseEstimate MinAreaEstimator::EstimateFromPoints(const Cluster& /*cluster*/, co
 
 PcaBoxEstimator::PcaBoxEstimator(const EstimatorParams& params) : params_(params) { ValidateOrThrow(params_); }
 
-PoseEstimate PcaBoxEstimator::EstimateFromPoints(const Cluster& /*cluster*/, const PreparedPoints& prep,
-                                                 Rng& /*rng: closed form*/) const {
+PoseEstimate PcaBoxEstimator::EstimateFromPoints(const Cluster& /*cluster*/, const ScanContext& /*scan*/,
+                                                 const PreparedPoints& prep, Rng& /*rng: closed form*/) const {
   PoseEstimate e;
   const PointsXY& p = prep.points;
   const std::size_t n = p.size();

@@ -123,7 +123,7 @@ std::vector<int> PetrovskayaEstimator::RaysOnVehicle(const VirtualScan& scan, co
   return bins;
 }
 
-PoseEstimate PetrovskayaEstimator::DoEstimate(const Cluster& cluster, Rng& rng) const {
+PoseEstimate PetrovskayaEstimator::DoEstimate(const Cluster& cluster, const ScanContext& context, Rng& rng) const {
   PoseEstimate e;
   const PreparedPoints prep = PreparePoints(cluster, 0.0, params_.max_abs_coordinate, 1.0,
                                              static_cast<std::size_t>(params_.max_points));
@@ -134,12 +134,12 @@ PoseEstimate PetrovskayaEstimator::DoEstimate(const Cluster& cluster, Rng& rng) 
                std::to_string(prep.num_valid);
     return e;
   }
-  if (!cluster.virtual_scan || cluster.virtual_scan->num_bins() == 0) {
+  if (!context.virtual_scan || context.virtual_scan->num_bins() == 0) {
     e.status = Status::kError;
-    e.reason = "petrovskaya needs the scan's virtual scan (Cluster::virtual_scan), and none was given";
+    e.reason = "petrovskaya needs the scan's virtual scan (ScanContext::virtual_scan), and none was given";
     return e;
   }
-  const VirtualScan& scan = *cluster.virtual_scan;
+  const VirtualScan& scan = *context.virtual_scan;
   if ((scan.origin - cluster.sensor_origin).norm() > 1e-6) {
     e.status = Status::kError;
     e.reason = "the virtual scan's origin is not the cluster's sensor origin";

@@ -11,43 +11,46 @@
 
 namespace velopose::estimator {
 
-PoseEstimate PoseEstimator::Estimate(const Cluster& cluster, Rng& rng) const {
+PoseEstimate PoseEstimator::Guarded(const Cluster& cluster, const std::function<PoseEstimate()>& body) const {
   const auto t0 = std::chrono::steady_clock::now();
   PoseEstimate e;
-  const std::optional<PointRule> rule = point_rule();
-  std::optional<PreparedPoints> prep;
   try {
-    if (rule) {
-      prep = PreparePoints(cluster, *rule);
-      if (prep->num_valid < rule->min_points) {
-        e.status = Status::kTooFewPoints;
-        e.reason = TooFewPointsReason(*prep, rule->min_points);
-      } else {
-        e = EstimateFromPoints(cluster, *prep, rng);
-      }
-    } else {
-      e = DoEstimate(cluster, rng);
-    }
+    e = body();
   } catch (const std::exception& ex) {
     e = PoseEstimate{};
     e.status = Status::kError;
     e.reason = std::string("estimation failed: ") + ex.what();
-  }
-  if (prep) {
-    e.num_dropped = prep->num_dropped;
-    e.num_used = prep->points.size();
   }
   e.num_points = cluster.points.size();
   e.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return e;
 }
 
-PoseEstimate PoseEstimator::DoEstimate(const Cluster& /*cluster*/, Rng& /*rng*/) const {
+PoseEstimate PoseEstimator::Estimate(const Cluster& cluster, const ScanContext& scan, Rng& rng) const {
+  const std::optional<PointRule> rule = point_rule();
+  std::optional<PreparedPoints> prep;
+  PoseEstimate e = Guarded(cluster, [&] {
+    if (!rule) return DoEstimate(cluster, scan, rng);
+    prep = PreparePoints(cluster, *rule);
+    if (prep->num_valid >= rule->min_points) return EstimateFromPoints(cluster, scan, *prep, rng);
+    PoseEstimate few;
+    few.status = Status::kTooFewPoints;
+    few.reason = TooFewPointsReason(*prep, rule->min_points);
+    return few;
+  });
+  if (prep) {
+    e.num_dropped = prep->num_dropped;
+    e.num_used = prep->points.size();
+  }
+  return e;
+}
+
+PoseEstimate PoseEstimator::DoEstimate(const Cluster& /*cluster*/, const ScanContext& /*scan*/, Rng& /*rng*/) const {
   throw std::logic_error(name() + " implements neither DoEstimate nor EstimateFromPoints");
 }
 
-PoseEstimate PoseEstimator::EstimateFromPoints(const Cluster& /*cluster*/, const PreparedPoints& /*points*/,
-                                               Rng& /*rng*/) const {
+PoseEstimate PoseEstimator::EstimateFromPoints(const Cluster& /*cluster*/, const ScanContext& /*scan*/,
+                                               const PreparedPoints& /*points*/, Rng& /*rng*/) const {
   throw std::logic_error(name() + " gives a point rule but implements no EstimateFromPoints");
 }
 

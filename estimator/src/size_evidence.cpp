@@ -8,7 +8,8 @@
 
 namespace velopose::estimator {
 
-HeightEvidence HeightEvidenceOf(const Cluster& cluster, const SizeClassParams& sp, double max_abs_coordinate) {
+HeightEvidence HeightEvidenceOf(const Cluster& cluster, const RangeImage* image, const SizeClassParams& sp,
+                                double max_abs_coordinate) {
   HeightEvidence height;
   const std::ptrdiff_t top_index = HighestValidPoint(cluster, max_abs_coordinate);
   if (std::isfinite(cluster.ground_z) && top_index >= 0) {
@@ -17,11 +18,11 @@ HeightEvidence HeightEvidenceOf(const Cluster& cluster, const SizeClassParams& s
     height.low = top - sp.height_tolerance;
     const double dx = p.x() - cluster.sensor_origin.x(), dy = p.y() - cluster.sensor_origin.y();
     const double r = std::hypot(dx, dy);
-    const double above = cluster.range_image
-                             ? HeightOfRayAbove(*cluster.range_image, p, r, std::atan2(dy, dx), sp.range_tolerance)
-                             : std::numeric_limits<double>::quiet_NaN();
+    const double above = image != nullptr ? HeightOfRayAbove(*image, p, r, std::atan2(dy, dx), sp.range_tolerance)
+                                          : std::numeric_limits<double>::quiet_NaN();
     if (std::isfinite(above)) {
       height.high = above - cluster.ground_z + sp.height_tolerance;
+      height.ray_above = true;
     } else {
       double top_elevation = -M_PI_2;
       for (const Eigen::Vector3f& q : cluster.points) {

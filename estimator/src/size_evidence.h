@@ -17,13 +17,16 @@ namespace velopose::estimator {
 struct HeightEvidence {
   double low = -std::numeric_limits<double>::infinity();
   double high = std::numeric_limits<double>::infinity();
+  bool ray_above = false;  // `high` came from the range image's ring above the top
 };
 
 // The vehicle's height, when the ground is known: at least its highest valid point's above it,
 // at most where the next ring up passed over (HeightOfRayAbove); without a range image, or when
 // that ray was stopped short, the top counts as the height when it lies below the top of the
 // field of view (occluders hide bottoms, not tops) and as a lower bound when above.
-HeightEvidence HeightEvidenceOf(const Cluster& cluster, const SizeClassParams& sp, double max_abs_coordinate);
+// `image` may be null.
+HeightEvidence HeightEvidenceOf(const Cluster& cluster, const RangeImage* image, const SizeClassParams& sp,
+                                double max_abs_coordinate);
 
 // The highest point `top` (sensor frame, xy range `r` from the origin, bearing `a`) came from one
 // ring; the next ring up that got returns anywhere passed the same bearing at range r at height

@@ -47,12 +47,12 @@ struct ClassSearch {
 // the order.
 ClassSearch SearchClasses(const std::vector<std::unique_ptr<LikelihoodFieldEstimator>>& per_class,
                           const std::vector<std::size_t>& candidates, const Cluster& cluster,
-                          const PreparedPoints& points, const Rng& start) {
+                          const ScanContext& scan, const PreparedPoints& points, const Rng& start) {
   ClassSearch s;
   for (const std::size_t k : candidates) {
     const LikelihoodFieldEstimator& est = *per_class[k];
     Rng r = start;
-    PoseEstimate e = est.EstimateWith(cluster, points, r, false);
+    PoseEstimate e = est.EstimateWith(cluster, scan, points, r, false);
     s.evaluated += e.poses_evaluated;
     // Eq. 2's sum per point without alpha (which depends on the class's area); weights average 1.
     const double m = e.score / (est.alpha() * static_cast<double>(std::max<std::size_t>(1, points.points.size())));
@@ -102,12 +102,12 @@ SizedLikelihoodFieldEstimator::SizedLikelihoodFieldEstimator(const EstimatorPara
 
 std::optional<PointRule> SizedLikelihoodFieldEstimator::point_rule() const { return LikelihoodFieldPointRule(params_); }
 
-PoseEstimate SizedLikelihoodFieldEstimator::EstimateFromPoints(const Cluster& cluster, const PreparedPoints& points,
-                                                               Rng& rng) const {
+PoseEstimate SizedLikelihoodFieldEstimator::EstimateFromPoints(const Cluster& cluster, const ScanContext& scan,
+                                                               const PreparedPoints& points, Rng& rng) const {
   const Rng start = rng;
-  const HeightEvidence height = HeightEvidenceOf(cluster, params_.size_classes, params_.max_abs_coordinate);
+  const HeightEvidence height = HeightEvidenceOf(cluster, scan.range_image.get(), params_.size_classes, params_.max_abs_coordinate);
   const std::vector<std::size_t> candidates = CandidateClasses(classes_, height);
-  const ClassSearch search = SearchClasses(per_class_, candidates, cluster, points, start);
+  const ClassSearch search = SearchClasses(per_class_, candidates, cluster, scan, points, start);
   rng = start;
   rng.discard(1);  // the caller's generator moves on, as with any other method
   const std::size_t k = ChooseClass(classes_, search, height, params_.size_classes.margin);
@@ -117,10 +117,11 @@ PoseEstimate SizedLikelihoodFieldEstimator::EstimateFromPoints(const Cluster& cl
   if (params_.flip_check.enabled) {
     // The flip check once, for the class kept: the same first search, then the turned one.
     Rng r = start;
-    e = per_class_[kept]->EstimateWith(cluster, points, r, true);
+    e = per_class_[kept]->EstimateWith(cluster, scan, points, r, true);
     evaluated += e.poses_evaluated;
   }
   e.poses_evaluated = evaluated;
+  if (height.ray_above) e.checks |= kRayAboveHeight;
   e.has_size = true;
   e.length = classes_[kept].length;
   e.width = classes_[kept].width;

@@ -14,6 +14,14 @@ const char* ToString(Status status) {
   return "error";
 }
 
+std::vector<std::string> CheckNames(std::uint32_t checks) {
+  std::vector<std::string> names;
+  if (checks & kFlipCheck) names.emplace_back("flip");
+  if (checks & kSeeThroughCheck) names.emplace_back("see_through");
+  if (checks & kRayAboveHeight) names.emplace_back("ray_above_height");
+  return names;
+}
+
 double WrapPi(double angle) {
   double a = std::remainder(angle, 2.0 * M_PI);  // [-pi, pi]
   if (a <= -M_PI) a += 2.0 * M_PI;

@@ -76,9 +76,9 @@ BENCHMARK(BM_EstimateExact)->Arg(100)->Arg(1000)->Arg(10000)->Unit(benchmark::kM
 // rays, lfm and lfm-sized decide their flip check with it) and the ground under it (lfm-sized
 // reads the vehicle's height). The virtual scan is of the cluster's points alone, built once:
 // a scan's is shared by all its clusters, so it is not part of one estimate's cost.
-Cluster MethodClusterOf(std::size_t n) {
+Cluster MethodClusterOf(std::size_t n, ScanContext* scan) {
   Cluster c = ClusterOf(n);
-  c.virtual_scan =
+  scan->virtual_scan =
       std::make_shared<const VirtualScan>(BuildVirtualScan(c.points, c.sensor_origin, VirtualScanParams{}));
   c.ground_z = -synthetic::SyntheticScanParams{}.sensor_height;  // -1.73 m: z is relative to the sensor
   return c;
@@ -86,7 +86,8 @@ Cluster MethodClusterOf(std::size_t n) {
 
 // A method by its `--method` name, at the default parameters, on the same clusters as the LFM.
 void RunMethod(benchmark::State& state, const std::string& method) {
-  const Cluster cluster = MethodClusterOf(static_cast<std::size_t>(state.range(0)));
+  ScanContext scan;
+  const Cluster cluster = MethodClusterOf(static_cast<std::size_t>(state.range(0)), &scan);
   std::string error;
   const std::unique_ptr<PoseEstimator> est = CreateEstimator(method, EstimatorParams{}, &error);
   if (est == nullptr) {
@@ -94,14 +95,14 @@ void RunMethod(benchmark::State& state, const std::string& method) {
     return;
   }
   Rng rng(0);
-  PoseEstimate e = est->Estimate(cluster, rng);  // a method that fails here would time its error path
+  PoseEstimate e = est->Estimate(cluster, scan, rng);  // a method that fails here would time its error path
   if (e.status != Status::kOk) {
     error = method + ": " + ToString(e.status) + ": " + e.reason;
     state.SkipWithError(error.c_str());
     return;
   }
   for (auto _ : state) {
-    e = est->Estimate(cluster, rng);
+    e = est->Estimate(cluster, scan, rng);
     benchmark::DoNotOptimize(e);
   }
   state.counters["points"] = static_cast<double>(e.num_points);

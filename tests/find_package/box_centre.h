@@ -13,7 +13,7 @@ class BoxCentre final : public ve::PoseEstimator {
   std::string name() const override { return "box-centre"; }
 
  protected:
-  ve::PoseEstimate DoEstimate(const ve::Cluster& c, ve::Rng&) const override {
+  ve::PoseEstimate DoEstimate(const ve::Cluster& c, const ve::ScanContext&, ve::Rng&) const override {
     ve::PoseEstimate e;
     if (c.points.empty()) {
       e.status = ve::Status::kTooFewPoints;

@@ -54,6 +54,7 @@ struct BoxScan {
   std::vector<Eigen::Vector3f> points;
   std::vector<std::uint16_t> rings;
   estimator::Cluster target;
+  estimator::ScanContext scan;
 };
 
 inline BoxScan CastBoxes(const std::vector<Box>& boxes, std::size_t target, bool give_size = true) {
@@ -84,9 +85,9 @@ inline BoxScan CastBoxes(const std::vector<Box>& boxes, std::size_t target, bool
   for (const Eigen::Vector3f& p : s.points) {
     if (p.z() > -kSensorHeight + 0.1) obstacles.push_back(p);
   }
-  s.target.virtual_scan = std::make_shared<estimator::VirtualScan>(
+  s.scan.virtual_scan = std::make_shared<estimator::VirtualScan>(
       estimator::BuildVirtualScan(obstacles, {0, 0}, estimator::VirtualScanParams{}));
-  s.target.range_image = std::make_shared<estimator::RangeImage>(
+  s.scan.range_image = std::make_shared<estimator::RangeImage>(
       estimator::BuildRangeImage(s.points, s.rings, {0, 0}, estimator::RangeImageParams{}));
   s.target.ground_z = -kSensorHeight;
   if (give_size) {

@@ -81,7 +81,8 @@ int RunEstimate(const EstimateOptions& o) {
     }
     // A lone cluster's scene: its own virtual scan (the flip check and petrovskaya read it; with
     // nothing else in the scan, every ray beside the cluster counts as free).
-    cluster.virtual_scan = std::make_shared<estimator::VirtualScan>(
+    estimator::ScanContext scan;
+    scan.virtual_scan = std::make_shared<estimator::VirtualScan>(
         estimator::BuildVirtualScan(cluster.points, cluster.sensor_origin, estimator::VirtualScanParams{}));
     // Each file gets a generator seeded alike: its estimate does not depend on the other files.
     if (o.size.size() == 2) {
@@ -90,7 +91,7 @@ int RunEstimate(const EstimateOptions& o) {
     }
     estimator::Rng rng(o.seed);
     const auto t0 = std::chrono::steady_clock::now();
-    const estimator::PoseEstimate e = est->Estimate(cluster, rng);
+    const estimator::PoseEstimate e = est->Estimate(cluster, scan, rng);
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     line["status"] = e.ok() ? "ok" : "error";
     line["reason"] = e.ok() ? std::string() : io::ValidUtf8(std::string(estimator::ToString(e.status)) + ": " + e.reason);
@@ -107,6 +108,7 @@ int RunEstimate(const EstimateOptions& o) {
     line["num_points"] = e.num_points;
     line["num_dropped"] = e.num_dropped;
     line["num_used"] = e.num_used;
+    line["checks"] = estimator::CheckNames(e.checks);
     line["elapsed_ms"] = ms;
     std::cout << Dump(line) << std::endl;
   }
@@ -122,7 +124,8 @@ void AddEstimateCommand(CLI::App& app, Runner* run) {
       "Estimate the pose of the vehicle in each cluster file and print one JSON object per line:\n"
       "{file, method, status (ok|error), reason, x, y (box centre, m), yaw (rad, in (-pi/2, pi/2]: a box has no "
       "front), score, length, width (m; methods that estimate the size: lfm-sized, lshape, lshape-corrected, minarea, "
-      "pca, lfm-given-size), num_points, num_dropped, num_used, elapsed_ms}.\n"
+      "pca, lfm-given-size), num_points, num_dropped, num_used, checks (the checks beyond the search that ran: flip, "
+      "see_through, ray_above_height), elapsed_ms}.\n"
       "Clusters are in the sensor frame (x forward, y left, z up; sensor at the origin), ground removed.\n"
       "Exit code 0 if every file was estimated, 2 if any file was missing or malformed (the others are still "
       "estimated) or the parameters are invalid.");

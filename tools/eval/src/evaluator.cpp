@@ -44,11 +44,14 @@ Evaluator::Evaluator(const EvaluatorParams& params) : params_(params) {
       ExecParams ep;
       ep.program = m.substr(5);
       ep.timeout = params_.exec_timeout;
-      estimators_.push_back(std::make_unique<ExecEstimator>(ep));  // throws for a program that is not there
+      auto exec = std::make_unique<ExecEstimator>(ep);  // throws for a program that is not there
+      exec_.push_back(exec.get());
+      estimators_.push_back(std::move(exec));
       continue;
     }
     std::unique_ptr<estimator::PoseEstimator> e = estimator::CreateEstimator(m, params_.estimator, &error);
     if (!e) throw std::invalid_argument("--methods: " + error);
+    exec_.push_back(nullptr);
     estimators_.push_back(std::move(e));
   }
   for (const auto& e : estimators_) needs_range_image_ = needs_range_image_ || e->reads_range_image();
@@ -94,7 +97,9 @@ void Evaluator::AddClusters(const std::vector<LabelledCluster>& clusters,
                             int frame, std::shared_ptr<const estimator::RangeImage> range_image) {
   estimator::VirtualScanParams vp = params_.virtual_scan;
   vp.z_min -= sensor_height;  // height above the ground -> sensor frame
-  const auto vs = std::make_shared<const estimator::VirtualScan>(estimator::BuildVirtualScan(obstacles, {0, 0}, vp));
+  estimator::ScanContext scan;
+  scan.virtual_scan = std::make_shared<const estimator::VirtualScan>(estimator::BuildVirtualScan(obstacles, {0, 0}, vp));
+  scan.range_image = std::move(range_image);
   std::vector<const LabelledCluster*> todo;
   for (const LabelledCluster& c : clusters) {
     if (static_cast<int>(c.points.size()) >= params_.min_points) todo.push_back(&c);
@@ -106,10 +111,6 @@ void Evaluator::AddClusters(const std::vector<LabelledCluster>& clusters,
     const std::size_t m = job % nm;
     estimator::Cluster cluster;
     cluster.points = c.points;
-    cluster.virtual_scan = vs;
-    cluster.range_image = range_image;
-    cluster.frame = frame;
-    cluster.object_id = c.truth.id;
     cluster.ground_z = std::isfinite(c.ground_z) ? c.ground_z : -sensor_height;
     cluster.length = c.truth.length;  // an oracle recognition, for lfm-given-size
     cluster.width = c.truth.width;
@@ -127,7 +128,8 @@ void Evaluator::AddClusters(const std::vector<LabelledCluster>& clusters,
     r.truth = {c.truth.pose.x, c.truth.pose.y, c.truth.pose.yaw};
     r.true_length = c.truth.length;
     r.true_width = c.truth.width;
-    r.estimate = estimators_[m]->Estimate(cluster, rng);
+    r.estimate = exec_[m] != nullptr ? exec_[m]->Estimate(cluster, scan, ClusterTag{frame, c.truth.id}, rng)
+                                     : estimators_[m]->Estimate(cluster, scan, rng);
     if (!params_.measure_time) r.estimate.seconds = std::nan("");
     ScoreRecord(&r);
   });

@@ -185,20 +185,21 @@ bool ExecParams::Validate(std::string* error) const {
   return true;
 }
 
-nlohmann::json ExecRequest(const estimator::Cluster& cluster, std::uint64_t seed) {
+nlohmann::json ExecRequest(const estimator::Cluster& cluster, const estimator::ScanContext& scan,
+                           const ClusterTag& tag, std::uint64_t seed) {
   nlohmann::json points = nlohmann::json::array();
   for (const Eigen::Vector3f& p : cluster.points) points.push_back({Number(p.x()), Number(p.y()), Number(p.z())});
   nlohmann::json req = {{"protocol", 1},
-                        {"frame", cluster.frame},
-                        {"object_id", cluster.object_id},
+                        {"frame", tag.frame},
+                        {"object_id", tag.object_id},
                         {"seed", seed},
                         {"sensor_origin", {cluster.sensor_origin.x(), cluster.sensor_origin.y()}},
                         {"ground_z", Number(cluster.ground_z)},
                         {"length", Number(cluster.length)},
                         {"width", Number(cluster.width)},
                         {"points", points}};
-  if (cluster.virtual_scan) {
-    const estimator::VirtualScan& vs = *cluster.virtual_scan;
+  if (scan.virtual_scan) {
+    const estimator::VirtualScan& vs = *scan.virtual_scan;
     nlohmann::json range = nlohmann::json::array();
     for (const float r : vs.range) range.push_back(Number(r));
     req["virtual_scan"] = {{"origin", {vs.origin.x(), vs.origin.y()}}, {"bin_width", vs.bin_width}, {"range", range}};
@@ -268,7 +269,18 @@ ExecEstimator::ExecEstimator(const ExecParams& params) : params_(params) {
 
 ExecEstimator::~ExecEstimator() = default;
 
-estimator::PoseEstimate ExecEstimator::DoEstimate(const estimator::Cluster& cluster, estimator::Rng& rng) const {
+estimator::PoseEstimate ExecEstimator::Estimate(const estimator::Cluster& cluster, const estimator::ScanContext& scan,
+                                                const ClusterTag& tag, estimator::Rng& rng) const {
+  return Guarded(cluster, [&] { return Ask(cluster, scan, tag, rng); });
+}
+
+estimator::PoseEstimate ExecEstimator::DoEstimate(const estimator::Cluster& cluster, const estimator::ScanContext& scan,
+                                                  estimator::Rng& rng) const {
+  return Ask(cluster, scan, ClusterTag{}, rng);
+}
+
+estimator::PoseEstimate ExecEstimator::Ask(const estimator::Cluster& cluster, const estimator::ScanContext& scan,
+                                           const ClusterTag& tag, estimator::Rng& rng) const {
   const std::uint64_t seed = rng();
   std::lock_guard<std::mutex> lock(mutex_);
   estimator::PoseEstimate e;
@@ -283,7 +295,7 @@ estimator::PoseEstimate ExecEstimator::DoEstimate(const estimator::Cluster& clus
   };
   std::string why;
   if (!process_ && !(process_ = Process::Start(params_.program, &why))) return fail(why);
-  why = process_->Send(ExecRequest(cluster, seed).dump() + "\n", deadline, params_.timeout);
+  why = process_->Send(ExecRequest(cluster, scan, tag, seed).dump() + "\n", deadline, params_.timeout);
   if (!why.empty()) return fail(why);
   std::string line;  // one answer line
   why = process_->ReadLine(deadline, params_.timeout, &line);

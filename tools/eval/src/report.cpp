@@ -132,6 +132,7 @@ nlohmann::json RecordToJson(const EstimateRecord& r) {
           {"has_size", e.has_size},
           {"size", {Number(e.length), Number(e.width)}},
           {"has_heading", e.has_heading},
+          {"checks", estimator::CheckNames(e.checks)},
           {"seconds", Number(e.seconds)}};
 }
 
@@ -158,6 +159,23 @@ double Real(const nlohmann::json& v) {
   if (v.is_null()) return std::nan("");
   if (!v.is_number()) throw std::runtime_error("record: expected a number, got " + v.dump());
   return v.get<double>();
+}
+
+// CheckNames' inverse.
+std::uint32_t ChecksOf(const nlohmann::json& names) {
+  std::uint32_t checks = 0;
+  for (const nlohmann::json& n : names) {
+    bool known = false;
+    for (std::uint32_t bit = 1; bit != 0 && bit <= estimator::kRayAboveHeight; bit <<= 1) {
+      const std::vector<std::string> name = estimator::CheckNames(bit);
+      if (n.is_string() && name.size() == 1 && name[0] == n.get<std::string>()) {
+        checks |= bit;
+        known = true;
+      }
+    }
+    if (!known) throw std::runtime_error("record: unknown check " + n.dump());
+  }
+  return checks;
 }
 
 }  // namespace
@@ -201,6 +219,7 @@ EstimateRecord RecordFromJson(const nlohmann::json& j) {
   e.width = Real(sz[1]);
   // Optional: a record without it gives no heading.
   e.has_heading = j.contains("has_heading") && Key(j, "has_heading", T::boolean).get<bool>();
+  e.checks = j.contains("checks") ? ChecksOf(Key(j, "checks", T::array, j["checks"].size())) : 0;
   e.seconds = Real(Key(j, "seconds", T::number_float));
   ScoreRecord(&r);
   return r;

@@ -22,7 +22,7 @@ class GivenSizeLikelihoodFieldEstimator final : public PoseEstimator {
 
  protected:
   // The size is checked before the points: no point rule, the size's estimator prepares them.
-  PoseEstimate DoEstimate(const Cluster& cluster, Rng& rng) const override;
+  PoseEstimate DoEstimate(const Cluster& cluster, const ScanContext& scan, Rng& rng) const override;
 
  private:
   const LikelihoodFieldEstimator& ForSize(double length, double width) const;

@@ -28,7 +28,8 @@ class LikelihoodFieldEstimator final : public PoseEstimator {
   // valid, with the flip check on or off (params.h, FlipCheckParams); lfm-sized runs its
   // classes without it and checks the class it keeps. num_points, num_dropped and num_used are
   // left to the caller.
-  PoseEstimate EstimateWith(const Cluster& cluster, const PreparedPoints& points, Rng& rng, bool flip_check) const;
+  PoseEstimate EstimateWith(const Cluster& cluster, const ScanContext& scan, const PreparedPoints& points, Rng& rng,
+                            bool flip_check) const;
 
   // Eq. 2 in log form: alpha * sum_i sum_j c_j I(q_i^V, R_j) for `pose` at annealing `level`
   // (0 .. N-1 relaxed, N real), exact (erf) or from the precomputed field.
@@ -42,12 +43,13 @@ class LikelihoodFieldEstimator final : public PoseEstimator {
 
  protected:
   std::optional<PointRule> point_rule() const override { return LikelihoodFieldPointRule(params_); }
-  PoseEstimate EstimateFromPoints(const Cluster& cluster, const PreparedPoints& points, Rng& rng) const override;
+  PoseEstimate EstimateFromPoints(const Cluster& cluster, const ScanContext& scan, const PreparedPoints& points,
+                                  Rng& rng) const override;
 
  private:
   // The see-through check (params.h, SeeThroughParams); returns the poses it scored.
-  std::size_t SeeThroughShift(const Cluster& cluster, const PointsXY& points, const PoseScorer& score,
-                              ScalingSeriesResult* result) const;
+  std::size_t SeeThroughShift(const Cluster& cluster, const RangeImage& image, const PointsXY& points,
+                              const PoseScorer& score, ScalingSeriesResult* result) const;
 
   EstimatorParams params_;
   ScalingSeries search_;

@@ -74,7 +74,8 @@ class LShapeEstimator final : public PoseEstimator {
 
  protected:
   std::optional<PointRule> point_rule() const override { return RectangleFitPointRule(params_); }
-  PoseEstimate EstimateFromPoints(const Cluster& cluster, const PreparedPoints& points, Rng& rng) const override;
+  PoseEstimate EstimateFromPoints(const Cluster& cluster, const ScanContext& scan, const PreparedPoints& points,
+                                  Rng& rng) const override;
 
  private:
   EstimatorParams params_;
@@ -93,7 +94,8 @@ class CorrectedLShapeEstimator final : public PoseEstimator {
 
  protected:
   std::optional<PointRule> point_rule() const override { return RectangleFitPointRule(params_); }
-  PoseEstimate EstimateFromPoints(const Cluster& cluster, const PreparedPoints& points, Rng& rng) const override;
+  PoseEstimate EstimateFromPoints(const Cluster& cluster, const ScanContext& scan, const PreparedPoints& points,
+                                  Rng& rng) const override;
 
  private:
   EstimatorParams params_;
@@ -114,7 +116,8 @@ class MinAreaEstimator final : public PoseEstimator {
 
  protected:
   std::optional<PointRule> point_rule() const override { return RectangleFitPointRule(params_); }
-  PoseEstimate EstimateFromPoints(const Cluster& cluster, const PreparedPoints& points, Rng& rng) const override;
+  PoseEstimate EstimateFromPoints(const Cluster& cluster, const ScanContext& scan, const PreparedPoints& points,
+                                  Rng& rng) const override;
 
  private:
   EstimatorParams params_;
@@ -132,7 +135,8 @@ class PcaBoxEstimator final : public PoseEstimator {
 
  protected:
   std::optional<PointRule> point_rule() const override { return RectangleFitPointRule(params_); }
-  PoseEstimate EstimateFromPoints(const Cluster& cluster, const PreparedPoints& points, Rng& rng) const override;
+  PoseEstimate EstimateFromPoints(const Cluster& cluster, const ScanContext& scan, const PreparedPoints& points,
+                                  Rng& rng) const override;
 
  private:
   EstimatorParams params_;

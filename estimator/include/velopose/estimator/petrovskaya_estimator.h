@@ -41,7 +41,7 @@ class PetrovskayaEstimator final : public PoseEstimator {
   std::vector<int> RaysOnVehicle(const VirtualScan& scan, const PointsXY& points) const;
 
  protected:
-  PoseEstimate DoEstimate(const Cluster& cluster, Rng& rng) const override;
+  PoseEstimate DoEstimate(const Cluster& cluster, const ScanContext& scan, Rng& rng) const override;
 
  private:
   EstimatorParams params_;

@@ -25,24 +25,30 @@ class PoseEstimator {
   virtual ~PoseEstimator() = default;
   // The name `--method` selects it by.
   virtual std::string name() const = 0;
-  // Whether DoEstimate may read Cluster::range_image (a caller can skip building one when no
-  // method does). True unless a method says otherwise: a plugin's may.
+  // Whether DoEstimate may read ScanContext::range_image (a caller can skip building one when
+  // no method does). True unless a method says otherwise: a plugin's may.
   virtual bool reads_range_image() const { return true; }
-  // Estimates the pose of the vehicle whose points are `cluster`. Never throws for bad points:
-  // empty, degenerate or non-finite input gives a status and a reason. Every random draw comes
-  // from `rng`: the same generator state and input give the same estimate, bit for bit
-  // (`seconds` aside).
-  PoseEstimate Estimate(const Cluster& cluster, Rng& rng) const;
+  // Estimates the pose of the vehicle whose points are `cluster`, in the scan `scan` tells of.
+  // Never throws for bad points: empty, degenerate or non-finite input gives a status and a
+  // reason. Every random draw comes from `rng`: the same generator state and input give the same
+  // estimate, bit for bit (`seconds` aside).
+  PoseEstimate Estimate(const Cluster& cluster, const ScanContext& scan, Rng& rng) const;
+  // The same for a cluster alone (no virtual scan, no range image).
+  PoseEstimate Estimate(const Cluster& cluster, Rng& rng) const { return Estimate(cluster, ScanContext{}, rng); }
 
  protected:
   // The rule for the points the method fits; none (the default) leaves the cluster to DoEstimate.
   virtual std::optional<PointRule> point_rule() const { return std::nullopt; }
   // The estimate from the cluster as given (a method without a point rule). The default throws
   // std::logic_error.
-  virtual PoseEstimate DoEstimate(const Cluster& cluster, Rng& rng) const;
+  virtual PoseEstimate DoEstimate(const Cluster& cluster, const ScanContext& scan, Rng& rng) const;
   // The estimate from `points`, the cluster's points prepared by point_rule(), at least its
   // min_points valid (a method with a point rule). The default throws std::logic_error.
-  virtual PoseEstimate EstimateFromPoints(const Cluster& cluster, const PreparedPoints& points, Rng& rng) const;
+  virtual PoseEstimate EstimateFromPoints(const Cluster& cluster, const ScanContext& scan,
+                                          const PreparedPoints& points, Rng& rng) const;
+  // What Estimate does around a method's answer `body()`, for a subclass that offers another
+  // entry point: the wall time in `seconds`, num_points, an exception turned into kError.
+  PoseEstimate Guarded(const Cluster& cluster, const std::function<PoseEstimate()>& body) const;
 };
 
 // Makes a user's estimator from the parameters (which it may ignore).

@@ -19,7 +19,8 @@ class SizedLikelihoodFieldEstimator final : public PoseEstimator {
 
  protected:
   std::optional<PointRule> point_rule() const override;
-  PoseEstimate EstimateFromPoints(const Cluster& cluster, const PreparedPoints& points, Rng& rng) const override;
+  PoseEstimate EstimateFromPoints(const Cluster& cluster, const ScanContext& scan, const PreparedPoints& points,
+                                  Rng& rng) const override;
 
  private:
   EstimatorParams params_;

@@ -39,24 +39,36 @@ struct RangeImage;  // range_image.h
 struct Cluster {
   std::vector<Eigen::Vector3f> points;       // metres; z is kept but the LFM ignores it (Eq. 1)
   Eigen::Vector2d sensor_origin{0.0, 0.0};   // the sensor's xy in the same frame (visibility rule)
-  // The whole scan's virtual scan, shared by the clusters of one scan; null when the caller has
-  // none (methods that need it then answer Status::kError).
-  std::shared_ptr<const VirtualScan> virtual_scan;
-  // The whole scan's range image (range_image.h), shared likewise; null when the caller has none
-  // (the LFM's see-through check then does nothing).
-  std::shared_ptr<const RangeImage> range_image;
   // The ground's z under the cluster in the same frame [m], when the caller knows it (NaN when
-  // not): lfm-sized reads the vehicle's height from it.
+  // not): lfm-sized reads the vehicle's height from it, the see-through check its height band.
   double ground_z = std::numeric_limits<double>::quiet_NaN();
   // The vehicle's length and width [m] from a recognition step, when the caller has one (NaN
   // when not). The paper assumes recognition done and gives Algorithm 1 the length L; method
   // `lfm-given-size` reads these (evaluate fills them from the truth: an oracle recognition).
   double length = std::numeric_limits<double>::quiet_NaN();
   double width = std::numeric_limits<double>::quiet_NaN();
-  // Where the cluster comes from, when the caller knows (evaluate): passed on to exec: methods.
-  std::int64_t frame = -1;
-  std::uint32_t object_id = 0;
 };
+
+// What the whole scan tells each of its clusters, shared by the clusters of one scan (the
+// pointers are shared, not copied). Both are optional: the default is a cluster alone. A method
+// that needs one answers Status::kError without it (petrovskaya: the virtual scan); a check that
+// reads one does not run without it, and PoseEstimate::checks says which checks ran.
+struct ScanContext {
+  std::shared_ptr<const VirtualScan> virtual_scan;  // BuildVirtualScan (virtual_scan.h)
+  std::shared_ptr<const RangeImage> range_image;    // BuildRangeImage (range_image.h)
+};
+
+// The checks beyond the paper's search an estimate can run, as bits of PoseEstimate::checks.
+enum Check : std::uint32_t {
+  kFlipCheck = 1u << 0,        // the pose turned by 90 degrees searched too; on a tie the virtual
+                               // scan's free space decided (params.h FlipCheckParams)
+  kSeeThroughCheck = 1u << 1,  // shifts that leave fewer of the range image's rays through the
+                               // box tried (SeeThroughParams)
+  kRayAboveHeight = 1u << 2,   // lfm-sized: the vehicle's height bounded by the range image's
+                               // ring above its top (SizeClassParams)
+};
+// The names of the checks in `checks` ("flip", "see_through", "ray_above_height"), in bit order.
+std::vector<std::string> CheckNames(std::uint32_t checks);
 
 enum class Status {
   kOk,           // pose is the estimator's answer
@@ -86,6 +98,7 @@ struct PoseEstimate {
   // (-pi, pi]; the evaluation then also tells a box turned end for end (near 180 degrees) apart.
   // False for every built-in method: a rectangle's yaw is in (-pi/2, pi/2].
   bool has_heading = false;
+  std::uint32_t checks = 0;         // the Check bits of the checks that ran (CheckNames)
   double seconds = 0.0;             // wall time of the estimate (PoseEstimator::Estimate)
   bool ok() const { return status == Status::kOk; }
 };

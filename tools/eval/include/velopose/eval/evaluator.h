@@ -18,6 +18,8 @@
 
 namespace velopose::eval {
 
+class ExecEstimator;  // exec_estimator.h
+
 struct EvaluatorParams {
   // Built-in names (estimator::EstimatorNames) or exec:PROGRAM. The default, the methods the
   // evaluation compares in the order of its tables (`--methods` shows it), leaves out pca, the
@@ -80,6 +82,7 @@ class Evaluator {
  private:
   EvaluatorParams params_;
   std::vector<std::unique_ptr<estimator::PoseEstimator>> estimators_;
+  std::vector<const ExecEstimator*> exec_;  // per method: its exec: estimator, or null
   bool needs_range_image_ = false;  // AddScan builds one only when a method may read it
   std::vector<EstimateRecord> records_;
 };

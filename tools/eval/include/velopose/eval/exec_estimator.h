@@ -22,8 +22,16 @@ struct ExecParams {
   bool Validate(std::string* error) const;
 };
 
+// Where a cluster comes from, when the caller knows (evaluate): the request's "frame" and
+// "object_id" (-1 and 0 when not).
+struct ClusterTag {
+  std::int64_t frame = -1;
+  std::uint32_t object_id = 0;
+};
+
 // The request for one cluster (the protocol's "request" object).
-nlohmann::json ExecRequest(const estimator::Cluster& cluster, std::uint64_t seed);
+nlohmann::json ExecRequest(const estimator::Cluster& cluster, const estimator::ScanContext& scan,
+                           const ClusterTag& tag, std::uint64_t seed);
 // Parses an answer line into `e` (status, pose, size, score, reason). False, with the reason in
 // e->reason, when the line is not a valid answer.
 bool ParseExecAnswer(const std::string& line, estimator::PoseEstimate* e);
@@ -37,11 +45,21 @@ class ExecEstimator final : public estimator::PoseEstimator {
   std::string name() const override { return "exec:" + params_.program; }
   bool reads_range_image() const override { return false; }  // the protocol does not carry it
 
+  // Estimate with the cluster's frame and object id in the request. Serialised: one process,
+  // one request at a time.
+  estimator::PoseEstimate Estimate(const estimator::Cluster& cluster, const estimator::ScanContext& scan,
+                                   const ClusterTag& tag, estimator::Rng& rng) const;
+  using estimator::PoseEstimator::Estimate;
+
  protected:
-  // Serialised: one process, one request at a time.
-  estimator::PoseEstimate DoEstimate(const estimator::Cluster& cluster, estimator::Rng& rng) const override;
+  // The request without a tag.
+  estimator::PoseEstimate DoEstimate(const estimator::Cluster& cluster, const estimator::ScanContext& scan,
+                                     estimator::Rng& rng) const override;
 
  private:
+  estimator::PoseEstimate Ask(const estimator::Cluster& cluster, const estimator::ScanContext& scan,
+                              const ClusterTag& tag, estimator::Rng& rng) const;
+
   struct Process;
   ExecParams params_;
   mutable std::mutex mutex_;
