@@ -94,7 +94,21 @@ struct LoftSpec {
   std::vector<Station> stations;     // u = 0 first, u = 1 last
   std::vector<std::pair<double, double>> side_glass;  // x ranges of the side windows
   std::vector<std::pair<double, double>> arches;      // x ranges of the wheel arches
+
+  // The profile's top [m] at x, linear between stations, and what it is made of there.
+  double TopAt(double x) const;
+  BodyMaterial TopMaterialAt(double x) const;
+  // The half-width at x in plan view: the corners rounded.
+  double HalfWidthAt(double x) const;
+  // The material of a section's strip from its point i to i + 1 (left side; the right mirrors it).
+  BodyMaterial StripMaterial(int i, double x) const;
+  // Where the sections stand, front to rear: the stations', the corners' (8 each, for the
+  // plan-view rounding), and the edges of the windows and arches, so that every strip between two
+  // sections has one material.
+  std::vector<double> SectionXs() const;
 };
+
+bool InRanges(double x, const std::vector<std::pair<double, double>>& ranges);
 
 struct Builder {
   BodyMesh mesh;
@@ -165,6 +179,12 @@ struct Builder {
     EndPart();
   }
 
+  // A section: per side from the bottom up (y > 0 shown; the right side mirrored), 7 points:
+  // bottom edge, lower corner, sill, arch, belt, window top, roof edge.
+  static constexpr int kSide = 7, kRing = 2 * kSide;
+  using Ring = std::array<std::uint32_t, kRing>;
+  // The section at x, its vertices added; `centre` the middle of its cap.
+  Ring Section(const LoftSpec& s, double x, Vec3* centre);
   void Loft(const LoftSpec& s);
 };
 
@@ -175,22 +195,59 @@ bool InRanges(double x, const std::vector<std::pair<double, double>>& ranges) {
   return false;
 }
 
-void Builder::Loft(const LoftSpec& s) {
-  const double length = s.x_front - s.x_rear;
-  auto x_of = [&](double u) { return s.x_front - u * length; };
-  // Station positions: the profile's, the corners' (8 each, for the plan-view rounding), and the
-  // edges of the windows and arches, so that every strip between two stations has one material.
+double LoftSpec::TopAt(double x) const {
+  const double length = x_front - x_rear;
+  const double u = (x_front - x) / length;
+  for (std::size_t i = 0; i + 1 < stations.size(); ++i) {
+    const Station &a = stations[i], &b = stations[i + 1];
+    if (u <= b.u || i + 2 == stations.size()) {
+      const double f = b.u > a.u ? std::clamp((u - a.u) / (b.u - a.u), 0.0, 1.0) : 0.0;
+      return height * (a.top + f * (b.top - a.top));
+    }
+  }
+  return height * stations.back().top;
+}
+
+BodyMaterial LoftSpec::TopMaterialAt(double x) const {
+  const double length = x_front - x_rear;
+  const double u = (x_front - x) / length;
+  for (std::size_t i = 0; i + 1 < stations.size(); ++i) {
+    if (u < stations[i + 1].u) return stations[i].top_material;
+  }
+  return stations[stations.size() - 2].top_material;
+}
+
+double LoftSpec::HalfWidthAt(double x) const {
+  double hw = half_width;
+  const double df = x - (x_front - corner_front), dr = (x_rear + corner_rear) - x;
+  if (df > 0) hw -= corner_front - std::sqrt(std::max(0.0, corner_front * corner_front - df * df));
+  if (dr > 0) hw -= corner_rear - std::sqrt(std::max(0.0, corner_rear * corner_rear - dr * dr));
+  return hw;
+}
+
+BodyMaterial LoftSpec::StripMaterial(int i, double x) const {
+  switch (i) {
+    case 0: case 1: return BodyMaterial::kTrim;                                          // lower corner, sill
+    case 2: return InRanges(x, arches) ? BodyMaterial::kTrim : BodyMaterial::kPaint;     // arch or door
+    case 3: return BodyMaterial::kPaint;                                                  // door, wing
+    case 4: return InRanges(x, side_glass) ? BodyMaterial::kGlass : BodyMaterial::kPaint;  // window
+    default: return BodyMaterial::kPaint;                                                 // roof rail
+  }
+}
+
+std::vector<double> LoftSpec::SectionXs() const {
+  const double length = x_front - x_rear;
   std::vector<double> xs;
-  for (const Station& st : s.stations) xs.push_back(x_of(st.u));
+  for (const Station& st : stations) xs.push_back(x_front - st.u * length);
   for (int k = 1; k <= 8; ++k) {
     const double a = std::sin(0.5 * M_PI * k / 9.0);
-    xs.push_back(s.x_front - s.corner_front * (1 - a));
-    xs.push_back(s.x_rear + s.corner_rear * (1 - a));
+    xs.push_back(x_front - corner_front * (1 - a));
+    xs.push_back(x_rear + corner_rear * (1 - a));
   }
-  for (const auto* ranges : {&s.side_glass, &s.arches}) {
+  for (const auto* ranges : {&side_glass, &arches}) {
     for (const auto& r : *ranges) {
       for (double x : {r.first, r.second}) {
-        if (x > s.x_rear && x < s.x_front) xs.push_back(x);
+        if (x > x_rear && x < x_front) xs.push_back(x);
       }
     }
   }
@@ -199,80 +256,47 @@ void Builder::Loft(const LoftSpec& s) {
   for (double x : xs) {
     if (unique.empty() || unique.back() - x > 1e-4) unique.push_back(x);
   }
-  unique.front() = s.x_front;
-  unique.back() = s.x_rear;
+  unique.front() = x_front;
+  unique.back() = x_rear;
+  return unique;
+}
 
-  auto top_at = [&](double x) {  // the profile's top [m], linear between stations
-    const double u = (s.x_front - x) / length;
-    for (std::size_t i = 0; i + 1 < s.stations.size(); ++i) {
-      const Station &a = s.stations[i], &b = s.stations[i + 1];
-      if (u <= b.u || i + 2 == s.stations.size()) {
-        const double f = b.u > a.u ? std::clamp((u - a.u) / (b.u - a.u), 0.0, 1.0) : 0.0;
-        return s.height * (a.top + f * (b.top - a.top));
-      }
-    }
-    return s.height * s.stations.back().top;
-  };
-  auto top_material = [&](double x) {
-    const double u = (s.x_front - x) / length;
-    for (std::size_t i = 0; i + 1 < s.stations.size(); ++i) {
-      if (u < s.stations[i + 1].u) return s.stations[i].top_material;
-    }
-    return s.stations[s.stations.size() - 2].top_material;
-  };
-  auto half_width_at = [&](double x) {  // plan view: rounded corners
-    double hw = s.half_width;
-    const double df = x - (s.x_front - s.corner_front), dr = (s.x_rear + s.corner_rear) - x;
-    if (df > 0) hw -= s.corner_front - std::sqrt(std::max(0.0, s.corner_front * s.corner_front - df * df));
-    if (dr > 0) hw -= s.corner_rear - std::sqrt(std::max(0.0, s.corner_rear * s.corner_rear - dr * dr));
-    return hw;
-  };
-
-  // A section: per side from the bottom up (y > 0 shown; the right side mirrored), 7 points:
-  // bottom edge, lower corner, sill, arch, belt, window top, roof edge.
-  constexpr int kSide = 7, kRing = 2 * kSide;
-  std::vector<std::array<std::uint32_t, kRing>> rings;
-  std::vector<Vec3> centre;
-  for (double x : unique) {
-    const double top = top_at(x), hw = half_width_at(x);
-    const double c = std::min(0.04, 0.25 * hw);
-    // Heights strictly increasing to the top, the nominal ones pushed down under a low top (a hood).
-    double z[kSide] = {s.bottom, s.bottom + c, s.sill, s.arch, s.belt, s.window_top, top};
-    for (int i = kSide - 2; i >= 1; --i) z[i] = std::min(z[i], z[i + 1] - 0.004 * (i == kSide - 2 ? 1 : 2));
-    for (int i = 1; i < kSide; ++i) z[i] = std::max(z[i], z[i - 1] + 0.001);
-    // The roof's half-width: the hood's nearly the body's, the cabin's drawn in by roof_inset.
-    const double rise = std::clamp((top - s.belt) / std::max(1e-6, s.height - s.belt), 0.0, 1.0);
-    const double roof = std::max(0.3 * hw, hw - 0.06 - rise * (s.roof_inset - 0.06));
-    const double win = hw - 0.55 * (hw - roof) * std::clamp((z[5] - z[4]) / std::max(1e-6, z[6] - z[4]), 0.0, 1.0);
-    const double y[kSide] = {hw - c, hw, hw, hw, hw, win, roof};
-    std::array<std::uint32_t, kRing> ring;
-    for (int i = 0; i < kSide; ++i) {
-      ring[i] = Vertex({x, y[i], z[i]});                    // left side, bottom up
-      ring[kRing - 1 - i] = Vertex({x, -y[i], z[i]});       // right side
-    }
-    rings.push_back(ring);
-    centre.push_back({x, 0.0, 0.5 * (z[0] + top)});
+Builder::Ring Builder::Section(const LoftSpec& s, double x, Vec3* centre) {
+  const double top = s.TopAt(x), hw = s.HalfWidthAt(x);
+  const double c = std::min(0.04, 0.25 * hw);
+  // Heights strictly increasing to the top, the nominal ones pushed down under a low top (a hood).
+  double z[kSide] = {s.bottom, s.bottom + c, s.sill, s.arch, s.belt, s.window_top, top};
+  for (int i = kSide - 2; i >= 1; --i) z[i] = std::min(z[i], z[i + 1] - 0.004 * (i == kSide - 2 ? 1 : 2));
+  for (int i = 1; i < kSide; ++i) z[i] = std::max(z[i], z[i - 1] + 0.001);
+  // The roof's half-width: the hood's nearly the body's, the cabin's drawn in by roof_inset.
+  const double rise = std::clamp((top - s.belt) / std::max(1e-6, s.height - s.belt), 0.0, 1.0);
+  const double roof = std::max(0.3 * hw, hw - 0.06 - rise * (s.roof_inset - 0.06));
+  const double win = hw - 0.55 * (hw - roof) * std::clamp((z[5] - z[4]) / std::max(1e-6, z[6] - z[4]), 0.0, 1.0);
+  const double y[kSide] = {hw - c, hw, hw, hw, hw, win, roof};
+  Ring ring;
+  for (int i = 0; i < kSide; ++i) {
+    ring[i] = Vertex({x, y[i], z[i]});                // left side, bottom up
+    ring[kRing - 1 - i] = Vertex({x, -y[i], z[i]});   // right side
   }
-  // The material of the strip from ring point i to i + 1 (left side; the right mirrors it), at x.
-  auto strip_material = [&](int i, double x) {
-    switch (i) {
-      case 0: case 1: return BodyMaterial::kTrim;                                            // lower corner, sill
-      case 2: return InRanges(x, s.arches) ? BodyMaterial::kTrim : BodyMaterial::kPaint;     // arch or door
-      case 3: return BodyMaterial::kPaint;                                                    // door, wing
-      case 4: return InRanges(x, s.side_glass) ? BodyMaterial::kGlass : BodyMaterial::kPaint;  // window
-      default: return BodyMaterial::kPaint;                                                   // roof rail
-    }
-  };
+  *centre = {x, 0.0, 0.5 * (z[0] + top)};
+  return ring;
+}
+
+void Builder::Loft(const LoftSpec& s) {
+  const std::vector<double> xs = s.SectionXs();
+  std::vector<Ring> rings;
+  std::vector<Vec3> centre(xs.size());
+  for (std::size_t k = 0; k < xs.size(); ++k) rings.push_back(Section(s, xs[k], &centre[k]));
   BeginPart();
   for (std::size_t k = 0; k + 1 < rings.size(); ++k) {
     const auto &a = rings[k], &b = rings[k + 1];
-    const double xm = 0.5 * (unique[k] + unique[k + 1]);
+    const double xm = 0.5 * (xs[k] + xs[k + 1]);
     for (int i = 0; i < kRing; ++i) {
       const int n = (i + 1) % kRing;
       BodyMaterial m;
-      if (i == kSide - 1) m = top_material(xm);            // across the roof (left roof edge to right)
+      if (i == kSide - 1) m = s.TopMaterialAt(xm);         // across the roof (left roof edge to right)
       else if (i == kRing - 1) m = BodyMaterial::kTrim;    // the underside
-      else m = strip_material(i < kSide ? i : kRing - 2 - i, xm);
+      else m = s.StripMaterial(i < kSide ? i : kRing - 2 - i, xm);
       Quad(a[i], b[i], b[n], a[n], m);
     }
   }
@@ -326,6 +350,133 @@ std::vector<std::array<double, 2>> PlanOutline(const BodyMesh& m) {
   return hull;
 }
 
+
+// What a shape adds to its shell: the wheels and the mirrors.
+struct Running {
+  double wheel_r = 0, tyre = 0;  // [m] the wheels' radius and the tyres' width
+  std::vector<double> axles;     // x of each axle
+  double mirror_x = 0, mirror_z = 0;
+};
+
+// The shell of a sedan or a hatchback L x H long and high.
+void CarShell(bool hatch, double L, double W, double H, LoftSpec* sp, Running* r) {
+  const BodyMaterial P = BodyMaterial::kPaint, G = BodyMaterial::kGlass;
+  LoftSpec& s = *sp;
+  const double front = L / 2, hw = s.half_width;
+  auto at = [&](double u) { return front - u * L; };  // x of a fraction u of the length from the front
+  r->wheel_r = std::clamp(0.21 * H, 0.26, 0.40);
+  r->tyre = std::clamp(0.11 * W, 0.15, 0.26);
+  r->axles = {at(hatch ? 0.17 : 0.19), at(hatch ? 0.82 : 0.78)};
+  s.bottom = std::min(0.16, 0.11 * H);
+  s.sill = std::min(0.30, 0.21 * H);
+  s.arch = std::min(2 * r->wheel_r + 0.06, 0.5 * H);
+  s.belt = (hatch ? 0.58 : 0.63) * H;
+  s.window_top = 0.93 * H;
+  s.roof_inset = 0.26 * hw;
+  s.corner_front = std::min(0.55, 0.3 * W);
+  s.corner_rear = std::min(0.40, 0.22 * W);
+  if (hatch) {
+    s.stations = {{0.00, 0.50, P}, {0.03, 0.56, P}, {0.26, 0.61, G}, {0.42, 0.97, P}, {0.46, 1.00, P},
+                  {0.92, 1.00, G}, {0.97, 0.62, P}, {1.00, 0.58, P}};
+    s.side_glass = {{at(0.50), at(0.30)}, {at(0.88), at(0.54)}};
+  } else {
+    s.stations = {{0.00, 0.52, P}, {0.03, 0.58, P}, {0.30, 0.64, G}, {0.47, 0.98, P}, {0.52, 1.00, P},
+                  {0.72, 1.00, G}, {0.85, 0.68, P}, {0.97, 0.66, P}, {1.00, 0.60, P}};
+    s.side_glass = {{at(0.55), at(0.34)}, {at(0.74), at(0.58)}};
+  }
+  r->mirror_x = at(hatch ? 0.30 : 0.33);
+  r->mirror_z = s.belt + 0.03;
+}
+
+void VanShell(double L, double W, double H, LoftSpec* sp, Running* r) {
+  const BodyMaterial P = BodyMaterial::kPaint, G = BodyMaterial::kGlass;
+  LoftSpec& s = *sp;
+  const double front = L / 2, hw = s.half_width;
+  auto at = [&](double u) { return front - u * L; };
+  r->wheel_r = std::clamp(0.15 * H, 0.30, 0.40);
+  r->tyre = std::clamp(0.11 * W, 0.18, 0.26);
+  r->axles = {at(0.16), at(0.78)};
+  s.bottom = std::min(0.20, 0.09 * H);
+  s.sill = std::min(0.35, 0.16 * H);
+  s.arch = std::min(2 * r->wheel_r + 0.06, 0.4 * H);
+  s.belt = 0.45 * H;
+  s.window_top = 0.78 * H;
+  s.roof_inset = 0.10 * hw;
+  s.corner_front = std::min(0.45, 0.25 * W);
+  s.corner_rear = std::min(0.15, 0.1 * W);
+  s.stations = {{0.00, 0.40, P}, {0.03, 0.44, P}, {0.12, 0.48, G}, {0.26, 0.95, P}, {0.28, 1.00, P},
+                {0.995, 1.00, P}, {1.00, 0.42, P}};
+  s.side_glass = {{at(0.27), at(0.14)}};
+  r->mirror_x = at(0.16);
+  r->mirror_z = s.belt + 0.05;
+}
+
+void BusShell(double L, double W, double H, LoftSpec* sp, Running* r) {
+  const BodyMaterial P = BodyMaterial::kPaint, G = BodyMaterial::kGlass;
+  LoftSpec& s = *sp;
+  const double front = L / 2;
+  auto at = [&](double u) { return front - u * L; };
+  r->wheel_r = std::clamp(0.16 * H, 0.40, 0.55);
+  r->tyre = 0.30;
+  r->axles = {at(0.22), at(0.74)};
+  s.bottom = std::min(0.30, 0.1 * H);
+  s.sill = std::min(0.45, 0.15 * H);
+  s.arch = std::min(2 * r->wheel_r + 0.06, 0.34 * H);
+  s.belt = 0.36 * H;
+  s.window_top = 0.90 * H;
+  s.roof_inset = 0.06;
+  s.corner_front = std::min(0.30, 0.12 * W);
+  s.corner_rear = std::min(0.30, 0.12 * W);
+  s.stations = {{0.00, 0.32, P}, {0.004, 0.34, G}, {0.012, 0.93, P}, {0.02, 1.00, P}, {0.985, 1.00, G},
+                {0.995, 0.62, P}, {1.00, 0.58, P}};
+  s.side_glass = {{at(0.96), at(0.03)}};
+  r->mirror_x = at(0.01);
+  r->mirror_z = 0.75 * H;
+}
+
+// A truck: the cab's shell at the front here; a gap, and the cargo box to the rear on a chassis,
+// added to `b`.
+void TruckShell(double L, double W, double H, LoftSpec* sp, Running* r, Builder* b) {
+  const BodyMaterial P = BodyMaterial::kPaint, G = BodyMaterial::kGlass;
+  LoftSpec& s = *sp;
+  const double front = L / 2, rear = -L / 2, hw = s.half_width;
+  r->wheel_r = std::clamp(0.14 * H, 0.40, 0.55);
+  r->tyre = 0.32;
+  const double cab = std::min(2.3, 0.3 * L), gap = std::min(0.4, 0.05 * L);
+  r->axles = {front - 0.55 * cab, rear + 0.14 * L, rear + 0.27 * L};
+  s.x_rear = front - cab;
+  s.height = 0.82 * H;
+  s.bottom = std::min(0.45, 0.13 * H);
+  s.sill = s.bottom + 0.2;
+  s.arch = std::min(2 * r->wheel_r + 0.06, 0.4 * H);
+  s.belt = 0.52 * H;
+  s.window_top = 0.76 * H;
+  s.roof_inset = 0.08;
+  s.corner_front = std::min(0.25, 0.1 * W);
+  s.corner_rear = 0.05;
+  s.stations = {{0.00, 0.35, P}, {0.02, 0.55, G}, {0.05, 0.93, P}, {0.10, 1.00, P}, {1.00, 1.00, P}};
+  s.side_glass = {{front - 0.8 * cab, front - 0.08 * cab}};
+  r->mirror_x = front - 0.1 * cab;
+  r->mirror_z = 0.6 * H;
+  // The cargo box: full width of the shell, from above the wheels to the top of the box.
+  LoftSpec box;
+  box.x_front = front - cab - gap;
+  box.x_rear = rear;
+  box.half_width = hw;
+  box.height = H;
+  box.bottom = std::max(2 * r->wheel_r + 0.1, 0.3 * H);
+  box.sill = box.bottom + 0.03;
+  box.arch = box.bottom + 0.06;
+  box.belt = H - 0.12;
+  box.window_top = H - 0.06;
+  box.roof_inset = 0.02;
+  box.corner_front = box.corner_rear = 0.06;
+  box.stations = {{0.0, 1.0, P}, {1.0, 1.0, P}};
+  b->Loft(box);
+  // The chassis under the gap and the box's front: dark.
+  b->Box(rear + 0.5, front - 0.5 * cab, -0.35 * hw, 0.35 * hw, s.bottom, box.bottom + 0.05, BodyMaterial::kTrim);
+}
+
 }  // namespace
 
 BodyMesh BuildBodyMesh(BodyShape shape, double L, double W, double H) {
@@ -333,144 +484,39 @@ BodyMesh BuildBodyMesh(BodyShape shape, double L, double W, double H) {
   if (!(L > 0 && W > 0 && H > 0) || !std::isfinite(L + W + H)) {
     throw std::invalid_argument("BuildBodyMesh: length, width and height must be > 0 and finite");
   }
-  const BodyMaterial P = BodyMaterial::kPaint, G = BodyMaterial::kGlass;
   Builder b;
-  const double front = L / 2, rear = -L / 2;
-  auto at = [&](double u) { return front - u * L; };  // x of a fraction u of the length from the front
   const bool big = shape == BodyShape::kTruck || shape == BodyShape::kBus;
   // Mirrors reach the box's sides; the shell is narrower by them: 5 cm a side, where real door
   // panels lie inside KITTI's label boxes (docs/sensor.md, "Vehicle bodies").
   const double mirror = std::min(0.05, 0.03 * W);
   const double hw = W / 2 - mirror;
-  double wheel_r = 0, tyre = 0;
-  std::vector<double> axles;
-  double mirror_x = 0, mirror_z = 0;
-
   LoftSpec s;
-  s.x_front = front;
-  s.x_rear = rear;
+  s.x_front = L / 2;
+  s.x_rear = -L / 2;
   s.half_width = hw;
   s.height = H;
+  Running r;
   switch (shape) {
-    case BodyShape::kSedan:
-    case BodyShape::kHatchback: {
-      const bool hatch = shape == BodyShape::kHatchback;
-      wheel_r = std::clamp(0.21 * H, 0.26, 0.40);
-      tyre = std::clamp(0.11 * W, 0.15, 0.26);
-      axles = {at(hatch ? 0.17 : 0.19), at(hatch ? 0.82 : 0.78)};
-      s.bottom = std::min(0.16, 0.11 * H);
-      s.sill = std::min(0.30, 0.21 * H);
-      s.arch = std::min(2 * wheel_r + 0.06, 0.5 * H);
-      s.belt = (hatch ? 0.58 : 0.63) * H;
-      s.window_top = 0.93 * H;
-      s.roof_inset = 0.26 * hw;
-      s.corner_front = std::min(0.55, 0.3 * W);
-      s.corner_rear = std::min(0.40, 0.22 * W);
-      if (hatch) {
-        s.stations = {{0.00, 0.50, P}, {0.03, 0.56, P}, {0.26, 0.61, G}, {0.42, 0.97, P}, {0.46, 1.00, P},
-                      {0.92, 1.00, G}, {0.97, 0.62, P}, {1.00, 0.58, P}};
-        s.side_glass = {{at(0.50), at(0.30)}, {at(0.88), at(0.54)}};
-      } else {
-        s.stations = {{0.00, 0.52, P}, {0.03, 0.58, P}, {0.30, 0.64, G}, {0.47, 0.98, P}, {0.52, 1.00, P},
-                      {0.72, 1.00, G}, {0.85, 0.68, P}, {0.97, 0.66, P}, {1.00, 0.60, P}};
-        s.side_glass = {{at(0.55), at(0.34)}, {at(0.74), at(0.58)}};
-      }
-      mirror_x = at(hatch ? 0.30 : 0.33);
-      mirror_z = s.belt + 0.03;
-      break;
-    }
-    case BodyShape::kVan: {
-      wheel_r = std::clamp(0.15 * H, 0.30, 0.40);
-      tyre = std::clamp(0.11 * W, 0.18, 0.26);
-      axles = {at(0.16), at(0.78)};
-      s.bottom = std::min(0.20, 0.09 * H);
-      s.sill = std::min(0.35, 0.16 * H);
-      s.arch = std::min(2 * wheel_r + 0.06, 0.4 * H);
-      s.belt = 0.45 * H;
-      s.window_top = 0.78 * H;
-      s.roof_inset = 0.10 * hw;
-      s.corner_front = std::min(0.45, 0.25 * W);
-      s.corner_rear = std::min(0.15, 0.1 * W);
-      s.stations = {{0.00, 0.40, P}, {0.03, 0.44, P}, {0.12, 0.48, G}, {0.26, 0.95, P}, {0.28, 1.00, P},
-                    {0.995, 1.00, P}, {1.00, 0.42, P}};
-      s.side_glass = {{at(0.27), at(0.14)}};
-      mirror_x = at(0.16);
-      mirror_z = s.belt + 0.05;
-      break;
-    }
-    case BodyShape::kBus: {
-      wheel_r = std::clamp(0.16 * H, 0.40, 0.55);
-      tyre = 0.30;
-      axles = {at(0.22), at(0.74)};
-      s.bottom = std::min(0.30, 0.1 * H);
-      s.sill = std::min(0.45, 0.15 * H);
-      s.arch = std::min(2 * wheel_r + 0.06, 0.34 * H);
-      s.belt = 0.36 * H;
-      s.window_top = 0.90 * H;
-      s.roof_inset = 0.06;
-      s.corner_front = std::min(0.30, 0.12 * W);
-      s.corner_rear = std::min(0.30, 0.12 * W);
-      s.stations = {{0.00, 0.32, P}, {0.004, 0.34, G}, {0.012, 0.93, P}, {0.02, 1.00, P}, {0.985, 1.00, G},
-                    {0.995, 0.62, P}, {1.00, 0.58, P}};
-      s.side_glass = {{at(0.96), at(0.03)}};
-      mirror_x = at(0.01);
-      mirror_z = 0.75 * H;
-      break;
-    }
-    case BodyShape::kTruck: {
-      // A cab at the front, a gap, and the cargo box to the rear on a chassis.
-      wheel_r = std::clamp(0.14 * H, 0.40, 0.55);
-      tyre = 0.32;
-      const double cab = std::min(2.3, 0.3 * L), gap = std::min(0.4, 0.05 * L);
-      axles = {front - 0.55 * cab, rear + 0.14 * L, rear + 0.27 * L};
-      s.x_rear = front - cab;
-      s.height = 0.82 * H;
-      s.bottom = std::min(0.45, 0.13 * H);
-      s.sill = s.bottom + 0.2;
-      s.arch = std::min(2 * wheel_r + 0.06, 0.4 * H);
-      s.belt = 0.52 * H;
-      s.window_top = 0.76 * H;
-      s.roof_inset = 0.08;
-      s.corner_front = std::min(0.25, 0.1 * W);
-      s.corner_rear = 0.05;
-      s.stations = {{0.00, 0.35, P}, {0.02, 0.55, G}, {0.05, 0.93, P}, {0.10, 1.00, P}, {1.00, 1.00, P}};
-      s.side_glass = {{front - 0.8 * cab, front - 0.08 * cab}};
-      mirror_x = front - 0.1 * cab;
-      mirror_z = 0.6 * H;
-      // The cargo box: full width of the shell, from above the wheels to the top of the box.
-      LoftSpec box;
-      box.x_front = front - cab - gap;
-      box.x_rear = rear;
-      box.half_width = hw;
-      box.height = H;
-      box.bottom = std::max(2 * wheel_r + 0.1, 0.3 * H);
-      box.sill = box.bottom + 0.03;
-      box.arch = box.bottom + 0.06;
-      box.belt = H - 0.12;
-      box.window_top = H - 0.06;
-      box.roof_inset = 0.02;
-      box.corner_front = box.corner_rear = 0.06;
-      box.stations = {{0.0, 1.0, P}, {1.0, 1.0, P}};
-      b.Loft(box);
-      // The chassis under the gap and the box's front: dark.
-      b.Box(rear + 0.5, front - 0.5 * cab, -0.35 * hw, 0.35 * hw, s.bottom, box.bottom + 0.05, BodyMaterial::kTrim);
-      break;
-    }
+    case BodyShape::kSedan: CarShell(false, L, W, H, &s, &r); break;
+    case BodyShape::kHatchback: CarShell(true, L, W, H, &s, &r); break;
+    case BodyShape::kVan: VanShell(L, W, H, &s, &r); break;
+    case BodyShape::kBus: BusShell(L, W, H, &s, &r); break;
+    case BodyShape::kTruck: TruckShell(L, W, H, &s, &r, &b); break;
     case BodyShape::kBox: break;
   }
-  for (const double x : axles) s.arches.push_back({x - wheel_r - 0.08, x + wheel_r + 0.08});
+  for (const double x : r.axles) s.arches.push_back({x - r.wheel_r - 0.08, x + r.wheel_r + 0.08});
   b.Loft(s);
   const double inset = 0.03;
-  for (const double x : axles) {
-    b.Wheel(x, hw - inset - tyre, hw - inset, wheel_r);
-    b.Wheel(x, -(hw - inset), -(hw - inset - tyre), wheel_r);
+  for (const double x : r.axles) {
+    b.Wheel(x, hw - inset - r.tyre, hw - inset, r.wheel_r);
+    b.Wheel(x, -(hw - inset), -(hw - inset - r.tyre), r.wheel_r);
   }
   // Mirrors: from inside the shell out to the box's sides.
   const double mirror_l = big ? 0.25 : 0.12, mirror_h = big ? 0.35 : 0.12;
   for (const double side : {1.0, -1.0}) {
     const double y_in = side * (hw - 0.15), y_out = side * (W / 2);
-    b.Box(mirror_x - mirror_l, mirror_x, std::min(y_in, y_out), std::max(y_in, y_out), mirror_z, mirror_z + mirror_h,
-          BodyMaterial::kPaint);
+    b.Box(r.mirror_x - mirror_l, r.mirror_x, std::min(y_in, y_out), std::max(y_in, y_out), r.mirror_z,
+          r.mirror_z + mirror_h, BodyMaterial::kPaint);
   }
   b.mesh.outline = PlanOutline(b.mesh);
   return std::move(b.mesh);
