@@ -63,6 +63,22 @@ RangeImage BuildRangeImage(const std::vector<Eigen::Vector3f>& points, const std
     }
     if (r > 3.0f) elevations[rings[i]].push_back(p.z() / r);
   }
+  image.cos_bearing.resize(image.range.size());
+  image.sin_bearing.resize(image.range.size());
+  for (std::size_t i = 0; i < image.range.size(); ++i) {
+    if (!std::isfinite(image.range[i])) continue;  // read only where a return is
+    const double a = image.bearing[i];
+    image.cos_bearing[i] = std::cos(a);
+    image.sin_bearing[i] = std::sin(a);
+  }
+  const double half_bin = 0.5 * image.bin_width;
+  for (int b = 0; b < image.num_bins; ++b) {
+    const double a = static_cast<float>(-M_PI + (static_cast<double>(b) + 0.5) * image.bin_width);
+    image.cos_bin_low.push_back(std::cos(a - half_bin));
+    image.sin_bin_low.push_back(std::sin(a - half_bin));
+    image.cos_bin_high.push_back(std::cos(a + half_bin));
+    image.sin_bin_high.push_back(std::sin(a + half_bin));
+  }
   image.tan_elevation.assign(image.num_rings, std::numeric_limits<float>::quiet_NaN());
   for (int k = 0; k < image.num_rings; ++k) {
     std::vector<float>& e = elevations[k];
@@ -96,10 +112,9 @@ int SeeThroughRays(const RangeImage& image, const Pose2& pose, double length, do
   const int first = image.BinOf(centre + lo);
   const int count = static_cast<int>(std::ceil((hi - lo) / image.bin_width)) + 1;
   int see_through = 0;
-  // Whether the ray of bearing `a` and tan(elevation) `te`, which returned at xy range `r`,
-  // went through the box's band.
-  const auto through = [&](double a, double te, float r) {
-    const double dx = std::cos(a), dy = std::sin(a);
+  // Whether the ray of direction (dx, dy) = (cos, sin) of its bearing and tan(elevation) `te`,
+  // which returned at xy range `r`, went through the box's band.
+  const auto through = [&](double dx, double dy, double te, float r) {
     const double ux = c * dx + s * dy, uy = -s * dx + c * dy;  // in the box frame, from (lx, ly)
     double t0 = 0.0, t1 = std::numeric_limits<double>::infinity();
     for (const auto& [o, u, h] : {std::tuple{lx, ux, hl}, std::tuple{ly, uy, hw}}) {
@@ -130,22 +145,22 @@ int SeeThroughRays(const RangeImage& image, const Pose2& pose, double length, do
   // that every ring `through` could count is traced.
   const double d_min = std::hypot(std::max(std::abs(lx) - hl, 0.0), std::max(std::abs(ly) - hw, 0.0)) * (1 - 1e-9);
   const double d_max = std::hypot(std::abs(lx) + hl, std::abs(ly) + hw) * (1 + 1e-9) + 1e-9;
-  const double half_bin = 0.5 * image.bin_width;
   for (int ring = 0; ring < image.num_rings; ++ring) {
     const double te = image.tan_elevation[ring];
     if (!std::isfinite(te)) continue;
     const double za = te * d_min, zb = te * d_max;
     if (std::abs(te) >= 1e-12 && (std::max(za, zb) + 1e-9 < z_low || std::min(za, zb) - 1e-9 > z_high)) continue;
     for (int k = 0; k < count; ++k) {
-      const std::size_t cell = static_cast<std::size_t>(ring) * image.num_bins + (first + k) % image.num_bins;
+      const int bin = (first + k) % image.num_bins;
+      const std::size_t cell = static_cast<std::size_t>(ring) * image.num_bins + bin;
       const float r = image.range[cell];
-      const double a = image.bearing[cell];
       if (std::isfinite(r)) {
-        see_through += through(a, te, r);  // the return's own bearing
+        see_through += through(image.cos_bearing[cell], image.sin_bearing[cell], te, r);  // the return's own bearing
       } else if (count_empty) {
         // No return: the firing's bearing is somewhere in the bin; counted only when every
         // bearing of it crosses the box.
-        see_through += through(a - half_bin, te, r) && through(a + half_bin, te, r);
+        see_through += through(image.cos_bin_low[bin], image.sin_bin_low[bin], te, r) &&
+                       through(image.cos_bin_high[bin], image.sin_bin_high[bin], te, r);
       }
     }
   }

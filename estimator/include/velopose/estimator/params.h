@@ -203,7 +203,7 @@ struct FlipCheckParams {
 // Beyond the paper: the likelihood field cannot place a vehicle whose points cover only part of a
 // side, the rest hidden behind an occluder: every shift along the side that keeps the points on
 // it scores the same (a 10 m truck of which the last 2.5 m are seen lands 3.75 m off). After the
-// search and the flip check, when the cluster has the scan's range image (Cluster::range_image)
+// search and the flip check, when the scan context has the range image (ScanContext::range_image)
 // and its ground, and rays see through the box (range_image.h), the box is shifted along and
 // across its axes in `step`s up to its length and width; of the shifts whose mean point
 // score is within `margin` of the search's, the one fewest rays see through wins, the smallest

@@ -38,6 +38,11 @@ struct RangeImage {
   // Per ring, tan(elevation) of its rays as seen from the origin (the median over its returns
   // farther than 3 m); NaN for a ring with none (its rays are not used).
   std::vector<float> tan_elevation;
+  // cos and sin of the `bearing` of each cell with a return (0 elsewhere), in double, and
+  // per bin those of the bin's centre bearing -/+ half a bin (where a cell without a return may
+  // have fired): filled by BuildRangeImage, so that no ray's direction is computed per box.
+  std::vector<double> cos_bearing, sin_bearing;
+  std::vector<double> cos_bin_low, sin_bin_low, cos_bin_high, sin_bin_high;
   int BinOf(double angle) const;
 };
 
