@@ -105,38 +105,61 @@ PoseEstimate LikelihoodFieldEstimator::EstimateFromPoints(const Cluster& cluster
 
 PoseEstimate LikelihoodFieldEstimator::EstimateWith(const Cluster& cluster, const ScanContext& scan,
                                                     const PreparedPoints& prep, Rng& rng, bool flip_check) const {
-  PoseEstimate e;
+  ScalingSeriesResult r = Search(cluster, prep, rng);
+  std::size_t evaluated = r.poses_evaluated;
+  bool turned = false;
+  const bool flipped = flip_check && FlipCheck(cluster, scan, prep, rng, &r, &turned, &evaluated);
+  return Finish(cluster, scan, prep, r, evaluated, flipped ? kFlipCheck : 0u);
+}
+
+PoseScorer LikelihoodFieldEstimator::ScorerOf(const Cluster& cluster, const PreparedPoints& prep) const {
+  const bool exact = !params_.use_precomputed_field;
+  return [this, &cluster, &prep, exact](const Pose2& pose, int level) {
+    return LogLikelihood(prep.points, cluster.sensor_origin, pose, level, exact);
+  };
+}
+
+ScalingSeriesResult LikelihoodFieldEstimator::Search(const Cluster& cluster, const PreparedPoints& prep,
+                                                     Rng& rng) const {
   // Algorithm 1, line 1: C_mb, theta_mb = minAreaRect(Z).
   Pose2 initial;
   MinAreaRectPose(prep.points, &initial, nullptr, nullptr);
-  const bool exact = !params_.use_precomputed_field;
-  const PoseScorer score = [&](const Pose2& pose, int level) {
-    return LogLikelihood(prep.points, cluster.sensor_origin, pose, level, exact);
-  };
   // Lines 2-12, V0 of radius L/2 in position.
-  ScalingSeriesResult r = search_.Estimate(initial, 0.5 * params_.model.length, score, rng);
-  std::size_t evaluated = r.poses_evaluated;
-  if (flip_check && scan.virtual_scan && scan.virtual_scan->num_bins() > 0) {
-    e.checks |= kFlipCheck;
-    // Beyond the paper (params.h, FlipCheckParams): the same search around the pose turned by
-    // 90 degrees; on a tie, the virtual scan's free space decides.
-    const Pose2 turned{r.best.x, r.best.y, WrapHalfPi(r.best.yaw + M_PI_2)};
-    const ScalingSeriesResult f = flip_search_.Estimate(turned, 0.5 * params_.model.length, score, rng);
-    evaluated += f.poses_evaluated;
-    const double per_point = alpha_ * static_cast<double>(prep.points.size());
-    if (OrientationError(f.best.yaw, r.best.yaw) > M_PI_4 &&
-        f.score >= r.score - params_.flip_check.margin * per_point) {
-      const LikelihoodFieldParams& m = params_.model;
-      const double keep = RayModelLogLikelihood(*scan.virtual_scan, r.best, m.length, m.width,
-                                                params_.petrovskaya, 0.0);
-      const double flip = RayModelLogLikelihood(*scan.virtual_scan, f.best, m.length, m.width,
-                                                params_.petrovskaya, 0.0);
-      if (flip > keep) r = f;
+  return search_.Estimate(initial, 0.5 * params_.model.length, ScorerOf(cluster, prep), rng);
+}
+
+bool LikelihoodFieldEstimator::FlipCheck(const Cluster& cluster, const ScanContext& scan, const PreparedPoints& prep,
+                                         Rng& rng, ScalingSeriesResult* result, bool* turned,
+                                         std::size_t* evaluated) const {
+  *turned = false;
+  if (!scan.virtual_scan || scan.virtual_scan->num_bins() == 0) return false;
+  // Beyond the paper (params.h, FlipCheckParams): the same search around the pose turned by
+  // 90 degrees; on a tie, the virtual scan's free space decides.
+  const ScalingSeriesResult& r = *result;
+  const Pose2 turned_pose{r.best.x, r.best.y, WrapHalfPi(r.best.yaw + M_PI_2)};
+  const ScalingSeriesResult f = flip_search_.Estimate(turned_pose, 0.5 * params_.model.length, ScorerOf(cluster, prep), rng);
+  *evaluated += f.poses_evaluated;
+  const double per_point = alpha_ * static_cast<double>(prep.points.size());
+  if (OrientationError(f.best.yaw, r.best.yaw) > M_PI_4 && f.score >= r.score - params_.flip_check.margin * per_point) {
+    const LikelihoodFieldParams& m = params_.model;
+    const double keep = RayModelLogLikelihood(*scan.virtual_scan, r.best, m.length, m.width, params_.petrovskaya, 0.0);
+    const double flip = RayModelLogLikelihood(*scan.virtual_scan, f.best, m.length, m.width, params_.petrovskaya, 0.0);
+    if (flip > keep) {
+      *result = f;
+      *turned = true;
     }
   }
+  return true;
+}
+
+PoseEstimate LikelihoodFieldEstimator::Finish(const Cluster& cluster, const ScanContext& scan,
+                                              const PreparedPoints& prep, ScalingSeriesResult r, std::size_t evaluated,
+                                              std::uint32_t checks) const {
+  PoseEstimate e;
+  e.checks = checks;
   if (params_.see_through.enabled && scan.range_image && std::isfinite(cluster.ground_z)) {
     e.checks |= kSeeThroughCheck;
-    evaluated += SeeThroughShift(cluster, *scan.range_image, prep.points, score, &r);
+    evaluated += SeeThroughShift(cluster, *scan.range_image, prep.points, ScorerOf(cluster, prep), &r);
   }
   e.pose = {r.best.x, r.best.y, WrapHalfPi(r.best.yaw)};
   e.score = r.score;

@@ -37,7 +37,9 @@ std::vector<std::size_t> CandidateClasses(const std::vector<SizeClass>& classes,
 // Each candidate class's search without the flip check, and its mean score per point.
 struct ClassSearch {
   std::vector<std::size_t> index;  // into the classes, as the candidates
-  std::vector<PoseEstimate> estimates;
+  std::vector<ScalingSeriesResult> searches;  // Algorithm 1's answer, before the checks
+  std::vector<Rng> after;                     // the generator as the search left it
+  std::vector<PoseEstimate> estimates;        // with the see-through check
   std::vector<double> mean_score;
   double best = -std::numeric_limits<double>::infinity();  // the highest mean score
   std::size_t evaluated = 0;                                // poses scored by all the searches
@@ -52,8 +54,11 @@ ClassSearch SearchClasses(const std::vector<std::unique_ptr<LikelihoodFieldEstim
   for (const std::size_t k : candidates) {
     const LikelihoodFieldEstimator& est = *per_class[k];
     Rng r = start;
-    PoseEstimate e = est.EstimateWith(cluster, scan, points, r, false);
+    ScalingSeriesResult first = est.Search(cluster, points, r);
+    PoseEstimate e = est.Finish(cluster, scan, points, first, first.poses_evaluated, 0u);
     s.evaluated += e.poses_evaluated;
+    s.searches.push_back(std::move(first));
+    s.after.push_back(r);
     // Eq. 2's sum per point without alpha (which depends on the class's area); weights average 1.
     const double m = e.score / (est.alpha() * static_cast<double>(std::max<std::size_t>(1, points.points.size())));
     s.best = std::max(s.best, m);
@@ -115,10 +120,23 @@ PoseEstimate SizedLikelihoodFieldEstimator::EstimateFromPoints(const Cluster& cl
   PoseEstimate e = search.estimates[k];
   std::size_t evaluated = search.evaluated;
   if (params_.flip_check.enabled) {
-    // The flip check once, for the class kept: the same first search, then the turned one.
-    Rng r = start;
-    e = per_class_[kept]->EstimateWith(cluster, scan, points, r, true);
-    evaluated += e.poses_evaluated;
+    // The flip check once, for the class kept, on its search's answer: where it keeps that
+    // answer, the estimate stands as the class's search gave it.
+    const LikelihoodFieldEstimator& est = *per_class_[kept];
+    ScalingSeriesResult r = search.searches[k];
+    Rng after = search.after[k];
+    bool turned = false;
+    std::size_t flip_evaluated = 0;
+    if (est.FlipCheck(cluster, scan, points, after, &r, &turned, &flip_evaluated)) {
+      evaluated += flip_evaluated;
+      if (turned) {
+        const PoseEstimate f = est.Finish(cluster, scan, points, r, 0, 0u);
+        evaluated += f.poses_evaluated;
+        e.pose = f.pose;
+        e.score = f.score;
+      }
+      e.checks |= kFlipCheck;
+    }
   }
   e.poses_evaluated = evaluated;
   if (height.ray_above) e.checks |= kRayAboveHeight;

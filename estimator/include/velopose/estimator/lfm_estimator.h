@@ -31,6 +31,19 @@ class LikelihoodFieldEstimator final : public PoseEstimator {
   PoseEstimate EstimateWith(const Cluster& cluster, const ScanContext& scan, const PreparedPoints& points, Rng& rng,
                             bool flip_check) const;
 
+  // EstimateWith's steps, in order (lfm-sized searches each class, then checks only the one it
+  // keeps). Search: Algorithm 1 from the min-area rectangle (lines 1-12), no check.
+  ScalingSeriesResult Search(const Cluster& cluster, const PreparedPoints& points, Rng& rng) const;
+  // The flip check (params.h, FlipCheckParams) on a search's answer `r`, drawing from `rng` as the
+  // search left it: false when it cannot run (no virtual scan in `scan`); `turned` says whether
+  // it replaced `r`. Adds the poses it scored to `evaluated`.
+  bool FlipCheck(const Cluster& cluster, const ScanContext& scan, const PreparedPoints& points, Rng& rng,
+                 ScalingSeriesResult* r, bool* turned, std::size_t* evaluated) const;
+  // The see-through check on `r` (when the scan has a range image and the cluster its ground),
+  // then the estimate: `evaluated` plus the poses the check scored, `checks` plus its bit.
+  PoseEstimate Finish(const Cluster& cluster, const ScanContext& scan, const PreparedPoints& points,
+                      ScalingSeriesResult r, std::size_t evaluated, std::uint32_t checks) const;
+
   // Eq. 2 in log form: alpha * sum_i sum_j c_j I(q_i^V, R_j) for `pose` at annealing `level`
   // (0 .. N-1 relaxed, N real), exact (erf) or from the precomputed field.
   double LogLikelihood(const PointsXY& points, const Eigen::Vector2d& sensor_origin, const Pose2& pose, int level,
@@ -47,6 +60,7 @@ class LikelihoodFieldEstimator final : public PoseEstimator {
                                   Rng& rng) const override;
 
  private:
+  PoseScorer ScorerOf(const Cluster& cluster, const PreparedPoints& points) const;
   // The see-through check (params.h, SeeThroughParams); returns the poses it scored.
   std::size_t SeeThroughShift(const Cluster& cluster, const RangeImage& image, const PointsXY& points,
                               const PoseScorer& score, ScalingSeriesResult* result) const;
