@@ -28,11 +28,7 @@ double WrapPi(double angle) {
   return a;
 }
 
-double WrapHalfPi(double angle) {
-  // The sampler's hot path calls this with angles within 3 pi / 2 of the range: no division.
-  if (angle > -M_PI_2 && angle <= M_PI_2) return angle;
-  if (angle > M_PI_2 && angle <= 3 * M_PI_2) return angle - M_PI;
-  if (angle > -3 * M_PI_2 && angle <= -M_PI_2) return angle + M_PI;
+double WrapHalfPiFar(double angle) {
   double a = std::remainder(angle, M_PI);  // [-pi/2, pi/2]
   if (a <= -M_PI_2) a += M_PI;
   return a;

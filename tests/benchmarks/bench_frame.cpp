@@ -1,5 +1,5 @@
-// BM_CrowdedFrame/<method>: every vehicle of one recorded scan estimated by one method on one
-// thread, as `velopose evaluate` does it (oracle segmentation, the scan's virtual scan, range
+// BM_CrowdedFrame/<method>/threads:<n>: every vehicle of one recorded scan estimated by one
+// method on n threads (1 and 2), as `velopose evaluate --threads n` does it (oracle segmentation, the scan's virtual scan, range
 // image and ground), lshape beside the likelihood-field methods in the same run so that the
 // ratio can be read on any machine. The scan is a `velopose simulate` frame:
 //   velopose simulate scenarios/crowded-crossroads --frames 10 --out out/crowded-frames
@@ -65,10 +65,10 @@ void BM_CrowdedFrame(benchmark::State& state, const std::string& method) {
   }
   Evaluator& evaluator = *slot;
   const SegmentationParams oracle;
-  tbb::task_arena one_thread(1);
+  tbb::task_arena arena(static_cast<int>(state.range(0)));
   std::size_t before = evaluator.records().size(), vehicles = 0;
   for (auto _ : state) {
-    one_thread.execute([&] { evaluator.AddScan(f.scan, oracle, 1, f.scan.truth.frame); });
+    arena.execute([&] { evaluator.AddScan(f.scan, oracle, 1, f.scan.truth.frame); });
     vehicles = evaluator.records().size() - before;
     before = evaluator.records().size();
   }
@@ -91,6 +91,9 @@ void RegisterFrameBenchmarks(int* argc, char** argv) {
   }
   for (const char* m : {"lshape", "lfm", "lfm-sized", "lfm-given-size"}) {
     benchmark::RegisterBenchmark((std::string("BM_CrowdedFrame/") + m).c_str(), BM_CrowdedFrame, std::string(m))
+        ->ArgName("threads")
+        ->Arg(1)
+        ->Arg(2)
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime();
   }

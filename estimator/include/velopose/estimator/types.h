@@ -103,8 +103,17 @@ struct PoseEstimate {
   bool ok() const { return status == Status::kOk; }
 };
 
-// Wraps an angle into (-pi/2, pi/2]: a rectangle's orientation is defined modulo pi.
-double WrapHalfPi(double angle);
+// WrapHalfPi for an angle more than 3 pi / 2 outside the range.
+double WrapHalfPiFar(double angle);
+// Wraps an angle into (-pi/2, pi/2]: a rectangle's orientation is defined modulo pi. Inline: the
+// sampler's hot path calls it with angles within 3 pi / 2 of the range, with no division.
+inline double WrapHalfPi(double angle) {
+  constexpr double kHalfPi = 1.57079632679489661923, kPi = 3.14159265358979323846;
+  if (angle > -kHalfPi && angle <= kHalfPi) return angle;
+  if (angle > kHalfPi && angle <= 3 * kHalfPi) return angle - kPi;
+  if (angle > -3 * kHalfPi && angle <= -kHalfPi) return angle + kPi;
+  return WrapHalfPiFar(angle);
+}
 // Wraps an angle into (-pi, pi].
 double WrapPi(double angle);
 // Orientation difference modulo pi, in [0, pi/2] (design.md: how orientation error is measured).
