@@ -183,6 +183,9 @@ TEST(Hdl64eScanner, AMovingVehicleIsWhereItWasWhenEachPointFired) {
   const ObjectTruth& o = scan.truth.objects.at(0);
   EXPECT_NEAR(o.pose_world.y, -1.0 + 20.0 * o.reference_time, 1e-9);
   EXPECT_NEAR(o.pose_end_world.y, 1.0, 1e-9);
+  EXPECT_NEAR(o.vx_world, 0.0, 1e-9);  // the label's velocity: 2 m north in 0.1 s
+  EXPECT_NEAR(o.vy_world, 20.0, 1e-9);
+  EXPECT_EQ(o.yaw_rate, 0.0);
   // Frozen: the same spin with motion switched off puts every point on the box at its start.
   Hdl64eParams frozen = Exact();
   frozen.motion = false;

@@ -102,6 +102,9 @@ sim::Scan SampleScan() {
   o.reference_time = 0.05;
   o.pose_end = {10.6, 3.0, 0.1};
   o.pose_end_world = {21, 30, 0.6};
+  o.vx_world = 9.2;
+  o.vy_world = 4.1;
+  o.yaw_rate = -0.25;
   o.num_points = 1;
   o.range = 10.9;
   o.xy_occluded = true;
@@ -125,10 +128,12 @@ TEST_F(Files, ScansAndLabelsRoundTrip) {
   EXPECT_EQ(LabelsToJson(t), LabelsToJson(scan.truth));
   EXPECT_EQ(t.objects.at(0).sumo_id, "ns.4");
   EXPECT_TRUE(t.objects.at(0).xy_occluded);
+  EXPECT_EQ(t.objects.at(0).vy_world, 4.1);
+  EXPECT_EQ(t.objects.at(0).yaw_rate, -0.25);
   // The schema of docs/formats.md.
   const std::string text = Text(json);
   for (const char* key : {"\"frame\": 12", "\"sensor_pose_world\"", "\"pose_end_world\"", "\"xy_occluded\": true",
-                          "\"num_points\": 1", "\"range\": 10.9"}) {
+                          "\"num_points\": 1", "\"range\": 10.9", "\"velocity_world\"", "\"yaw_rate\": -0.25"}) {
     EXPECT_NE(text.find(key), std::string::npos) << key << " in\n" << text;
   }
   // KITTI .bin: reflectance = intensity / 255.

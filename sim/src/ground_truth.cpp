@@ -165,6 +165,12 @@ ObjectTruth ObjectTruthOf(const SpinTruthInputs& in, const TopView& view, std::s
   o.pose = Relative({s0.x, s0.y, s0.yaw}, o.pose_world);
   o.pose_end_world = v.At(1.0);
   o.pose_end = Relative({s1.x, s1.y, s1.yaw}, o.pose_end_world);
+  if (in.duration > 0) {
+    const PlanarPose a = v.At(0.0);
+    o.vx_world = (o.pose_end_world.x - a.x) / in.duration;
+    o.vy_world = (o.pose_end_world.y - a.y) / in.duration;
+    o.yaw_rate = WrapAngle(o.pose_end_world.yaw - a.yaw) / in.duration;
+  }
   o.range = std::hypot(o.pose.x, o.pose.y);
   if (o.num_points > 0) o.xy_occluded = view.Occluded(k, o.pose_world, s_ref, Eigen::Vector2d(s0.x, s0.y));
   return o;

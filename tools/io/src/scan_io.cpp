@@ -129,7 +129,8 @@ std::string LabelsToJson(const sim::GroundTruth& t) {
                        {"width", o.width}, {"height", o.height}, {"pose", PoseJson(o.pose)},
                        {"pose_world", PoseJson(o.pose_world)}, {"reference_time", o.reference_time},
                        {"pose_end", PoseJson(o.pose_end)}, {"pose_end_world", PoseJson(o.pose_end_world)},
-                       {"num_points", o.num_points}, {"range", o.range}, {"xy_occluded", o.xy_occluded}});
+                       {"velocity_world", {o.vx_world, o.vy_world}}, {"speed", std::hypot(o.vx_world, o.vy_world)},
+                       {"yaw_rate", o.yaw_rate}, {"num_points", o.num_points}, {"range", o.range}, {"xy_occluded", o.xy_occluded}});
   }
   const json j = {{"frame", t.frame},
                   {"time_start", t.time_start},
@@ -182,6 +183,15 @@ sim::GroundTruth ReadLabelsJson(const std::string& path) {
     ot.reference_time = OptionalField<double>(o, "reference_time", w, 0.0);
     ot.pose_end = ParsePose(o, "pose_end", w);
     ot.pose_end_world = ParsePose(o, "pose_end_world", w);
+    if (o.contains("velocity_world")) {  // optional: labels without it read as standing still
+      const json& v = o["velocity_world"];
+      if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number()) {
+        throw InputError(w + ".velocity_world: expected [vx, vy] in m/s");
+      }
+      ot.vx_world = v[0].get<double>();
+      ot.vy_world = v[1].get<double>();
+    }
+    ot.yaw_rate = OptionalField<double>(o, "yaw_rate", w, 0.0);
     ot.num_points = Field<std::size_t>(o, "num_points", w);
     ot.range = Field<double>(o, "range", w);
     ot.xy_occluded = Field<bool>(o, "xy_occluded", w);

@@ -33,6 +33,10 @@ struct ObjectTruth {
   PlanarPose pose, pose_world;
   double reference_time = 0;  // that mean firing time, since the spin's start [s]
   PlanarPose pose_end, pose_end_world;  // the same at the spin's end
+  // Its motion over the spin, in the world: velocity [m/s] and yaw rate [rad/s, counter-clockwise].
+  // A vehicle moves from its pose at the spin's start to its pose at the end at a constant rate,
+  // so these hold from start to end; 0 for a vehicle without motion.
+  double vx_world = 0, vy_world = 0, yaw_rate = 0;
   std::size_t num_points = 0;
   double range = 0;          // distance from the sensor to the box centre in the xy plane [m]
   bool xy_occluded = false;  // design.md: hidden in the top view at every bearing, yet with points
