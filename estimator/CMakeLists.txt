@@ -11,6 +11,7 @@ add_library(velopose_estimator
   src/scaling_series.cpp
   src/size_evidence.cpp
   src/sized_lfm_estimator.cpp
+  src/tracker.cpp
   src/types.cpp
   src/range_image.cpp
   src/virtual_scan.cpp)

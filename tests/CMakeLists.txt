@@ -41,6 +41,7 @@ velopose_test(lshape_estimator)
 velopose_test(estimators)
 velopose_test(see_through)
 velopose_test(size_classes)
+velopose_test(tracker)
 
 if(VELOPOSE_BUILD_SIM)
   velopose_test(sumo_traffic velopose::sim)

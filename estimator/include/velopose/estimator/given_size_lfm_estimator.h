@@ -19,14 +19,15 @@ class GivenSizeLikelihoodFieldEstimator final : public PoseEstimator {
  public:
   explicit GivenSizeLikelihoodFieldEstimator(const EstimatorParams& params);
   std::string name() const override { return "lfm-given-size"; }
+  // The estimator for an L x W box (to the millimetre), built on first use and kept; thread-safe.
+  // The tracker scores its particles with it.
+  const LikelihoodFieldEstimator& ForSize(double length, double width) const;
 
  protected:
   // The size is checked before the points: no point rule, the size's estimator prepares them.
   PoseEstimate DoEstimate(const Cluster& cluster, const ScanContext& scan, Rng& rng) const override;
 
  private:
-  const LikelihoodFieldEstimator& ForSize(double length, double width) const;
-
   EstimatorParams params_;
   mutable std::mutex mutex_;
   mutable std::map<std::pair<long, long>, std::unique_ptr<LikelihoodFieldEstimator>> per_size_;

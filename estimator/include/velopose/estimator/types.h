@@ -47,6 +47,9 @@ struct Cluster {
   // `lfm-given-size` reads these (evaluate fills them from the truth: an oracle recognition).
   double length = std::numeric_limits<double>::quiet_NaN();
   double width = std::numeric_limits<double>::quiet_NaN();
+  // Each point's firing time [s] since the spin's start, when the caller knows it (empty when
+  // not; else one per point): the tracker places the vehicle at their mean.
+  std::vector<float> times;
 };
 
 // What the whole scan tells each of its clusters, shared by the clusters of one scan (the

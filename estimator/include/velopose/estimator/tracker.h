@@ -1,0 +1,132 @@
+#pragma once
+// Beyond the paper, its future work ("we will combine the likelihood-field-based vehicle
+// measurement model and the particle filter to track the dynamic vehicles"): vehicles tracked
+// over the frames of a sequence. Per track a particle filter over (x, y, heading, speed, yaw
+// rate) in the world frame with a constant-turn-rate-and-velocity motion model; the measurement
+// model is the likelihood field of Eq. 1-4 (the real level) of the track's box; a track is born
+// from a per-frame estimate (Algorithm 1, by the birth method), with particles at both of the
+// box's headings: the motion tells them apart. docs/estimator.md, "Tracking", has the reasoning.
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "velopose/estimator/given_size_lfm_estimator.h"
+#include "velopose/estimator/params.h"
+#include "velopose/estimator/pose_estimator.h"
+#include "velopose/estimator/scaling_series.h"
+#include "velopose/estimator/types.h"
+
+namespace velopose::estimator {
+
+struct TrackerParams {
+  std::string birth_method = "lfm-sized";  // the per-frame method that places a new track
+  int particles = 400;                     // per track
+  // The CTRV model's noise per second: speed [m/s^2], yaw rate [rad/s^2]; and the jitter added
+  // to each particle's position [m] and heading [rad] per frame (roughening).
+  double accel_sigma = 3.0;
+  double yaw_accel_sigma = 0.5;
+  double position_jitter = 0.05;
+  double heading_jitter = 0.01;
+  double max_speed = 25.0;      // [m/s], a new track's speeds are drawn in [0, max_speed]
+  double max_yaw_rate = 1.0;    // [rad/s], |yaw rate| is clamped to it
+  // A particle's weight is exp(effective_points x its mean point score over the best particle's,
+  // in c units): the field's log-likelihood tempered so that the filter keeps a spread.
+  double effective_points = 20.0;
+  // A cluster is a track's when its centroid lies within half the track's length plus
+  // `gate` [m] of the track's predicted centre (the nearest pairs first).
+  double gate = 2.0;
+  int confirm_hits = 3;         // hits that confirm a tentative track (a miss ends it)
+  double max_coast = 1.0;       // [s], a confirmed track without a cluster for longer ends
+  // The heading's sign is known when this share of the particles' weight lies within 90 degrees
+  // of the best particle's heading and the track's speed has reached `moving_speed` [m/s].
+  double sign_share = 0.95;
+  double moving_speed = 1.0;
+  // The pose a track reports: the particles' mean, then a compass search of the real model
+  // (ScalingSeriesParams::refine_*) from it, `refine_particles` first drawn around it within the
+  // particles' spread (0 = the particles' mean as it is).
+  int refine_particles = 10;
+  // The size: the birth method's (its class for lfm-sized), asked again at the track's 3rd and
+  // 6th hit and then every `resize_every` hits (a vehicle seen nearer shows more of itself);
+  // when it answers another size within 20 degrees of the track's axis, the track takes that
+  // size and that pose's centre. 0 = the birth's size for good.
+  int resize_every = 10;
+
+  bool Validate(std::string* error) const;
+};
+
+enum class TrackState { kTentative, kConfirmed, kCoasting };
+const char* ToString(TrackState state);
+
+struct Track {
+  std::uint64_t id = 0;   // 1, 2, ... in order of birth
+  TrackState state = TrackState::kTentative;
+  double time = 0.0;      // [s] the instant the pose is for (the cluster's mean firing time)
+  Pose2 pose;             // world frame; yaw a heading in (-pi, pi] (its sign as heading_known says)
+  bool heading_known = false;
+  double vx = 0.0, vy = 0.0;  // [m/s] world frame
+  double speed = 0.0;         // [m/s]
+  double yaw_rate = 0.0;      // [rad/s]
+  double length = 0.0, width = 0.0;  // [m], the box the measurement model scores
+  double position_sigma = 0.0;       // [m], the particles' spread about the pose
+  int age = 0;                       // frames since birth
+  int hits = 0;                      // frames with a cluster
+  double last_hit_time = 0.0;        // [s]
+  int cluster = -1;                  // this frame's cluster (index into the frame's), -1 when coasting
+};
+
+// One frame for the tracker: its clusters in the sensor frame, the sensor's pose in the world at
+// the spin's start and end (the points fired between), the world time of the start and the
+// spin's duration.
+struct TrackerFrame {
+  double time = 0.0;      // [s]
+  double duration = 0.1;  // [s]
+  Pose2 sensor_start, sensor_end;
+  std::vector<Cluster> clusters;
+  ScanContext scan;
+};
+
+class Tracker {
+ public:
+  // Throws std::invalid_argument for invalid params or an unknown birth method.
+  Tracker(const TrackerParams& params, const EstimatorParams& estimator);
+
+  // Advances every track to the frame, associates the clusters, updates, births and ends
+  // tracks. Returns the live tracks (tentative ones too), in id order. Every random draw comes
+  // from `rng`: the same frames and generator give the same tracks.
+  std::vector<Track> Step(const TrackerFrame& frame, Rng& rng);
+
+  const TrackerParams& params() const { return params_; }
+
+ private:
+  struct Particle {
+    double x, y, heading, speed, yaw_rate;
+  };
+  struct State {
+    Track track;
+    std::vector<Particle> particles;
+    double particle_time = 0.0;  // [s] the instant the particles are for
+  };
+
+  void Predict(State* s, double to_time, Rng& rng) const;
+  // Weights the particles by the cluster, resamples them and sets the track's pose from them.
+  void Update(State* s, const Cluster& cluster, const Pose2& sensor, Rng& rng) const;
+  void Summarise(State* s, const std::vector<double>* weights) const;
+  void Birth(const Cluster& cluster, const TrackerFrame& frame, int index, Rng& rng);
+  // The track's reported pose refined on the cluster's points (TrackerParams::refine_particles).
+  void Refine(State* s, const PreparedPoints& prep, const Cluster& cluster, const Pose2& sensor, Rng& rng) const;
+  void Resize(State* s, const Cluster& cluster, const ScanContext& scan, const Pose2& sensor, Rng& rng) const;
+
+  TrackerParams params_;
+  EstimatorParams estimator_params_;
+  std::unique_ptr<PoseEstimator> birth_;
+  GivenSizeLikelihoodFieldEstimator models_;  // the measurement model per box size
+  ScalingSeries turn_search_;                  // a birth's turned hypothesis (as the flip check's search)
+  ScalingSeries refine_;                       // the reported pose's search
+  std::vector<State> states_;
+  std::uint64_t next_id_ = 1;
+};
+
+}  // namespace velopose::estimator

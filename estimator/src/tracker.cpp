@@ -1,0 +1,412 @@
+#include "velopose/estimator/tracker.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <stdexcept>
+#include <tuple>
+
+#include "velopose/estimator/check_field.h"
+#include "velopose/estimator/lfm_estimator.h"
+
+namespace velopose::estimator {
+
+namespace {
+
+// A standard normal draw (Box-Muller on two UniformUnit draws): the same bytes on any library.
+double Normal(Rng& rng) {
+  const double u1 = std::max(UniformUnit(rng), 1e-300), u2 = UniformUnit(rng);
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+}
+
+// The sensor's pose at fraction s of the spin.
+Pose2 SensorAt(const TrackerFrame& f, double s) {
+  const Pose2 &a = f.sensor_start, &b = f.sensor_end;
+  return {a.x + s * (b.x - a.x), a.y + s * (b.y - a.y), WrapPi(a.yaw + s * WrapPi(b.yaw - a.yaw))};
+}
+
+// The instant a cluster's pose is for: its points' mean firing time (the spin's middle without
+// times), in the world's clock.
+double ClusterTime(const Cluster& c, const TrackerFrame& f) {
+  if (c.times.empty() || c.times.size() != c.points.size()) return f.time + 0.5 * f.duration;
+  double sum = 0.0;
+  for (const float t : c.times) sum += t;
+  return f.time + sum / static_cast<double>(c.times.size());
+}
+
+Pose2 ToWorld(const Pose2& sensor, const Pose2& p) {
+  const double c = std::cos(sensor.yaw), s = std::sin(sensor.yaw);
+  return {sensor.x + c * p.x - s * p.y, sensor.y + s * p.x + c * p.y, WrapPi(sensor.yaw + p.yaw)};
+}
+
+Pose2 ToSensor(const Pose2& sensor, double x, double y, double heading) {
+  const double c = std::cos(sensor.yaw), s = std::sin(sensor.yaw);
+  const double dx = x - sensor.x, dy = y - sensor.y;
+  return {c * dx + s * dy, -s * dx + c * dy, heading - sensor.yaw};
+}
+
+// The centroid of the cluster's finite points in the world, NaN when it has none.
+Eigen::Vector2d WorldCentroid(const Cluster& c, const Pose2& sensor) {
+  double sx = 0, sy = 0;
+  std::size_t n = 0;
+  for (const Eigen::Vector3f& p : c.points) {
+    if (!p.allFinite()) continue;
+    sx += p.x();
+    sy += p.y();
+    ++n;
+  }
+  if (n == 0) return {std::nan(""), std::nan("")};
+  const Pose2 w = ToWorld(sensor, {sx / static_cast<double>(n), sy / static_cast<double>(n), 0.0});
+  return {w.x, w.y};
+}
+
+ScalingSeriesParams TurnSearchParams(const EstimatorParams& p) {
+  ScalingSeriesParams s = p.search;
+  s.initial_yaw_radius = std::min(p.flip_check.yaw_radius, s.initial_yaw_radius);
+  return s;
+}
+
+ScalingSeriesParams RefineParams(const EstimatorParams& p, int particles) {
+  ScalingSeriesParams s = p.search;
+  s.iterations = 0;  // one sampling of V0 on the real model, then the compass search
+  s.particles_per_neighbourhood = std::max(1, particles);
+  s.initial_yaw_radius = 2.0 * M_PI / 180.0;
+  return s;
+}
+
+}  // namespace
+
+bool TrackerParams::Validate(std::string* error) const {
+  auto positive = [&](double v, const char* field) {
+    return CheckField(std::isfinite(v) && v > 0, std::string("TrackerParams::") + field, "> 0 and finite", v, error);
+  };
+  auto non_negative = [&](double v, const char* field) {
+    return CheckField(std::isfinite(v) && v >= 0, std::string("TrackerParams::") + field, ">= 0 and finite", v, error);
+  };
+  return CheckField(particles >= 10 && particles <= 100000, "TrackerParams::particles", "in [10, 100000]", particles,
+                    error) &&
+         non_negative(accel_sigma, "accel_sigma") && non_negative(yaw_accel_sigma, "yaw_accel_sigma") &&
+         non_negative(position_jitter, "position_jitter") && non_negative(heading_jitter, "heading_jitter") &&
+         positive(max_speed, "max_speed") && positive(max_yaw_rate, "max_yaw_rate") &&
+         positive(effective_points, "effective_points") && non_negative(gate, "gate") &&
+         CheckField(confirm_hits >= 1, "TrackerParams::confirm_hits", ">= 1", confirm_hits, error) &&
+         non_negative(max_coast, "max_coast") &&
+         CheckField(sign_share > 0.5 && sign_share <= 1.0, "TrackerParams::sign_share", "in (0.5, 1]", sign_share,
+                    error) &&
+         non_negative(moving_speed, "moving_speed") &&
+         CheckField(refine_particles >= 0 && refine_particles <= 10000, "TrackerParams::refine_particles",
+                    "in [0, 10000]", refine_particles, error) &&
+         CheckField(resize_every >= 0, "TrackerParams::resize_every", ">= 0", resize_every, error);
+}
+
+const char* ToString(TrackState state) {
+  switch (state) {
+    case TrackState::kTentative: return "tentative";
+    case TrackState::kConfirmed: return "confirmed";
+    case TrackState::kCoasting: return "coasting";
+  }
+  return "tentative";
+}
+
+Tracker::Tracker(const TrackerParams& params, const EstimatorParams& estimator)
+    : params_(params),
+      estimator_params_(estimator),
+      models_(estimator),
+      turn_search_(TurnSearchParams(estimator)),
+      refine_(RefineParams(estimator, params.refine_particles)) {
+  std::string error;
+  if (!params_.Validate(&error)) throw std::invalid_argument(error);
+  birth_ = CreateEstimator(params_.birth_method, estimator_params_, &error);
+  if (!birth_) throw std::invalid_argument("TrackerParams::birth_method: " + error);
+}
+
+void Tracker::Predict(State* s, double to_time, Rng& rng) const {
+  const double dt = to_time - s->particle_time;
+  if (dt == 0.0) return;
+  const double adt = std::abs(dt);
+  for (Particle& p : s->particles) {
+    // Constant turn rate and velocity over dt, then the noise of its rates and the roughening.
+    if (std::abs(p.yaw_rate) > 1e-6) {
+      const double h1 = p.heading + p.yaw_rate * dt;
+      p.x += p.speed / p.yaw_rate * (std::sin(h1) - std::sin(p.heading));
+      p.y += p.speed / p.yaw_rate * (std::cos(p.heading) - std::cos(h1));
+      p.heading = h1;
+    } else {
+      p.x += p.speed * std::cos(p.heading) * dt;
+      p.y += p.speed * std::sin(p.heading) * dt;
+    }
+    p.speed = std::abs(p.speed + params_.accel_sigma * adt * Normal(rng));  // vehicles drive forward
+    p.yaw_rate = std::clamp(p.yaw_rate + params_.yaw_accel_sigma * adt * Normal(rng), -params_.max_yaw_rate,
+                            params_.max_yaw_rate);
+    p.x += params_.position_jitter * Normal(rng);
+    p.y += params_.position_jitter * Normal(rng);
+    p.heading = WrapPi(p.heading + params_.heading_jitter * Normal(rng));
+  }
+  s->particle_time = to_time;
+}
+
+void Tracker::Summarise(State* s, const std::vector<double>* weights) const {
+  const std::vector<Particle>& ps = s->particles;
+  const std::size_t n = ps.size();
+  auto w = [&](std::size_t i) { return weights != nullptr ? (*weights)[i] : 1.0 / static_cast<double>(n); };
+  std::size_t best = 0;
+  for (std::size_t i = 1; i < n; ++i) {
+    if (w(i) > w(best)) best = i;
+  }
+  // The two headings of the box: each particle's relative to the best one's, folded into
+  // (-pi/2, pi/2]; the weight on the best one's side says how sure the sign is.
+  double h0 = ps[best].heading, same = 0.0, rel_sum = 0.0, total = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double rel = WrapPi(ps[i].heading - h0);
+    if (std::abs(rel) <= M_PI_2) same += w(i);
+    rel_sum += w(i) * WrapHalfPi(rel);
+    total += w(i);
+  }
+  double share = same / total;
+  if (share < 0.5) {
+    h0 = WrapPi(h0 + M_PI);
+    share = 1.0 - share;
+  }
+  double x = 0, y = 0, vx = 0, vy = 0, speed = 0, yaw_rate = 0, mode = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    x += w(i) * ps[i].x;
+    y += w(i) * ps[i].y;
+    if (std::abs(WrapPi(ps[i].heading - h0)) <= M_PI_2) {
+      vx += w(i) * ps[i].speed * std::cos(ps[i].heading);
+      vy += w(i) * ps[i].speed * std::sin(ps[i].heading);
+      speed += w(i) * ps[i].speed;
+      yaw_rate += w(i) * ps[i].yaw_rate;
+      mode += w(i);
+    }
+  }
+  Track& t = s->track;
+  t.pose = {x / total, y / total, WrapPi(h0 + rel_sum / total)};
+  t.vx = vx / mode;
+  t.vy = vy / mode;
+  t.speed = speed / mode;
+  t.yaw_rate = yaw_rate / mode;
+  double var = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    var += w(i) * ((ps[i].x - t.pose.x) * (ps[i].x - t.pose.x) + (ps[i].y - t.pose.y) * (ps[i].y - t.pose.y));
+  }
+  t.position_sigma = std::sqrt(var / total);
+  t.heading_known = share >= params_.sign_share && t.speed >= params_.moving_speed;
+  t.time = s->particle_time;
+}
+
+void Tracker::Update(State* s, const Cluster& cluster, const Pose2& sensor, Rng& rng) const {
+  const PreparedPoints prep = PreparePoints(cluster, LikelihoodFieldPointRule(estimator_params_));
+  if (prep.points.size() == 0) {
+    Summarise(s, nullptr);
+    return;
+  }
+  const LikelihoodFieldEstimator& model = models_.ForSize(s->track.length, s->track.width);
+  const int real = model.num_levels() - 1;
+  const bool exact = !estimator_params_.use_precomputed_field;
+  std::vector<double> ll(s->particles.size());
+  for (std::size_t i = 0; i < ll.size(); ++i) {
+    const Particle& p = s->particles[i];
+    ll[i] = model.LogLikelihood(prep.points, cluster.sensor_origin, ToSensor(sensor, p.x, p.y, p.heading), real, exact);
+  }
+  const double top = *std::max_element(ll.begin(), ll.end());
+  const double scale = params_.effective_points / (model.alpha() * static_cast<double>(prep.points.size()));
+  std::vector<double> w(ll.size());
+  double sum = 0.0;
+  for (std::size_t i = 0; i < w.size(); ++i) sum += (w[i] = std::exp(scale * (ll[i] - top)));
+  for (double& v : w) v /= sum;
+  Summarise(s, &w);
+  Refine(s, prep, cluster, sensor, rng);
+  // Systematic resampling: one draw, the particles in proportion to their weights.
+  std::vector<Particle> next;
+  next.reserve(s->particles.size());
+  const double step = 1.0 / static_cast<double>(w.size());
+  double u = UniformUnit(rng) * step, cumulative = w[0];
+  std::size_t i = 0;
+  for (std::size_t k = 0; k < w.size(); ++k, u += step) {
+    while (u > cumulative && i + 1 < w.size()) cumulative += w[++i];
+    next.push_back(s->particles[i]);
+  }
+  s->particles = std::move(next);
+}
+
+void Tracker::Refine(State* s, const PreparedPoints& prep, const Cluster& cluster, const Pose2& sensor,
+                     Rng& rng) const {
+  if (params_.refine_particles == 0) return;
+  const LikelihoodFieldEstimator& model = models_.ForSize(s->track.length, s->track.width);
+  const int real = model.num_levels() - 1;
+  const bool exact = !estimator_params_.use_precomputed_field;
+  const PoseScorer score = [&](const Pose2& pose, int) {
+    return model.LogLikelihood(prep.points, cluster.sensor_origin, pose, real, exact);
+  };
+  Track& t = s->track;
+  const Pose2 start = ToSensor(sensor, t.pose.x, t.pose.y, t.pose.yaw);
+  const ScalingSeriesResult r = refine_.Estimate(start, std::max(0.02, t.position_sigma), score, rng);
+  if (!(r.score >= score(start, real))) return;
+  const Pose2 w = ToWorld(sensor, r.best);
+  // The search's yaw is the box's, modulo pi: the track's heading keeps its side.
+  t.pose = {w.x, w.y, WrapPi(t.pose.yaw + WrapHalfPi(w.yaw - t.pose.yaw))};
+}
+
+void Tracker::Resize(State* s, const Cluster& cluster, const ScanContext& scan, const Pose2& sensor,
+                     Rng& rng) const {
+  const PoseEstimate e = birth_->Estimate(cluster, scan, rng);
+  if (!e.ok() || !e.has_size) return;
+  Track& t = s->track;
+  if (std::abs(e.length - t.length) < 1e-3 && std::abs(e.width - t.width) < 1e-3) return;
+  const Pose2 w = ToWorld(sensor, e.pose);
+  if (OrientationError(w.yaw, t.pose.yaw) > 20.0 * M_PI / 180.0) return;
+  const double dx = w.x - t.pose.x, dy = w.y - t.pose.y;
+  for (Particle& p : s->particles) {
+    p.x += dx;
+    p.y += dy;
+  }
+  t.pose.x = w.x;
+  t.pose.y = w.y;
+  t.length = e.length;
+  t.width = e.width;
+}
+
+void Tracker::Birth(const Cluster& cluster, const TrackerFrame& frame, int index, Rng& rng) {
+  const PoseEstimate e = birth_->Estimate(cluster, frame.scan, rng);
+  if (!e.ok()) return;
+  const double t = ClusterTime(cluster, frame);
+  const Pose2 sensor = SensorAt(frame, frame.duration > 0 ? (t - frame.time) / frame.duration : 0.0);
+  const Pose2 w = ToWorld(sensor, e.pose);
+  State s;
+  s.track.id = next_id_++;
+  s.track.length = e.has_size ? e.length : estimator_params_.model.length;
+  s.track.width = e.has_size ? e.width : estimator_params_.model.width;
+  s.track.hits = 1;
+  s.track.last_hit_time = t;
+  s.track.cluster = index;
+  s.particle_time = t;
+  // Algorithm 1's pose; where the box turned by 90 degrees explains the points about as well (a
+  // vehicle seen end-on, the flip check's case), that pose too: motion tells them apart.
+  std::vector<Pose2> hypotheses{w};
+  const PreparedPoints prep = PreparePoints(cluster, LikelihoodFieldPointRule(estimator_params_));
+  if (prep.points.size() > 0) {
+    const LikelihoodFieldEstimator& model = models_.ForSize(s.track.length, s.track.width);
+    const bool exact = !estimator_params_.use_precomputed_field;
+    const PoseScorer score = [&](const Pose2& pose, int level) {
+      return model.LogLikelihood(prep.points, cluster.sensor_origin, pose, level, exact);
+    };
+    const int real = model.num_levels() - 1;
+    const double kept = score(e.pose, real);
+    const Pose2 turned{e.pose.x, e.pose.y, WrapHalfPi(e.pose.yaw + M_PI_2)};
+    const ScalingSeriesResult f = turn_search_.Estimate(turned, 0.5 * s.track.length, score, rng);
+    const double tie = estimator_params_.flip_check.margin * model.alpha() * static_cast<double>(prep.points.size());
+    if (OrientationError(f.best.yaw, e.pose.yaw) > M_PI_4 && f.score >= kept - tie) {
+      hypotheses.push_back(ToWorld(sensor, f.best));
+    }
+  }
+  // Each hypothesis with both of the box's headings, any speed.
+  for (int i = 0; i < params_.particles; ++i) {
+    const Pose2& h = hypotheses[static_cast<std::size_t>(i / 2) % hypotheses.size()];
+    Particle p;
+    p.x = h.x + params_.position_jitter * Normal(rng);
+    p.y = h.y + params_.position_jitter * Normal(rng);
+    p.heading = WrapPi(h.yaw + (i % 2 == 1 ? M_PI : 0.0) + params_.heading_jitter * Normal(rng));
+    p.speed = params_.max_speed * UniformUnit(rng);
+    p.yaw_rate = 0.0;
+    s.particles.push_back(p);
+  }
+  Summarise(&s, nullptr);
+  s.track.pose = {w.x, w.y, s.track.pose.yaw};  // the birth's position, not the particles' mean
+  states_.push_back(std::move(s));
+}
+
+std::vector<Track> Tracker::Step(const TrackerFrame& frame, Rng& rng) {
+  const double mid = frame.time + 0.5 * frame.duration;
+  for (State& s : states_) {
+    Predict(&s, mid, rng);
+    Summarise(&s, nullptr);
+    s.track.cluster = -1;
+  }
+  // The clusters' centroids in the world, then the pairs within the gate, nearest first.
+  const std::size_t nc = frame.clusters.size();
+  std::vector<Eigen::Vector2d> centroid(nc);
+  std::vector<Pose2> sensor(nc);
+  std::vector<double> when(nc);
+  for (std::size_t j = 0; j < nc; ++j) {
+    when[j] = ClusterTime(frame.clusters[j], frame);
+    sensor[j] = SensorAt(frame, frame.duration > 0 ? (when[j] - frame.time) / frame.duration : 0.0);
+    centroid[j] = WorldCentroid(frame.clusters[j], sensor[j]);
+  }
+  std::vector<std::tuple<double, std::size_t, std::size_t>> pairs;
+  for (std::size_t i = 0; i < states_.size(); ++i) {
+    const Track& t = states_[i].track;
+    for (std::size_t j = 0; j < nc; ++j) {
+      const double d = std::hypot(centroid[j].x() - t.pose.x, centroid[j].y() - t.pose.y);
+      if (d <= 0.5 * t.length + params_.gate) pairs.emplace_back(d, i, j);
+    }
+  }
+  std::sort(pairs.begin(), pairs.end());
+  std::vector<int> track_of(nc, -1), cluster_of(states_.size(), -1);
+  for (const auto& [d, i, j] : pairs) {
+    if (track_of[j] >= 0 || cluster_of[i] >= 0) continue;
+    track_of[j] = static_cast<int>(i);
+    cluster_of[i] = static_cast<int>(j);
+  }
+  // An unpaired cluster inside a paired track's predicted box (grown by 0.5 m) is part of the
+  // same vehicle, cut in two by an occluder: its points join that track's cluster.
+  std::vector<Cluster> merged(states_.size());
+  for (std::size_t i = 0; i < states_.size(); ++i) {
+    if (cluster_of[i] >= 0) merged[i] = frame.clusters[static_cast<std::size_t>(cluster_of[i])];
+  }
+  std::vector<bool> absorbed(nc, false);
+  for (std::size_t j = 0; j < nc; ++j) {
+    if (track_of[j] >= 0) continue;
+    for (std::size_t i = 0; i < states_.size(); ++i) {
+      if (cluster_of[i] < 0) continue;
+      const Track& t = states_[i].track;
+      const double c = std::cos(t.pose.yaw), s = std::sin(t.pose.yaw);
+      const double dx = centroid[j].x() - t.pose.x, dy = centroid[j].y() - t.pose.y;
+      if (std::abs(c * dx + s * dy) <= 0.5 * t.length + 0.5 && std::abs(-s * dx + c * dy) <= 0.5 * t.width + 0.5) {
+        const Cluster& extra = frame.clusters[j];
+        merged[i].points.insert(merged[i].points.end(), extra.points.begin(), extra.points.end());
+        if (merged[i].times.size() + extra.times.size() == merged[i].points.size()) {
+          merged[i].times.insert(merged[i].times.end(), extra.times.begin(), extra.times.end());
+        } else {
+          merged[i].times.clear();
+        }
+        absorbed[j] = true;
+        break;
+      }
+    }
+  }
+  // Updates, misses and ends.
+  std::vector<State> kept;
+  for (std::size_t i = 0; i < states_.size(); ++i) {
+    State& s = states_[i];
+    ++s.track.age;
+    if (cluster_of[i] >= 0) {
+      const std::size_t j = static_cast<std::size_t>(cluster_of[i]);
+      const double t = ClusterTime(merged[i], frame);
+      Predict(&s, t, rng);
+      const Pose2 at = SensorAt(frame, frame.duration > 0 ? (t - frame.time) / frame.duration : 0.0);
+      Update(&s, merged[i], at, rng);
+      ++s.track.hits;
+      const int h = s.track.hits, every = params_.resize_every;
+      if (every > 0 && (h == 3 || h == 6 || (h > 6 && (h - 6) % every == 0))) Resize(&s, merged[i], frame.scan, at, rng);
+      s.track.last_hit_time = t;
+      s.track.cluster = static_cast<int>(j);
+      if (s.track.state != TrackState::kTentative || s.track.hits >= params_.confirm_hits) {
+        s.track.state = TrackState::kConfirmed;
+      }
+      kept.push_back(std::move(s));
+    } else if (s.track.state != TrackState::kTentative && mid - s.track.last_hit_time <= params_.max_coast) {
+      s.track.state = TrackState::kCoasting;
+      kept.push_back(std::move(s));
+    }
+  }
+  states_ = std::move(kept);
+  for (std::size_t j = 0; j < nc; ++j) {
+    if (track_of[j] < 0 && !absorbed[j]) Birth(frame.clusters[j], frame, static_cast<int>(j), rng);
+  }
+  std::vector<Track> out;
+  for (const State& s : states_) out.push_back(s.track);
+  return out;
+}
+
+}  // namespace velopose::estimator

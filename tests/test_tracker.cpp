@@ -1,0 +1,140 @@
+// The tracker (tracker.h) on synthetic sequences: a box driving past a static sensor, its points
+// cast analytically each frame (support/synthetic_cluster.h), against per-frame lfm-sized.
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "support/synthetic_cluster.h"
+#include "velopose/estimator/tracker.h"
+
+namespace velopose::estimator {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+constexpr double kDt = 0.1;
+
+struct Drive {
+  double x0, y0, heading, speed, yaw_rate;
+  synthetic::BoxTarget At(double t) const {
+    synthetic::BoxTarget b;
+    double h = heading, x = x0, y = y0;
+    if (std::abs(yaw_rate) > 1e-9) {
+      x += speed / yaw_rate * (std::sin(heading + yaw_rate * t) - std::sin(heading));
+      y += speed / yaw_rate * (std::cos(heading) - std::cos(heading + yaw_rate * t));
+      h += yaw_rate * t;
+    } else {
+      x += speed * std::cos(heading) * t;
+      y += speed * std::sin(heading) * t;
+    }
+    b.pose = {x, y, h};
+    return b;
+  }
+};
+
+struct FollowRun {
+  std::vector<std::vector<Track>> frames;  // the tracks after each frame
+  double track_position = 0, per_frame_position = 0;  // means over frames 10 on
+  double heading_error_deg = 0;                       // mean, modulo 2 pi, frames 10 on
+  double speed_error = 0;                             // mean, frames 10 on
+  int ids = 0;                                        // distinct track ids that held the car
+};
+
+// `frames` frames of one car; the points of frame k are those of the car at the spin's middle.
+FollowRun Follow(const Drive& d, int frames, std::uint64_t seed) {
+  const TrackerParams params;
+  Tracker tracker(params, EstimatorParams{});
+  std::string error;
+  const std::unique_ptr<PoseEstimator> per_frame = CreateEstimator("lfm-sized", EstimatorParams{}, &error);
+  Rng rng(seed), cloud(seed + 1), per_frame_rng(seed + 2);
+  FollowRun r;
+  std::vector<std::uint64_t> ids;
+  int n = 0;
+  for (int k = 0; k < frames; ++k) {
+    const double t = k * kDt;
+    const synthetic::BoxTarget truth = d.At(t + 0.5 * kDt);
+    TrackerFrame f;
+    f.time = t;
+    f.duration = kDt;
+    f.clusters = {synthetic::SyntheticCluster(truth, synthetic::SyntheticScanParams{}, cloud)};
+    f.clusters[0].ground_z = -synthetic::SyntheticScanParams{}.sensor_height;
+    const std::vector<Track> tracks = tracker.Step(f, rng);
+    r.frames.push_back(tracks);
+    const PoseEstimate e = per_frame->Estimate(f.clusters[0], per_frame_rng);
+    for (const Track& tr : tracks) {
+      if (tr.cluster != 0) continue;
+      if (ids.empty() || ids.back() != tr.id) ids.push_back(tr.id);
+      if (k < 10) continue;
+      ++n;
+      r.track_position += std::hypot(tr.pose.x - truth.pose.x, tr.pose.y - truth.pose.y);
+      r.per_frame_position += std::hypot(e.pose.x - truth.pose.x, e.pose.y - truth.pose.y);
+      r.heading_error_deg += HeadingError(tr.pose.yaw, truth.pose.yaw) / kDeg;
+      r.speed_error += std::abs(tr.speed - d.speed);
+    }
+  }
+  r.ids = static_cast<int>(ids.size());
+  if (n > 0) {
+    r.track_position /= n;
+    r.per_frame_position /= n;
+    r.heading_error_deg /= n;
+    r.speed_error /= n;
+  }
+  return r;
+}
+
+TEST(Tracker, FollowsACarDrivingPastAndLearnsItsHeadingAndSpeed) {
+  // 12 m/s past the sensor, 8 m to its left, west to east; and the other way, farther.
+  for (const Drive& d : {Drive{-20.0, 8.0, 0.0, 12.0, 0.0}, Drive{25.0, -15.0, M_PI, 9.0, 0.0},
+                         Drive{10.0, -25.0, M_PI_2 + 0.3, 7.0, 0.15}}) {
+    const FollowRun r = Follow(d, 35, 11);
+    const Track& last = r.frames.back().at(0);
+    std::printf("drive from (%.0f, %.0f) at %.0f m/s: track position %.3f m (per-frame lfm-sized %.3f m), "
+                "heading %.2f deg, speed error %.2f m/s, %d track id(s); last: %s, sign %s\n",
+                d.x0, d.y0, d.speed, r.track_position, r.per_frame_position, r.heading_error_deg, r.speed_error,
+                r.ids, ToString(last.state), last.heading_known ? "known" : "unknown");
+    EXPECT_EQ(r.ids, 1);
+    EXPECT_EQ(last.state, TrackState::kConfirmed);
+    EXPECT_TRUE(last.heading_known);
+    EXPECT_LT(r.heading_error_deg, 5.0);  // modulo 2 pi: the sign from the motion
+    EXPECT_LT(r.speed_error, 0.5);
+    EXPECT_LT(r.track_position, 0.25);
+  }
+}
+
+TEST(Tracker, AStandingCarKeepsItsSignUnknown) {
+  const FollowRun r = Follow({12.0, 4.0, 0.4, 0.0, 0.0}, 20, 3);
+  const Track& last = r.frames.back().at(0);
+  EXPECT_EQ(last.state, TrackState::kConfirmed);
+  EXPECT_FALSE(last.heading_known);
+  EXPECT_LT(last.speed, 1.0);
+  EXPECT_LT(OrientationError(last.pose.yaw, 0.4), 3 * kDeg);
+}
+
+TEST(Tracker, TheSameSeedGivesTheSameTracks) {
+  const Drive d{-20.0, 8.0, 0.0, 12.0, 0.0};
+  const FollowRun a = Follow(d, 15, 5), b = Follow(d, 15, 5);
+  ASSERT_EQ(a.frames.size(), b.frames.size());
+  for (std::size_t k = 0; k < a.frames.size(); ++k) {
+    ASSERT_EQ(a.frames[k].size(), b.frames[k].size());
+    for (std::size_t i = 0; i < a.frames[k].size(); ++i) {
+      EXPECT_EQ(a.frames[k][i].pose.x, b.frames[k][i].pose.x);
+      EXPECT_EQ(a.frames[k][i].vx, b.frames[k][i].vx);
+    }
+  }
+}
+
+TEST(Tracker, ParamsAreValidatedByName) {
+  TrackerParams p;
+  p.particles = 3;
+  std::string error;
+  EXPECT_FALSE(p.Validate(&error));
+  EXPECT_NE(error.find("TrackerParams::particles"), std::string::npos) << error;
+  p = TrackerParams{};
+  p.birth_method = "no-such-method";
+  EXPECT_THROW(Tracker(p, EstimatorParams{}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace velopose::estimator
