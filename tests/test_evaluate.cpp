@@ -96,7 +96,80 @@ TEST_F(Evaluate, SameBytesOnOneAndTwoThreads) {
   EXPECT_GT(s["methods"]["lfm"]["count"].get<int>(), 50);
   EXPECT_TRUE(s["methods"]["lfm"]["time_median_ms"].is_null());
   EXPECT_FALSE(s["run"].contains("seconds"));
-  EXPECT_NE(Slurp(a / "objects.csv").find(",\n"), std::string::npos);  // time_ms, the last column, empty
+  // time_ms empty: the column named so in the header, in the first row (no reason with a comma there).
+  std::istringstream csv(Slurp(a / "objects.csv"));
+  std::string header, row;
+  ASSERT_TRUE(std::getline(csv, header) && std::getline(csv, row));
+  const auto fields = [](const std::string& line) {
+    std::vector<std::string> f(1);
+    for (const char ch : line) {
+      if (ch == ',') {
+        f.emplace_back();
+      } else {
+        f.back().push_back(ch);
+      }
+    }
+    return f;
+  };
+  const std::vector<std::string> names = fields(header), values = fields(row);
+  const auto at = std::find(names.begin(), names.end(), "time_ms");
+  ASSERT_NE(at, names.end());
+  ASSERT_EQ(values.size(), names.size());
+  EXPECT_EQ(values[static_cast<std::size_t>(at - names.begin())], "");
+}
+
+// track:lfm-sized beside lfm-sized on the crowded crossroads' first 30 scans: every vehicle gets
+// a track, the moving ones a velocity near their own and a heading with its sign; the same bytes
+// on 1 and 2 threads; --resume refuses it (its tracks live in memory).
+TEST_F(Evaluate, TracksCarryHeadingVelocityAndIdentity) {
+  const fs::path a = dir_ / "a", b = dir_ / "b";
+  const std::string args = "evaluate " + Scenario("crowded-crossroads") +
+                           " --frames 30 --min-points 20 --methods lfm-sized,track:lfm-sized --no-timing";
+  ASSERT_EQ(Velopose(args + " --out " + a.string() + " --threads 1").exit_code, 0);
+  ASSERT_EQ(Velopose(args + " --out " + b.string() + " --threads 2").exit_code, 0);
+  EXPECT_TRUE(Slurp(a / "objects.csv") == Slurp(b / "objects.csv"));
+  EXPECT_TRUE(Slurp(a / "summary.json") == Slurp(b / "summary.json"));
+  const nlohmann::json t = Summary(a)["methods"]["track:lfm-sized"];
+  EXPECT_EQ(t["count"], Summary(a)["methods"]["lfm-sized"]["count"]);
+  EXPECT_GT(t["ok"].get<int>(), 0.99 * t["count"].get<double>());
+  EXPECT_EQ(t["velocity"]["estimates"], t["ok"]);
+  EXPECT_EQ(t["tracked_vehicle_frames"], t["ok"]);
+  // Measured: 9 switches in 933 vehicle-frames; near 0 for 80 % of the estimates with a heading
+  // (a sign drawn at random would put half of them near 180).
+  EXPECT_LE(t["id_switches"].get<int>(), 20);
+  EXPECT_GT(t["heading_split"]["estimates"].get<int>(), 200);
+  EXPECT_GT(t["heading_split"]["near_0"].get<double>(), 0.7);
+  EXPECT_TRUE(Summary(a)["methods"]["lfm-sized"]["velocity"]["velocity_error_mean"].is_null());
+  // The moving vehicles' velocity error against their speed (measured: 1.98 m/s at 9.5 m/s mean;
+  // no velocity at all would be off by the whole speed).
+  std::istringstream csv(Slurp(a / "objects.csv"));
+  std::string line;
+  std::getline(csv, line);
+  std::map<std::string, std::size_t> col;
+  {
+    std::size_t k = 0;
+    std::string name;
+    for (std::istringstream h(line); std::getline(h, name, ',');) col[name] = k++;
+  }
+  double speed = 0, error = 0;
+  int moving = 0;
+  while (std::getline(csv, line)) {
+    std::vector<std::string> f;
+    std::string v;
+    for (std::istringstream r(line); std::getline(r, v, ',');) f.push_back(v);
+    if (f.size() <= col["true_vy"] || f[col["method"]] != "track:lfm-sized" || f[col["est_vx"]].empty()) continue;
+    const double tvx = std::stod(f[col["true_vx"]]), tvy = std::stod(f[col["true_vy"]]);
+    if (std::hypot(tvx, tvy) < 2.0) continue;
+    ++moving;
+    speed += std::hypot(tvx, tvy);
+    error += std::hypot(std::stod(f[col["est_vx"]]) - tvx, std::stod(f[col["est_vy"]]) - tvy);
+    EXPECT_NE(f[col["track_id"]], "0");
+  }
+  ASSERT_GT(moving, 100);
+  EXPECT_LT(error / moving, 0.3 * speed / moving);
+  const Result r = Velopose(args + " --out " + a.string() + " --resume");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("track:"), std::string::npos) << r.err;
 }
 
 TEST_F(Evaluate, BaselineGatePassesAgainstItselfAndFailsAgainstABetterOne) {

@@ -67,11 +67,13 @@ ScalingSeriesParams TurnSearchParams(const EstimatorParams& p) {
   return s;
 }
 
-ScalingSeriesParams RefineParams(const EstimatorParams& p, int particles) {
+// The last `iterations` levels of the estimator's annealing, from their inflation on.
+ScalingSeriesParams LocalParams(const EstimatorParams& p, int iterations) {
   ScalingSeriesParams s = p.search;
-  s.iterations = 0;  // one sampling of V0 on the real model, then the compass search
-  s.particles_per_neighbourhood = std::max(1, particles);
-  s.initial_yaw_radius = 2.0 * M_PI / 180.0;
+  const int skipped = std::max(0, s.iterations - iterations);
+  s.initial_inflation *= std::pow(s.zoom, skipped);
+  s.iterations = std::min(s.iterations, iterations);
+  s.initial_yaw_radius = std::min(s.initial_yaw_radius, p.flip_check.yaw_radius);
   return s;
 }
 
@@ -95,8 +97,9 @@ bool TrackerParams::Validate(std::string* error) const {
          CheckField(sign_share > 0.5 && sign_share <= 1.0, "TrackerParams::sign_share", "in (0.5, 1]", sign_share,
                     error) &&
          non_negative(moving_speed, "moving_speed") &&
-         CheckField(refine_particles >= 0 && refine_particles <= 10000, "TrackerParams::refine_particles",
-                    "in [0, 10000]", refine_particles, error) &&
+         CheckField(local_iterations >= 0 && local_iterations <= 100, "TrackerParams::local_iterations",
+                    "in [0, 100]", local_iterations, error) &&
+         non_negative(local_radius, "local_radius") &&
          CheckField(resize_every >= 0, "TrackerParams::resize_every", ">= 0", resize_every, error);
 }
 
@@ -114,7 +117,7 @@ Tracker::Tracker(const TrackerParams& params, const EstimatorParams& estimator)
       estimator_params_(estimator),
       models_(estimator),
       turn_search_(TurnSearchParams(estimator)),
-      refine_(RefineParams(estimator, params.refine_particles)) {
+      local_(LocalParams(estimator, params.local_iterations)) {
   std::string error;
   if (!params_.Validate(&error)) throw std::invalid_argument(error);
   birth_ = CreateEstimator(params_.birth_method, estimator_params_, &error);
@@ -195,7 +198,7 @@ void Tracker::Summarise(State* s, const std::vector<double>* weights) const {
   t.time = s->particle_time;
 }
 
-void Tracker::Update(State* s, const Cluster& cluster, const Pose2& sensor, Rng& rng) const {
+void Tracker::Update(State* s, const Cluster& cluster, const ScanContext& scan, const Pose2& sensor, Rng& rng) const {
   const PreparedPoints prep = PreparePoints(cluster, LikelihoodFieldPointRule(estimator_params_));
   if (prep.points.size() == 0) {
     Summarise(s, nullptr);
@@ -216,7 +219,7 @@ void Tracker::Update(State* s, const Cluster& cluster, const Pose2& sensor, Rng&
   for (std::size_t i = 0; i < w.size(); ++i) sum += (w[i] = std::exp(scale * (ll[i] - top)));
   for (double& v : w) v /= sum;
   Summarise(s, &w);
-  Refine(s, prep, cluster, sensor, rng);
+  Refine(s, prep, cluster, scan, sensor, rng);
   // Systematic resampling: one draw, the particles in proportion to their weights.
   std::vector<Particle> next;
   next.reserve(s->particles.size());
@@ -230,20 +233,37 @@ void Tracker::Update(State* s, const Cluster& cluster, const Pose2& sensor, Rng&
   s->particles = std::move(next);
 }
 
-void Tracker::Refine(State* s, const PreparedPoints& prep, const Cluster& cluster, const Pose2& sensor,
-                     Rng& rng) const {
-  if (params_.refine_particles == 0) return;
+void Tracker::Refine(State* s, const PreparedPoints& prep, const Cluster& cluster, const ScanContext& scan,
+                     const Pose2& sensor, Rng& rng) const {
+  if (params_.local_iterations == 0) return;
   const LikelihoodFieldEstimator& model = models_.ForSize(s->track.length, s->track.width);
   const int real = model.num_levels() - 1;
+  const int first = real - local_.params().iterations;  // the model's level of the search's level 0
   const bool exact = !estimator_params_.use_precomputed_field;
-  const PoseScorer score = [&](const Pose2& pose, int) {
-    return model.LogLikelihood(prep.points, cluster.sensor_origin, pose, real, exact);
+  const PoseScorer score = [&](const Pose2& pose, int level) {
+    return model.LogLikelihood(prep.points, cluster.sensor_origin, pose, first + level, exact);
   };
   Track& t = s->track;
   const Pose2 start = ToSensor(sensor, t.pose.x, t.pose.y, t.pose.yaw);
-  const ScalingSeriesResult r = refine_.Estimate(start, std::max(0.02, t.position_sigma), score, rng);
-  if (!(r.score >= score(start, real))) return;
-  const Pose2 w = ToWorld(sensor, r.best);
+  const double radius = std::min(std::max(params_.local_radius, 2.0 * t.position_sigma), 0.5 * t.length);
+  ScalingSeriesResult r = local_.Estimate(start, radius, score, rng);
+  if (!(r.score >= score(start, local_.params().iterations))) {
+    r.best = start;
+    r.score = score(start, local_.params().iterations);
+  }
+  // The see-through check (params.h, SeeThroughParams) where the scan has a range image: the
+  // field cannot place a vehicle seen in part along its side, nor can the motion for long.
+  const Pose2 searched = r.best;
+  const PoseEstimate checked = model.Finish(cluster, scan, prep, r, 0, 0u);
+  const Pose2 w = ToWorld(sensor, checked.pose);
+  const Pose2 ws = ToWorld(sensor, searched);
+  // A shift the check makes moves the particles with it.
+  if (checked.pose.x != searched.x || checked.pose.y != searched.y) {
+    for (Particle& p : s->particles) {
+      p.x += w.x - ws.x;
+      p.y += w.y - ws.y;
+    }
+  }
   // The search's yaw is the box's, modulo pi: the track's heading keeps its side.
   t.pose = {w.x, w.y, WrapPi(t.pose.yaw + WrapHalfPi(w.yaw - t.pose.yaw))};
 }
@@ -281,11 +301,13 @@ void Tracker::Birth(const Cluster& cluster, const TrackerFrame& frame, int index
   s.track.last_hit_time = t;
   s.track.cluster = index;
   s.particle_time = t;
-  // Algorithm 1's pose; where the box turned by 90 degrees explains the points about as well (a
-  // vehicle seen end-on, the flip check's case), that pose too: motion tells them apart.
+  // Algorithm 1's pose; without a virtual scan (whose free space the birth method's flip check
+  // asks), where the box turned by 90 degrees explains the points about as well (a vehicle seen
+  // end-on), that pose too: motion tells them apart.
   std::vector<Pose2> hypotheses{w};
   const PreparedPoints prep = PreparePoints(cluster, LikelihoodFieldPointRule(estimator_params_));
-  if (prep.points.size() > 0) {
+  const bool free_space = frame.scan.virtual_scan && frame.scan.virtual_scan->num_bins() > 0;
+  if (prep.points.size() > 0 && !free_space) {
     const LikelihoodFieldEstimator& model = models_.ForSize(s.track.length, s.track.width);
     const bool exact = !estimator_params_.use_precomputed_field;
     const PoseScorer score = [&](const Pose2& pose, int level) {
@@ -385,7 +407,7 @@ std::vector<Track> Tracker::Step(const TrackerFrame& frame, Rng& rng) {
       const double t = ClusterTime(merged[i], frame);
       Predict(&s, t, rng);
       const Pose2 at = SensorAt(frame, frame.duration > 0 ? (t - frame.time) / frame.duration : 0.0);
-      Update(&s, merged[i], at, rng);
+      Update(&s, merged[i], frame.scan, at, rng);
       ++s.track.hits;
       const int h = s.track.hits, every = params_.resize_every;
       if (every > 0 && (h == 3 || h == 6 || (h > 6 && (h - 6) % every == 0))) Resize(&s, merged[i], frame.scan, at, rng);

@@ -280,6 +280,12 @@ int RunEvaluate(const EvaluateOptions& o) {
     int resume_from = 0;
     bool replace = false;
     if (o.resume) {
+      for (const std::string& m : ep.methods) {
+        if (m.rfind("track:", 0) == 0) {
+          throw io::InputError("--resume: " + m + "'s tracks live in memory from the first frame on, so a run with a "
+                               "track: method cannot be finished from its records: run it whole");
+        }
+      }
       resume_from = PrepareResume(out, manifest, plan.frames);
     } else {
       replace = CheckOutputFolder(folder, o.overwrite, "pass --overwrite to replace it, --resume to finish it");

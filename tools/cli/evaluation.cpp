@@ -20,14 +20,17 @@ void AddEvaluationOptions(CLI::App* cmd, EvaluationOptions* o) {
   std::string known;
   for (const std::string& n : estimator::EstimatorNames()) known += (known.empty() ? "" : ", ") + n;
   cmd->add_option("--methods", o->methods,
-                  "Methods to run, comma-separated: " + known + ", or exec:PROGRAM (your own, docs/exec-protocol.md)")
+                  "Methods to run, comma-separated: " + known +
+                      ", exec:PROGRAM (your own, docs/exec-protocol.md), or track:METHOD (the tracker, its tracks "
+                      "born by METHOD; not with --resume)")
       ->delimiter(',')
       ->check(CLI::Validator(
           [known](std::string& m) {
             const auto names = estimator::EstimatorNames();
             if (m.rfind("exec:", 0) == 0 && m.size() > 5) return std::string();
-            if (std::find(names.begin(), names.end(), m) != names.end()) return std::string();
-            return "unknown method '" + m + "' (known: " + known + ", exec:PROGRAM)";
+            const std::string base = m.rfind("track:", 0) == 0 ? m.substr(6) : m;
+            if (std::find(names.begin(), names.end(), base) != names.end()) return std::string();
+            return "unknown method '" + m + "' (known: " + known + ", exec:PROGRAM, track:METHOD)";
           },
           "METHOD"))
       ->capture_default_str();

@@ -1,6 +1,8 @@
 #include "velopose/eval/evaluator.h"
 
+#include <chrono>
 #include <cmath>
+#include <functional>
 #include <set>
 #include <stdexcept>
 
@@ -33,13 +35,30 @@ bool EvaluatorParams::Validate(std::string* error) const {
     if (error != nullptr) *error = "EvaluatorParams::min_points must be >= 1 (got " + std::to_string(min_points) + ")";
     return false;
   }
-  return estimator.Validate(error) && virtual_scan.Validate(error) && range_image.Validate(error);
+  return estimator.Validate(error) && virtual_scan.Validate(error) && range_image.Validate(error) &&
+         tracker.Validate(error);
 }
 
 Evaluator::Evaluator(const EvaluatorParams& params) : params_(params) {
   std::string error;
   if (!params_.Validate(&error)) throw std::invalid_argument(error);
   for (const std::string& m : params_.methods) {
+    if (m.rfind("track:", 0) == 0) {
+      estimator::TrackerParams tp = params_.tracker;
+      tp.birth_method = m.substr(6);
+      if (tp.birth_method.rfind("exec:", 0) == 0 || tp.birth_method.rfind("track:", 0) == 0) {
+        throw std::invalid_argument("--methods: " + m + ": a track is born by a built-in or registered method");
+      }
+      try {
+        trackers_.push_back(std::make_unique<estimator::Tracker>(tp, params_.estimator));
+      } catch (const std::invalid_argument& e) {
+        throw std::invalid_argument("--methods: " + m + ": " + e.what());
+      }
+      exec_.push_back(nullptr);
+      estimators_.push_back(estimator::CreateEstimator(tp.birth_method, params_.estimator, &error));
+      continue;
+    }
+    trackers_.push_back(nullptr);
     if (m.rfind("exec:", 0) == 0) {
       ExecParams ep;
       ep.program = m.substr(5);
@@ -69,6 +88,7 @@ void Evaluator::AddScan(const sim::Scan& scan, const SegmentationParams& segment
     LabelledCluster c;
     c.truth = t;
     c.points = it->second.points;
+    c.times = it->second.times;
     c.num_segments = it->second.num_segments;
     clusters.push_back(std::move(c));
   }
@@ -82,7 +102,13 @@ void Evaluator::AddScan(const sim::Scan& scan, const SegmentationParams& segment
     }
     range_image = RangeImageOf(xyz, rings);
   }
-  AddClusters(clusters, seg.obstacles, scan.truth.sensor_pose_world.z, seed, frame, std::move(range_image));
+  FrameTiming timing;
+  timing.time_start = scan.truth.time_start;
+  timing.duration = scan.truth.time_end - scan.truth.time_start;
+  const sim::SensorPose &s0 = scan.truth.sensor_pose_world, &s1 = scan.truth.sensor_pose_end_world;
+  timing.sensor_start = {s0.x, s0.y, s0.yaw};
+  timing.sensor_end = {s1.x, s1.y, s1.yaw};
+  AddClusters(clusters, seg.obstacles, scan.truth.sensor_pose_world.z, seed, frame, std::move(range_image), &timing);
 }
 
 std::shared_ptr<const estimator::RangeImage> Evaluator::RangeImageOf(const std::vector<Eigen::Vector3f>& xyz,
@@ -94,33 +120,47 @@ std::shared_ptr<const estimator::RangeImage> Evaluator::RangeImageOf(const std::
 
 void Evaluator::AddClusters(const std::vector<LabelledCluster>& clusters,
                             const std::vector<Eigen::Vector3f>& obstacles, double sensor_height, std::uint64_t seed,
-                            int frame, std::shared_ptr<const estimator::RangeImage> range_image) {
+                            int frame, std::shared_ptr<const estimator::RangeImage> range_image,
+                            const FrameTiming* timing_in) {
   estimator::VirtualScanParams vp = params_.virtual_scan;
   vp.z_min -= sensor_height;  // height above the ground -> sensor frame
   estimator::ScanContext scan;
   scan.virtual_scan = std::make_shared<const estimator::VirtualScan>(estimator::BuildVirtualScan(obstacles, {0, 0}, vp));
   scan.range_image = std::move(range_image);
+  FrameTiming timing;
+  if (timing_in != nullptr) {
+    timing = *timing_in;
+  } else {
+    timing.time_start = 0.1 * frame;
+  }
   std::vector<const LabelledCluster*> todo;
   for (const LabelledCluster& c : clusters) {
     if (static_cast<int>(c.points.size()) >= params_.min_points) todo.push_back(&c);
   }
-  const std::size_t nm = estimators_.size();
-  std::vector<EstimateRecord> out(todo.size() * nm);
-  tbb::parallel_for(std::size_t{0}, out.size(), [&](std::size_t job) {
-    const LabelledCluster& c = *todo[job / nm];
-    const std::size_t m = job % nm;
+  const auto cluster_of = [&](const LabelledCluster& c) {
     estimator::Cluster cluster;
     cluster.points = c.points;
+    cluster.times = c.times;
     cluster.ground_z = std::isfinite(c.ground_z) ? c.ground_z : -sensor_height;
-    cluster.length = c.truth.length;  // an oracle recognition, for lfm-given-size
-    cluster.width = c.truth.width;
-    estimator::Rng rng(EstimateSeed(seed, frame, c.truth.id, m));
+    return cluster;
+  };
+  // The sensor's yaw at a vehicle's reference time: its velocity in the sensor's axes.
+  const auto sensor_at = [&](double since_start) {
+    const double s = timing.duration > 0 ? since_start / timing.duration : 0.0;
+    const estimator::Pose2 &a = timing.sensor_start, &b = timing.sensor_end;
+    return estimator::Pose2{a.x + s * (b.x - a.x), a.y + s * (b.y - a.y),
+                            estimator::WrapPi(a.yaw + s * estimator::WrapPi(b.yaw - a.yaw))};
+  };
+  const std::size_t nm = estimators_.size();
+  std::vector<EstimateRecord> out(todo.size() * nm);
+  for (std::size_t job = 0; job < out.size(); ++job) {
+    const LabelledCluster& c = *todo[job / nm];
     EstimateRecord& r = out[job];
     r.frame = frame;
     r.object_id = c.truth.id;
     r.sumo_id = c.truth.sumo_id;
     r.type = c.truth.type;
-    r.method = params_.methods[m];
+    r.method = params_.methods[job % nm];
     r.range = c.truth.range;
     r.xy_occluded = c.truth.xy_occluded;
     r.num_points = c.points.size();
@@ -128,12 +168,82 @@ void Evaluator::AddClusters(const std::vector<LabelledCluster>& clusters,
     r.truth = {c.truth.pose.x, c.truth.pose.y, c.truth.pose.yaw};
     r.true_length = c.truth.length;
     r.true_width = c.truth.width;
+    const double yaw = sensor_at(c.truth.reference_time).yaw, cy = std::cos(yaw), sy = std::sin(yaw);
+    r.true_vx = cy * c.truth.vx_world + sy * c.truth.vy_world;
+    r.true_vy = -sy * c.truth.vx_world + cy * c.truth.vy_world;
+    r.true_yaw_rate = c.truth.yaw_rate;
+  }
+  tbb::parallel_for(std::size_t{0}, out.size(), [&](std::size_t job) {
+    const LabelledCluster& c = *todo[job / nm];
+    const std::size_t m = job % nm;
+    if (trackers_[m]) return;  // below, frame by frame
+    estimator::Cluster cluster = cluster_of(c);
+    cluster.length = c.truth.length;  // an oracle recognition, for lfm-given-size
+    cluster.width = c.truth.width;
+    estimator::Rng rng(EstimateSeed(seed, frame, c.truth.id, m));
+    EstimateRecord& r = out[job];
     r.estimate = exec_[m] != nullptr ? exec_[m]->Estimate(cluster, scan, ClusterTag{frame, c.truth.id}, rng)
                                      : estimators_[m]->Estimate(cluster, scan, rng);
     if (!params_.measure_time) r.estimate.seconds = std::nan("");
     ScoreRecord(&r);
   });
+  for (std::size_t m = 0; m < nm; ++m) {
+    if (trackers_[m]) Track(m, todo, cluster_of, sensor_at, timing, scan, seed, frame, &out);
+  }
   for (EstimateRecord& r : out) records_.push_back(std::move(r));
+}
+
+void Evaluator::Track(std::size_t m, const std::vector<const LabelledCluster*>& todo,
+                      const std::function<estimator::Cluster(const LabelledCluster&)>& cluster_of,
+                      const std::function<estimator::Pose2(double)>& sensor_at, const FrameTiming& timing,
+                      const estimator::ScanContext& scan, std::uint64_t seed, int frame,
+                      std::vector<EstimateRecord>* out) {
+  const std::size_t nm = estimators_.size();
+  estimator::TrackerFrame f;
+  f.time = timing.time_start;
+  f.duration = timing.duration;
+  f.sensor_start = timing.sensor_start;
+  f.sensor_end = timing.sensor_end;
+  f.scan = scan;
+  for (const LabelledCluster* c : todo) f.clusters.push_back(cluster_of(*c));
+  estimator::Rng rng(EstimateSeed(seed, frame, 0xFFFFFFFEu, m));
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::vector<estimator::Track> tracks = trackers_[m]->Step(f, rng);
+  // The frame's time shared among its estimates.
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() /
+                         static_cast<double>(std::max<std::size_t>(1, todo.size()));
+  std::vector<const estimator::Track*> of_cluster(todo.size(), nullptr);
+  for (const estimator::Track& t : tracks) {
+    if (t.cluster >= 0 && static_cast<std::size_t>(t.cluster) < todo.size()) of_cluster[t.cluster] = &t;
+  }
+  for (std::size_t j = 0; j < todo.size(); ++j) {
+    EstimateRecord& r = (*out)[j * nm + m];
+    estimator::PoseEstimate& e = r.estimate;
+    e.num_points = todo[j]->points.size();
+    e.seconds = params_.measure_time ? seconds : std::nan("");
+    const estimator::Track* t = of_cluster[j];
+    if (t == nullptr) {
+      e.status = estimator::Status::kError;
+      e.reason = "no track: the birth method placed no box";
+    } else {
+      // The track's pose and velocity in the sensor frame of the instant it is for.
+      const estimator::Pose2 s = sensor_at(t->time - timing.time_start);
+      const double c = std::cos(s.yaw), sn = std::sin(s.yaw), dx = t->pose.x - s.x, dy = t->pose.y - s.y;
+      const double yaw = t->pose.yaw - s.yaw;
+      e.status = estimator::Status::kOk;
+      e.pose = {c * dx + sn * dy, -sn * dx + c * dy, t->heading_known ? estimator::WrapPi(yaw) : estimator::WrapHalfPi(yaw)};
+      e.has_heading = t->heading_known;
+      e.has_size = true;
+      e.length = t->length;
+      e.width = t->width;
+      e.has_velocity = true;
+      e.vx = c * t->vx + sn * t->vy;
+      e.vy = -sn * t->vx + c * t->vy;
+      e.yaw_rate = t->yaw_rate;
+      r.track_id = t->id;
+    }
+    ScoreRecord(&r);
+  }
 }
 
 void Evaluator::AddRecords(std::vector<EstimateRecord> records) {

@@ -38,6 +38,13 @@ void ScoreRecord(EstimateRecord* r) {
   r->orientation_error = estimator::OrientationError(r->estimate.pose.yaw, r->truth.yaw);
   r->heading_error = r->estimate.has_heading ? estimator::HeadingError(r->estimate.pose.yaw, r->truth.yaw)
                                              : std::numeric_limits<double>::quiet_NaN();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  r->velocity_error = r->estimate.has_velocity
+                          ? std::hypot(r->estimate.vx - r->true_vx, r->estimate.vy - r->true_vy)
+                          : nan;
+  r->speed_error = r->estimate.has_velocity ? std::abs(std::hypot(r->estimate.vx, r->estimate.vy) -
+                                                       std::hypot(r->true_vx, r->true_vy))
+                                            : nan;
 }
 
 std::string RangeBucket(double range) {
@@ -54,6 +61,7 @@ MetricSet Compute(const std::vector<const EstimateRecord*>& records) {
   std::size_t under5 = 0, within = 0;
   std::size_t near0 = 0, near90 = 0;                          // modulo pi
   std::size_t h_near0 = 0, h_near90 = 0, h_near180 = 0;       // modulo 2 pi
+  double velocity_sum = 0, speed_sum = 0;
   constexpr double kNear = kNearDeg * M_PI / 180.0;
   for (const EstimateRecord* r : records) {
     ++m.count;
@@ -78,6 +86,11 @@ MetricSet Compute(const std::vector<const EstimateRecord*>& records) {
       sum_length += dl;
       sum_width += dw;
     }
+    if (r->estimate.has_velocity && std::isfinite(r->velocity_error)) {
+      ++m.with_velocity;
+      velocity_sum += r->velocity_error;
+      speed_sum += r->speed_error;
+    }
     if (r->estimate.has_heading && std::isfinite(r->heading_error)) {
       ++m.with_heading;
       h_near0 += r->heading_error < kNear;
@@ -98,6 +111,8 @@ MetricSet Compute(const std::vector<const EstimateRecord*>& records) {
     m.heading_near_0 = m.heading_near_90 = m.heading_near_180 = m.heading_other =
         std::numeric_limits<double>::quiet_NaN();
   }
+  m.velocity_error_mean = m.with_velocity > 0 ? velocity_sum / static_cast<double>(m.with_velocity) : kNone;
+  m.speed_error_mean = m.with_velocity > 0 ? speed_sum / static_cast<double>(m.with_velocity) : kNone;
   if (m.with_size > 0) {
     const double n = static_cast<double>(m.with_size);
     m.length_error_mean = abs_length / n;
@@ -137,6 +152,16 @@ std::map<std::string, MethodSummary> Summarize(const std::vector<EstimateRecord>
     for (const auto& [k, v] : range[method]) s.by_range[k] = Compute(v);
     for (const auto& [k, v] : occlusion[method]) s.by_occlusion[k] = Compute(v);
     for (const auto& [k, v] : type[method]) s.by_type[k] = Compute(v);
+    // Identity switches: per vehicle, in frame order, a track id other than the last one seen.
+    std::map<std::uint32_t, std::vector<std::pair<int, std::uint64_t>>> by_vehicle;
+    for (const EstimateRecord* r : rs) {
+      if (r->track_id != 0 && r->estimate.ok()) by_vehicle[r->object_id].emplace_back(r->frame, r->track_id);
+    }
+    for (auto& [id, seen] : by_vehicle) {
+      std::sort(seen.begin(), seen.end());
+      s.tracked_vehicle_frames += seen.size();
+      for (std::size_t k = 1; k < seen.size(); ++k) s.id_switches += seen[k].second != seen[k - 1].second;
+    }
   }
   return out;
 }

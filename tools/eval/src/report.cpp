@@ -90,12 +90,18 @@ nlohmann::json ToJson(const MetricSet& m) {
             {"length_bias", Number(m.length_bias)},
             {"width_error_mean", Number(m.width_error_mean)},
             {"width_bias", Number(m.width_bias)}}},
+          {"velocity",
+           {{"estimates", m.with_velocity},
+            {"velocity_error_mean", Number(m.velocity_error_mean)},
+            {"speed_error_mean", Number(m.speed_error_mean)}}},
           {"time_median_ms", Number(m.time_median_ms)},
           {"time_p95_ms", Number(m.time_p95_ms)}};
 }
 
 nlohmann::json ToJson(const MethodSummary& s) {
   nlohmann::json j = ToJson(s.overall);
+  j["id_switches"] = s.id_switches;
+  j["tracked_vehicle_frames"] = s.tracked_vehicle_frames;
   for (const auto& [name, buckets] : {std::pair{"by_range", &s.by_range}, std::pair{"by_occlusion", &s.by_occlusion},
                                       std::pair{"by_type", &s.by_type}}) {
     nlohmann::json b = nlohmann::json::object();
@@ -124,6 +130,8 @@ nlohmann::json RecordToJson(const EstimateRecord& r) {
           {"num_segments", r.num_segments},
           {"truth", {Number(r.truth.x), Number(r.truth.y), Number(r.truth.yaw)}},
           {"true_size", {Number(r.true_length), Number(r.true_width)}},
+          {"true_velocity", {Number(r.true_vx), Number(r.true_vy), Number(r.true_yaw_rate)}},
+          {"track_id", r.track_id},
           {"status", static_cast<int>(e.status)},
           {"reason", e.reason},
           {"pose", {Number(e.pose.x), Number(e.pose.y), Number(e.pose.yaw)}},
@@ -132,6 +140,8 @@ nlohmann::json RecordToJson(const EstimateRecord& r) {
           {"has_size", e.has_size},
           {"size", {Number(e.length), Number(e.width)}},
           {"has_heading", e.has_heading},
+          {"has_velocity", e.has_velocity},
+          {"velocity", {Number(e.vx), Number(e.vy), Number(e.yaw_rate)}},
           {"checks", estimator::CheckNames(e.checks)},
           {"seconds", Number(e.seconds)}};
 }
@@ -219,6 +229,21 @@ EstimateRecord RecordFromJson(const nlohmann::json& j) {
   e.width = Real(sz[1]);
   // Optional: a record without it gives no heading.
   e.has_heading = j.contains("has_heading") && Key(j, "has_heading", T::boolean).get<bool>();
+  // Optional: records without them have no velocity and no track.
+  if (j.contains("true_velocity")) {
+    const nlohmann::json& tv = Key(j, "true_velocity", T::array, 3);
+    r.true_vx = Real(tv[0]);
+    r.true_vy = Real(tv[1]);
+    r.true_yaw_rate = Real(tv[2]);
+  }
+  r.track_id = j.contains("track_id") ? Key(j, "track_id", T::number_unsigned).get<std::uint64_t>() : 0;
+  e.has_velocity = j.contains("has_velocity") && Key(j, "has_velocity", T::boolean).get<bool>();
+  if (e.has_velocity) {
+    const nlohmann::json& v = Key(j, "velocity", T::array, 3);
+    e.vx = Real(v[0]);
+    e.vy = Real(v[1]);
+    e.yaw_rate = Real(v[2]);
+  }
   e.checks = j.contains("checks") ? ChecksOf(Key(j, "checks", T::array, j["checks"].size())) : 0;
   e.seconds = Real(Key(j, "seconds", T::number_float));
   ScoreRecord(&r);
@@ -229,7 +254,7 @@ void WriteObjectsCsv(const std::string& path, const std::vector<EstimateRecord>&
   std::ostringstream o;
   o << "frame,object_id,sumo_id,type,method,status,reason,num_points,num_segments,range,xy_occluded,"
        "true_x,true_y,true_yaw,true_length,true_width,est_x,est_y,est_yaw,est_length,est_width,"
-       "position_error,orientation_error,score,time_ms\n";
+       "position_error,orientation_error,score,time_ms,track_id,est_vx,est_vy,true_vx,true_vy\n";
   for (const EstimateRecord& r : records) {
     const estimator::PoseEstimate& e = r.estimate;
     const bool ok = e.ok();
@@ -242,7 +267,9 @@ void WriteObjectsCsv(const std::string& path, const std::vector<EstimateRecord>&
       << ',' << CsvNumber(ok ? e.pose.yaw : nan) << ',' << CsvNumber(ok && e.has_size ? e.length : nan) << ','
       << CsvNumber(ok && e.has_size ? e.width : nan) << ',' << CsvNumber(r.position_error) << ','
       << CsvNumber(r.orientation_error) << ',' << CsvNumber(ok ? e.score : nan) << ','
-      << CsvNumber(1e3 * e.seconds) << '\n';
+      << CsvNumber(1e3 * e.seconds) << ',' << r.track_id << ',' << CsvNumber(ok && e.has_velocity ? e.vx : nan)
+      << ',' << CsvNumber(ok && e.has_velocity ? e.vy : nan) << ',' << CsvNumber(r.true_vx) << ','
+      << CsvNumber(r.true_vy) << '\n';
   }
   io::WriteFileAtomically(path, o.str());
 }

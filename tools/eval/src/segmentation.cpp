@@ -184,6 +184,7 @@ SegmentationResult Segment(const sim::Scan& scan, const SegmentationParams& para
         VehicleCluster& v = r.vehicles[p.label];
         v.id = p.label;
         v.points.emplace_back(p.x, p.y, p.z);
+        v.times.push_back(p.time);
       }
       if (p.z > ground_z) r.obstacles.emplace_back(p.x, p.y, p.z);
     }
@@ -223,6 +224,7 @@ SegmentationResult Segment(const sim::Scan& scan, const SegmentationParams& para
       ++v.num_segments;
     }
     v.points.emplace_back(pts[i].x, pts[i].y, pts[i].z);
+    v.times.push_back(pts[i].time);
   }
   return r;
 }

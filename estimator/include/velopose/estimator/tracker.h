@@ -44,10 +44,12 @@ struct TrackerParams {
   // of the best particle's heading and the track's speed has reached `moving_speed` [m/s].
   double sign_share = 0.95;
   double moving_speed = 1.0;
-  // The pose a track reports: the particles' mean, then a compass search of the real model
-  // (ScalingSeriesParams::refine_*) from it, `refine_particles` first drawn around it within the
-  // particles' spread (0 = the particles' mean as it is).
-  int refine_particles = 10;
+  // The pose a track reports: Algorithm 1's search around the particles' mean (the last
+  // `local_iterations` of its annealing levels, V0 of twice the particles' spread, at least
+  // `local_radius` [m] and at most half the length, and pi/8 in yaw), then the see-through check;
+  // the particles move with the correction. 0 iterations = the particles' mean as it is.
+  int local_iterations = 4;
+  double local_radius = 0.3;
   // The size: the birth method's (its class for lfm-sized), asked again at the track's 3rd and
   // 6th hit and then every `resize_every` hits (a vehicle seen nearer shows more of itself);
   // when it answers another size within 20 degrees of the track's axis, the track takes that
@@ -112,11 +114,12 @@ class Tracker {
 
   void Predict(State* s, double to_time, Rng& rng) const;
   // Weights the particles by the cluster, resamples them and sets the track's pose from them.
-  void Update(State* s, const Cluster& cluster, const Pose2& sensor, Rng& rng) const;
+  void Update(State* s, const Cluster& cluster, const ScanContext& scan, const Pose2& sensor, Rng& rng) const;
   void Summarise(State* s, const std::vector<double>* weights) const;
   void Birth(const Cluster& cluster, const TrackerFrame& frame, int index, Rng& rng);
-  // The track's reported pose refined on the cluster's points (TrackerParams::refine_particles).
-  void Refine(State* s, const PreparedPoints& prep, const Cluster& cluster, const Pose2& sensor, Rng& rng) const;
+  // The track's reported pose searched on the cluster's points (TrackerParams::local_iterations).
+  void Refine(State* s, const PreparedPoints& prep, const Cluster& cluster, const ScanContext& scan,
+              const Pose2& sensor, Rng& rng) const;
   void Resize(State* s, const Cluster& cluster, const ScanContext& scan, const Pose2& sensor, Rng& rng) const;
 
   TrackerParams params_;
@@ -124,7 +127,7 @@ class Tracker {
   std::unique_ptr<PoseEstimator> birth_;
   GivenSizeLikelihoodFieldEstimator models_;  // the measurement model per box size
   ScalingSeries turn_search_;                  // a birth's turned hypothesis (as the flip check's search)
-  ScalingSeries refine_;                       // the reported pose's search
+  ScalingSeries local_;                        // the reported pose's search
   std::vector<State> states_;
   std::uint64_t next_id_ = 1;
 };

@@ -101,6 +101,10 @@ struct PoseEstimate {
   // (-pi, pi]; the evaluation then also tells a box turned end for end (near 180 degrees) apart.
   // False for every built-in method: a rectangle's yaw is in (-pi/2, pi/2].
   bool has_heading = false;
+  // The vehicle's velocity over the ground [m/s] in the sensor frame's axes and its yaw rate
+  // [rad/s], for methods that track (has_velocity); 0 otherwise.
+  bool has_velocity = false;
+  double vx = 0.0, vy = 0.0, yaw_rate = 0.0;
   std::uint32_t checks = 0;         // the Check bits of the checks that ran (CheckNames)
   double seconds = 0.0;             // wall time of the estimate (PoseEstimator::Estimate)
   bool ok() const { return status == Status::kOk; }

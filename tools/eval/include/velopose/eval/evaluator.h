@@ -5,12 +5,14 @@
 
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "velopose/estimator/pose_estimator.h"
 #include "velopose/estimator/range_image.h"
+#include "velopose/estimator/tracker.h"
 #include "velopose/estimator/virtual_scan.h"
 #include "velopose/eval/metrics.h"
 #include "velopose/eval/segmentation.h"
@@ -21,7 +23,8 @@ namespace velopose::eval {
 class ExecEstimator;  // exec_estimator.h
 
 struct EvaluatorParams {
-  // Built-in names (estimator::EstimatorNames) or exec:PROGRAM. The default, the methods the
+  // Built-in names (estimator::EstimatorNames), exec:PROGRAM, or track:METHOD (the tracker,
+  // tracker.h, its tracks born by METHOD; frames must come in order). The default, the methods the
   // evaluation compares in the order of its tables (`--methods` shows it), leaves out pca, the
   // exec: protocol's reference.
   std::vector<std::string> methods{"lfm", "lfm-sized", "lfm-given-size", "petrovskaya", "lshape", "minarea", "lshape-corrected"};
@@ -38,13 +41,23 @@ struct EvaluatorParams {
   // The range image of every scan (all its points with their rings), for the LFM's see-through
   // check (params.h, SeeThroughParams).
   estimator::RangeImageParams range_image;
+  estimator::TrackerParams tracker;  // track: methods (birth_method is the name after "track:")
   bool Validate(std::string* error) const;
+};
+
+// When a frame's points fired and where the sensor was (world frame), for the track: methods
+// and the truth's velocity in the sensor's axes. Without it a frame is taken to start at
+// frame x 0.1 s, last 0.1 s, the sensor standing at the world's origin.
+struct FrameTiming {
+  double time_start = 0.0, duration = 0.1;  // [s]
+  estimator::Pose2 sensor_start, sensor_end;
 };
 
 // A vehicle's cluster and truth, for inputs that come segmented (KITTI boxes).
 struct LabelledCluster {
   sim::ObjectTruth truth;  // id, type, pose (sensor frame), size, range, xy_occluded
   std::vector<Eigen::Vector3f> points;
+  std::vector<float> times;  // each point's firing time since the spin's start [s]; may be empty
   int num_segments = 1;
   double ground_z = std::nan("");  // the ground's z under it (sensor frame); NaN: -sensor_height
 };
@@ -65,7 +78,8 @@ class Evaluator {
   // files have no rings) is the scan's.
   void AddClusters(const std::vector<LabelledCluster>& clusters, const std::vector<Eigen::Vector3f>& obstacles,
                    double sensor_height, std::uint64_t seed, int frame,
-                   std::shared_ptr<const estimator::RangeImage> range_image = nullptr);
+                   std::shared_ptr<const estimator::RangeImage> range_image = nullptr,
+                   const FrameTiming* timing = nullptr);
 
   // The range image of a scan's points (sensor frame, ground included) with their rings, for
   // AddClusters; null when no method reads one or there are no rings.
@@ -80,9 +94,16 @@ class Evaluator {
   const std::vector<std::string>& methods() const { return params_.methods; }
 
  private:
+  // The track: method m's step over the frame's clusters `todo`, into its records in `out`.
+  void Track(std::size_t m, const std::vector<const LabelledCluster*>& todo,
+             const std::function<estimator::Cluster(const LabelledCluster&)>& cluster_of,
+             const std::function<estimator::Pose2(double)>& sensor_at, const FrameTiming& timing,
+             const estimator::ScanContext& scan, std::uint64_t seed, int frame, std::vector<EstimateRecord>* out);
+
   EvaluatorParams params_;
   std::vector<std::unique_ptr<estimator::PoseEstimator>> estimators_;
   std::vector<const ExecEstimator*> exec_;  // per method: its exec: estimator, or null
+  std::vector<std::unique_ptr<estimator::Tracker>> trackers_;  // per method: its tracker, or null
   bool needs_range_image_ = false;  // AddScan builds one only when a method may read it
   std::vector<EstimateRecord> records_;
 };

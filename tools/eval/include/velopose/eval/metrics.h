@@ -23,6 +23,10 @@ struct EstimateRecord {
   int num_segments = 1;        // clusters merged into it
   estimator::Pose2 truth;      // sensor frame, at the reference time
   double true_length = 0, true_width = 0;
+  // The truth's velocity over the ground [m/s] in the sensor frame's axes (labels' velocity_world
+  // turned by the sensor's yaw) and yaw rate [rad/s].
+  double true_vx = 0, true_vy = 0, true_yaw_rate = 0;
+  std::uint64_t track_id = 0;  // track: methods: the track that gave the estimate; 0 otherwise
   estimator::PoseEstimate estimate;
   // Filled by ScoreRecord: NaN unless the estimate is ok.
   double position_error = 0;     // [m], distance between box centres
@@ -30,6 +34,9 @@ struct EstimateRecord {
   // [rad], modulo 2 pi, in [0, pi], when the estimate has a heading (PoseEstimate::has_heading);
   // NaN otherwise.
   double heading_error = 0;
+  // [m/s], |estimated - true velocity| and |estimated - true speed|, when the estimate has a
+  // velocity (PoseEstimate::has_velocity); NaN otherwise.
+  double velocity_error = 0, speed_error = 0;
 };
 
 // The orientation errors told apart [deg]: near 0 is under kNearDeg, near 90 (an axis swap: the
@@ -67,6 +74,10 @@ struct MetricSet {
   // (the bias; negative: too small). NaN when no estimate has a size (`lfm`, `petrovskaya`).
   std::size_t with_size = 0;
   double length_error_mean = 0, length_bias = 0, width_error_mean = 0, width_bias = 0;
+  // The velocity, over the ok estimates that have one (track: methods): velocity and speed error
+  // means [m/s], NaN when none has.
+  std::size_t with_velocity = 0;
+  double velocity_error_mean = 0, speed_error_mean = 0;
   // [ms] over the estimates whose time was measured; NaN when none was (evaluate --no-timing).
   double time_median_ms = 0, time_p95_ms = 0;
 };
@@ -75,6 +86,10 @@ MetricSet Compute(const std::vector<const EstimateRecord*>& records);
 
 struct MethodSummary {
   MetricSet overall;
+  // track: methods: the times a vehicle's estimate came from another track than in its previous
+  // estimated frame (CLEAR MOT's identity switches, over the vehicles with 2+ estimates), and the
+  // vehicle-frames with a track; 0 for per-frame methods.
+  std::size_t id_switches = 0, tracked_vehicle_frames = 0;
   std::map<std::string, MetricSet> by_range;      // "0-10", "10-20", "20-40", "40+"
   std::map<std::string, MetricSet> by_occlusion;  // "xy_occluded", "visible"
   std::map<std::string, MetricSet> by_type;       // the vehicle types

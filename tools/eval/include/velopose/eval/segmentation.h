@@ -69,6 +69,7 @@ std::vector<int> EuclideanClusters(const std::vector<sim::ScanPoint>& points, co
 struct VehicleCluster {
   std::uint32_t id = 0;                 // the vehicle's label
   std::vector<Eigen::Vector3f> points;  // sensor frame
+  std::vector<float> times;             // each point's firing time since the spin's start [s]
   int num_segments = 1;                 // clusters merged into it (clusters mode)
 };
 
