@@ -442,8 +442,15 @@ TEST_F(Evaluate, KittiFramesAreEstimated) {
   auto rows = [](const fs::path& csv, const std::string& frame) {
     std::ifstream in(csv);
     std::string line, kept;
+    std::getline(in, line);
+    // time_ms's place in the header: the rows without it (no field before it holds a comma here).
+    std::size_t column = 0;
+    for (std::size_t at = 0; at < line.find("time_ms"); ++at) column += line[at] == ',';
     while (std::getline(in, line)) {
-      if (line.rfind(frame + ",", 0) == 0) kept += line.substr(0, line.rfind(',')) + "\n";  // without time_ms
+      if (line.rfind(frame + ",", 0) != 0) continue;
+      std::size_t begin = 0;
+      for (std::size_t k = 0; k < column; ++k) begin = line.find(',', begin) + 1;
+      kept += line.substr(0, begin) + line.substr(line.find(',', begin) + 1) + "\n";
     }
     return kept;
   };
