@@ -355,12 +355,19 @@ std::vector<Track> Tracker::Step(const TrackerFrame& frame, Rng& rng) {
     sensor[j] = SensorAt(frame, frame.duration > 0 ? (when[j] - frame.time) / frame.duration : 0.0);
     centroid[j] = WorldCentroid(frame.clusters[j], sensor[j]);
   }
+  // The cost of a pair: the centroid's distance from the track's predicted box (0 inside it: a
+  // visible face's points lie anywhere in the box), a tenth of its distance from the box's
+  // centre breaking ties.
   std::vector<std::tuple<double, std::size_t, std::size_t>> pairs;
   for (std::size_t i = 0; i < states_.size(); ++i) {
     const Track& t = states_[i].track;
+    const double c = std::cos(t.pose.yaw), s = std::sin(t.pose.yaw);
     for (std::size_t j = 0; j < nc; ++j) {
-      const double d = std::hypot(centroid[j].x() - t.pose.x, centroid[j].y() - t.pose.y);
-      if (d <= 0.5 * t.length + params_.gate) pairs.emplace_back(d, i, j);
+      const double dx = centroid[j].x() - t.pose.x, dy = centroid[j].y() - t.pose.y;
+      const double out_u = std::max(0.0, std::abs(c * dx + s * dy) - 0.5 * t.length);
+      const double out_v = std::max(0.0, std::abs(-s * dx + c * dy) - 0.5 * t.width);
+      const double outside = std::hypot(out_u, out_v);
+      if (outside <= params_.gate) pairs.emplace_back(outside + 0.1 * std::hypot(dx, dy), i, j);
     }
   }
   std::sort(pairs.begin(), pairs.end());

@@ -35,8 +35,8 @@ struct TrackerParams {
   // A particle's weight is exp(effective_points x its mean point score over the best particle's,
   // in c units): the field's log-likelihood tempered so that the filter keeps a spread.
   double effective_points = 20.0;
-  // A cluster is a track's when its centroid lies within half the track's length plus
-  // `gate` [m] of the track's predicted centre (the nearest pairs first).
+  // A cluster is a track's when its centroid lies within `gate` [m] of the track's predicted box
+  // (the nearest pairs first: the distance from the box, a tenth of that from its centre).
   double gate = 2.0;
   int confirm_hits = 3;         // hits that confirm a tentative track (a miss ends it)
   double max_coast = 1.0;       // [s], a confirmed track without a cluster for longer ends
