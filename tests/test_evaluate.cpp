@@ -134,13 +134,13 @@ TEST_F(Evaluate, TracksCarryHeadingVelocityAndIdentity) {
   EXPECT_GT(t["ok"].get<int>(), 0.99 * t["count"].get<double>());
   EXPECT_EQ(t["velocity"]["estimates"], t["ok"]);
   EXPECT_EQ(t["tracked_vehicle_frames"], t["ok"]);
-  // Measured: 9 switches in 933 vehicle-frames; near 0 for 80 % of the estimates with a heading
-  // (a sign drawn at random would put half of them near 180).
+  // Measured: 9 switches in 933 vehicle-frames; near 0 for 90 % of the 319 estimates with a
+  // heading (a sign drawn at random would put half of them near 180).
   EXPECT_LE(t["id_switches"].get<int>(), 20);
   EXPECT_GT(t["heading_split"]["estimates"].get<int>(), 200);
-  EXPECT_GT(t["heading_split"]["near_0"].get<double>(), 0.7);
+  EXPECT_GT(t["heading_split"]["near_0"].get<double>(), 0.8);
   EXPECT_TRUE(Summary(a)["methods"]["lfm-sized"]["velocity"]["velocity_error_mean"].is_null());
-  // The moving vehicles' velocity error against their speed (measured: 1.98 m/s at 9.5 m/s mean;
+  // The moving vehicles' velocity error against their speed (measured: 1.42 m/s at 9.5 m/s mean;
   // no velocity at all would be off by the whole speed).
   std::istringstream csv(Slurp(a / "objects.csv"));
   std::string line;
@@ -166,7 +166,7 @@ TEST_F(Evaluate, TracksCarryHeadingVelocityAndIdentity) {
     EXPECT_NE(f[col["track_id"]], "0");
   }
   ASSERT_GT(moving, 100);
-  EXPECT_LT(error / moving, 0.3 * speed / moving);
+  EXPECT_LT(error / moving, 0.25 * speed / moving);
   const Result r = Velopose(args + " --out " + a.string() + " --resume");
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find("track:"), std::string::npos) << r.err;
