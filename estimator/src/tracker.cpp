@@ -93,6 +93,7 @@ bool TrackerParams::Validate(std::string* error) const {
          positive(max_speed, "max_speed") && positive(max_yaw_rate, "max_yaw_rate") &&
          positive(effective_points, "effective_points") && non_negative(gate, "gate") &&
          CheckField(confirm_hits >= 1, "TrackerParams::confirm_hits", ">= 1", confirm_hits, error) &&
+         CheckField(min_birth_points >= 1, "TrackerParams::min_birth_points", ">= 1", min_birth_points, error) &&
          non_negative(max_coast, "max_coast") &&
          CheckField(sign_share > 0.5 && sign_share <= 1.0, "TrackerParams::sign_share", "in (0.5, 1]", sign_share,
                     error) &&
@@ -139,7 +140,8 @@ void Tracker::Predict(State* s, double to_time, Rng& rng) const {
       p.x += p.speed * std::cos(p.heading) * dt;
       p.y += p.speed * std::sin(p.heading) * dt;
     }
-    p.speed = std::abs(p.speed + params_.accel_sigma * adt * Normal(rng));  // vehicles drive forward
+    // Vehicles drive forward, no faster than max_speed.
+    p.speed = std::min(std::abs(p.speed + params_.accel_sigma * adt * Normal(rng)), params_.max_speed);
     p.yaw_rate = std::clamp(p.yaw_rate + params_.yaw_accel_sigma * adt * Normal(rng), -params_.max_yaw_rate,
                             params_.max_yaw_rate);
     p.x += params_.position_jitter * Normal(rng);
@@ -367,7 +369,11 @@ std::vector<Track> Tracker::Step(const TrackerFrame& frame, Rng& rng) {
       const double out_u = std::max(0.0, std::abs(c * dx + s * dy) - 0.5 * t.length);
       const double out_v = std::max(0.0, std::abs(-s * dx + c * dy) - 0.5 * t.width);
       const double outside = std::hypot(out_u, out_v);
-      if (outside <= params_.gate) pairs.emplace_back(outside + 0.1 * std::hypot(dx, dy), i, j);
+      // A cluster too small to start a track must lie in the box (its 0.5 m margin) to keep one.
+      const bool small = frame.clusters[j].points.size() < static_cast<std::size_t>(params_.min_birth_points);
+      if (outside <= (small ? std::min(0.5, params_.gate) : params_.gate)) {
+        pairs.emplace_back(outside + 0.1 * std::hypot(dx, dy), i, j);
+      }
     }
   }
   std::sort(pairs.begin(), pairs.end());
@@ -431,7 +437,10 @@ std::vector<Track> Tracker::Step(const TrackerFrame& frame, Rng& rng) {
   }
   states_ = std::move(kept);
   for (std::size_t j = 0; j < nc; ++j) {
-    if (track_of[j] < 0 && !absorbed[j]) Birth(frame.clusters[j], frame, static_cast<int>(j), rng);
+    if (track_of[j] < 0 && !absorbed[j] &&
+        frame.clusters[j].points.size() >= static_cast<std::size_t>(params_.min_birth_points)) {
+      Birth(frame.clusters[j], frame, static_cast<int>(j), rng);
+    }
   }
   std::vector<Track> out;
   for (const State& s : states_) out.push_back(s.track);

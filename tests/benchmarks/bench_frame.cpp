@@ -5,6 +5,8 @@
 //   velopose simulate scenarios/crowded-crossroads --frames 10 --out out/crowded-frames
 //   velopose-bench-estimator --frame=out/crowded-frames/scans/000009.pcd --benchmark_filter=CrowdedFrame
 // (its labels are read from ../labels/000009.json). Without --frame these benchmarks are skipped.
+// track:lfm-sized sees the same scan again in every iteration (the same instant: its tracks are
+// updated, none moves), so after the first its cost is that of updating a frame's tracks.
 #include "bench_frame.h"
 
 #include <cstring>
@@ -89,7 +91,7 @@ void RegisterFrameBenchmarks(int* argc, char** argv) {
       break;
     }
   }
-  for (const char* m : {"lshape", "lfm", "lfm-sized", "lfm-given-size"}) {
+  for (const char* m : {"lshape", "lfm", "lfm-sized", "lfm-given-size", "track:lfm-sized"}) {
     benchmark::RegisterBenchmark((std::string("BM_CrowdedFrame/") + m).c_str(), BM_CrowdedFrame, std::string(m))
         ->ArgName("threads")
         ->Arg(1)

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <functional>
+#include <map>
 #include <set>
 #include <stdexcept>
 
@@ -188,12 +189,13 @@ void Evaluator::AddClusters(const std::vector<LabelledCluster>& clusters,
     ScoreRecord(&r);
   });
   for (std::size_t m = 0; m < nm; ++m) {
-    if (trackers_[m]) Track(m, todo, cluster_of, sensor_at, timing, scan, seed, frame, &out);
+    if (trackers_[m]) Track(m, clusters, todo, cluster_of, sensor_at, timing, scan, seed, frame, &out);
   }
   for (EstimateRecord& r : out) records_.push_back(std::move(r));
 }
 
-void Evaluator::Track(std::size_t m, const std::vector<const LabelledCluster*>& todo,
+void Evaluator::Track(std::size_t m, const std::vector<LabelledCluster>& clusters,
+                      const std::vector<const LabelledCluster*>& todo,
                       const std::function<estimator::Cluster(const LabelledCluster&)>& cluster_of,
                       const std::function<estimator::Pose2(double)>& sensor_at, const FrameTiming& timing,
                       const estimator::ScanContext& scan, std::uint64_t seed, int frame,
@@ -205,23 +207,30 @@ void Evaluator::Track(std::size_t m, const std::vector<const LabelledCluster*>& 
   f.sensor_start = timing.sensor_start;
   f.sensor_end = timing.sensor_end;
   f.scan = scan;
-  for (const LabelledCluster* c : todo) f.clusters.push_back(cluster_of(*c));
+  // Every cluster the field can score goes to the tracker (fewer points than min_points keep a
+  // track alive); the estimates scored are those of `todo`.
+  std::map<const LabelledCluster*, int> index;
+  for (const LabelledCluster& c : clusters) {
+    if (c.points.size() < 3) continue;
+    index[&c] = static_cast<int>(f.clusters.size());
+    f.clusters.push_back(cluster_of(c));
+  }
   estimator::Rng rng(EstimateSeed(seed, frame, 0xFFFFFFFEu, m));
   const auto t0 = std::chrono::steady_clock::now();
   const std::vector<estimator::Track> tracks = trackers_[m]->Step(f, rng);
   // The frame's time shared among its estimates.
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() /
                          static_cast<double>(std::max<std::size_t>(1, todo.size()));
-  std::vector<const estimator::Track*> of_cluster(todo.size(), nullptr);
+  std::vector<const estimator::Track*> of_cluster(f.clusters.size(), nullptr);
   for (const estimator::Track& t : tracks) {
-    if (t.cluster >= 0 && static_cast<std::size_t>(t.cluster) < todo.size()) of_cluster[t.cluster] = &t;
+    if (t.cluster >= 0 && static_cast<std::size_t>(t.cluster) < of_cluster.size()) of_cluster[t.cluster] = &t;
   }
   for (std::size_t j = 0; j < todo.size(); ++j) {
     EstimateRecord& r = (*out)[j * nm + m];
     estimator::PoseEstimate& e = r.estimate;
     e.num_points = todo[j]->points.size();
     e.seconds = params_.measure_time ? seconds : std::nan("");
-    const estimator::Track* t = of_cluster[j];
+    const estimator::Track* t = of_cluster[static_cast<std::size_t>(index.at(todo[j]))];
     if (t == nullptr) {
       e.status = estimator::Status::kError;
       e.reason = "no track: the birth method placed no box";

@@ -30,7 +30,7 @@ struct TrackerParams {
   double yaw_accel_sigma = 0.5;
   double position_jitter = 0.05;
   double heading_jitter = 0.01;
-  double max_speed = 25.0;      // [m/s], a new track's speeds are drawn in [0, max_speed]
+  double max_speed = 25.0;      // [m/s], a new track's speeds are drawn in [0, max_speed], and kept in it
   double max_yaw_rate = 1.0;    // [rad/s], |yaw rate| is clamped to it
   // A particle's weight is exp(effective_points x its mean point score over the best particle's,
   // in c units): the field's log-likelihood tempered so that the filter keeps a spread.
@@ -39,6 +39,10 @@ struct TrackerParams {
   // (the nearest pairs first: the distance from the box, a tenth of that from its centre).
   double gate = 2.0;
   int confirm_hits = 3;         // hits that confirm a tentative track (a miss ends it)
+  // A cluster with fewer points updates a track but starts none (a far or hidden vehicle's few
+  // points keep its track alive; a track is born from a view the birth method can place); it
+  // must lie within 0.5 m of the track's box (not `gate`).
+  int min_birth_points = 10;
   double max_coast = 1.0;       // [s], a confirmed track without a cluster for longer ends
   // The heading's sign is known when this share of the particles' weight lies within 90 degrees
   // of the best particle's heading and the track's speed has reached `moving_speed` [m/s].

@@ -94,8 +94,9 @@ class Evaluator {
   const std::vector<std::string>& methods() const { return params_.methods; }
 
  private:
-  // The track: method m's step over the frame's clusters `todo`, into its records in `out`.
-  void Track(std::size_t m, const std::vector<const LabelledCluster*>& todo,
+  // The track: method m's step over the frame's clusters (every one of 3+ points), into the
+  // records of those in `todo` in `out`.
+  void Track(std::size_t m, const std::vector<LabelledCluster>& clusters, const std::vector<const LabelledCluster*>& todo,
              const std::function<estimator::Cluster(const LabelledCluster&)>& cluster_of,
              const std::function<estimator::Pose2(double)>& sensor_at, const FrameTiming& timing,
              const estimator::ScanContext& scan, std::uint64_t seed, int frame, std::vector<EstimateRecord>* out);
