@@ -9,7 +9,6 @@
 
 #include "velopose/estimator/check_field.h"
 #include "velopose/estimator/lfm_estimator.h"
-#include "velopose/estimator/petrovskaya_estimator.h"
 
 namespace velopose::estimator {
 
@@ -274,33 +273,10 @@ void Tracker::Refine(State* s, const PreparedPoints& prep, const Cluster& cluste
 void Tracker::Resize(State* s, const Cluster& cluster, const ScanContext& scan, const Pose2& sensor,
                      Rng& rng) const {
   const PoseEstimate e = birth_->Estimate(cluster, scan, rng);
-  if (!e.ok()) return;
+  if (!e.ok() || !e.has_size) return;
   Track& t = s->track;
-  const double length = e.has_size ? e.length : t.length, width = e.has_size ? e.width : t.width;
+  if (std::abs(e.length - t.length) < 1e-3 && std::abs(e.width - t.width) < 1e-3) return;
   const Pose2 w = ToWorld(sensor, e.pose);
-  if (OrientationError(w.yaw, t.pose.yaw) > M_PI_4) {
-    // The birth method's box lies across the track's. A vehicle that has not moved cannot tell
-    // by its motion: the virtual scan's free space decides, as in the flip check, and the
-    // particles start again at the box it prefers, both headings.
-    if (t.heading_known || !scan.virtual_scan || scan.virtual_scan->num_bins() == 0) return;
-    const PetrovskayaParams& ray = estimator_params_.petrovskaya;
-    const double keep =
-        RayModelLogLikelihood(*scan.virtual_scan, ToSensor(sensor, t.pose.x, t.pose.y, t.pose.yaw), t.length, t.width,
-                              ray, 0.0);
-    const double other = RayModelLogLikelihood(*scan.virtual_scan, e.pose, length, width, ray, 0.0);
-    if (!(other > keep)) return;
-    for (std::size_t i = 0; i < s->particles.size(); ++i) {
-      Particle& p = s->particles[i];
-      p.x = w.x + params_.position_jitter * Normal(rng);
-      p.y = w.y + params_.position_jitter * Normal(rng);
-      p.heading = WrapPi(w.yaw + (i % 2 == 1 ? M_PI : 0.0) + params_.heading_jitter * Normal(rng));
-    }
-    t.pose = w;
-    t.length = length;
-    t.width = width;
-    return;
-  }
-  if (!e.has_size || (std::abs(e.length - t.length) < 1e-3 && std::abs(e.width - t.width) < 1e-3)) return;
   if (OrientationError(w.yaw, t.pose.yaw) > 20.0 * M_PI / 180.0) return;
   const double dx = w.x - t.pose.x, dy = w.y - t.pose.y;
   for (Particle& p : s->particles) {

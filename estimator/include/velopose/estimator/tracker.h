@@ -57,9 +57,7 @@ struct TrackerParams {
   // The size: the birth method's (its class for lfm-sized), asked again at the track's 3rd and
   // 6th hit and then every `resize_every` hits (a vehicle seen nearer shows more of itself);
   // when it answers another size within 20 degrees of the track's axis, the track takes that
-  // size and that pose's centre; when it answers a box across the track's, and the track's
-  // heading is not known from its motion, the virtual scan's free space decides between them
-  // (the flip check's ray model). 0 = the birth's size and axis for good.
+  // size and that pose's centre. 0 = the birth's size for good.
   int resize_every = 10;
 
   bool Validate(std::string* error) const;
