@@ -250,6 +250,23 @@ TEST(Metrics, OrientationErrorsAreToldApart) {
   const EstimateRecord back = RecordFromJson(RecordToJson(hs[3]));
   EXPECT_TRUE(back.estimate.has_heading);
   EXPECT_NEAR(back.heading_error, 178 * kDeg, 1e-9);
+  // ... and a tracker's velocity, its track and the checks that ran.
+  EstimateRecord v = hs[0];
+  v.estimate.has_velocity = true;
+  v.estimate.vx = 3.5;
+  v.estimate.vy = -1.0;
+  v.true_vx = 4.0;
+  v.track_id = 17;
+  v.estimate.checks = estimator::kFlipCheck | estimator::kRayAboveHeight;
+  ScoreRecord(&v);
+  const EstimateRecord v2 = RecordFromJson(RecordToJson(v));
+  EXPECT_EQ(v2.estimate.checks, v.estimate.checks);
+  EXPECT_EQ(v2.track_id, 17u);
+  EXPECT_EQ(v2.estimate.vy, -1.0);
+  EXPECT_NEAR(v2.velocity_error, std::hypot(0.5, 1.0), 1e-12);
+  nlohmann::json bad = RecordToJson(v);
+  bad["checks"] = {"flip", "no_such_check"};
+  EXPECT_THROW(RecordFromJson(bad), std::runtime_error);
 }
 
 // An exec: answer may say its yaw is a heading: kept in (-pi, pi] rather than wrapped modulo pi.

@@ -38,13 +38,13 @@ double HighestValidZ(const Cluster& cluster, double max_abs_coordinate) {
   return i < 0 ? -std::numeric_limits<double>::infinity() : static_cast<double>(cluster.points[i].z());
 }
 
+}  // namespace
+
 ScalingSeriesParams FlipSearchParams(const EstimatorParams& p) {
   ScalingSeriesParams s = p.search;
   s.initial_yaw_radius = std::min(p.flip_check.yaw_radius, s.initial_yaw_radius);
   return s;
 }
-
-}  // namespace
 
 LikelihoodFieldEstimator::LikelihoodFieldEstimator(const EstimatorParams& params)
     : params_(params), search_(params.search), flip_search_(FlipSearchParams(params)) {

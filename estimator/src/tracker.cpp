@@ -20,10 +20,9 @@ double Normal(Rng& rng) {
   return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
 }
 
-// The sensor's pose at fraction s of the spin.
-Pose2 SensorAt(const TrackerFrame& f, double s) {
-  const Pose2 &a = f.sensor_start, &b = f.sensor_end;
-  return {a.x + s * (b.x - a.x), a.y + s * (b.y - a.y), WrapPi(a.yaw + s * WrapPi(b.yaw - a.yaw))};
+// The sensor's pose at world time t within the frame's spin.
+Pose2 SensorAt(const TrackerFrame& f, double t) {
+  return Interpolate(f.sensor_start, f.sensor_end, f.duration > 0 ? (t - f.time) / f.duration : 0.0);
 }
 
 // The instant a cluster's pose is for: its points' mean firing time (the spin's middle without
@@ -33,17 +32,6 @@ double ClusterTime(const Cluster& c, const TrackerFrame& f) {
   double sum = 0.0;
   for (const float t : c.times) sum += t;
   return f.time + sum / static_cast<double>(c.times.size());
-}
-
-Pose2 ToWorld(const Pose2& sensor, const Pose2& p) {
-  const double c = std::cos(sensor.yaw), s = std::sin(sensor.yaw);
-  return {sensor.x + c * p.x - s * p.y, sensor.y + s * p.x + c * p.y, WrapPi(sensor.yaw + p.yaw)};
-}
-
-Pose2 ToSensor(const Pose2& sensor, double x, double y, double heading) {
-  const double c = std::cos(sensor.yaw), s = std::sin(sensor.yaw);
-  const double dx = x - sensor.x, dy = y - sensor.y;
-  return {c * dx + s * dy, -s * dx + c * dy, heading - sensor.yaw};
 }
 
 // The centroid of the cluster's finite points in the world, NaN when it has none.
@@ -57,14 +45,8 @@ Eigen::Vector2d WorldCentroid(const Cluster& c, const Pose2& sensor) {
     ++n;
   }
   if (n == 0) return {std::nan(""), std::nan("")};
-  const Pose2 w = ToWorld(sensor, {sx / static_cast<double>(n), sy / static_cast<double>(n), 0.0});
+  const Pose2 w = Compose(sensor, {sx / static_cast<double>(n), sy / static_cast<double>(n), 0.0});
   return {w.x, w.y};
-}
-
-ScalingSeriesParams TurnSearchParams(const EstimatorParams& p) {
-  ScalingSeriesParams s = p.search;
-  s.initial_yaw_radius = std::min(p.flip_check.yaw_radius, s.initial_yaw_radius);
-  return s;
 }
 
 // The last `iterations` levels of the estimator's annealing, from their inflation on.
@@ -117,7 +99,7 @@ Tracker::Tracker(const TrackerParams& params, const EstimatorParams& estimator)
     : params_(params),
       estimator_params_(estimator),
       models_(estimator),
-      turn_search_(TurnSearchParams(estimator)),
+      turn_search_(FlipSearchParams(estimator)),
       local_(LocalParams(estimator, params.local_iterations)) {
   std::string error;
   if (!params_.Validate(&error)) throw std::invalid_argument(error);
@@ -212,7 +194,7 @@ void Tracker::Update(State* s, const Cluster& cluster, const ScanContext& scan, 
   std::vector<double> ll(s->particles.size());
   for (std::size_t i = 0; i < ll.size(); ++i) {
     const Particle& p = s->particles[i];
-    ll[i] = model.LogLikelihood(prep.points, cluster.sensor_origin, ToSensor(sensor, p.x, p.y, p.heading), real, exact);
+    ll[i] = model.LogLikelihood(prep.points, cluster.sensor_origin, Relative(sensor, {p.x, p.y, p.heading}), real, exact);
   }
   const double top = *std::max_element(ll.begin(), ll.end());
   const double scale = params_.effective_points / (model.alpha() * static_cast<double>(prep.points.size()));
@@ -246,19 +228,20 @@ void Tracker::Refine(State* s, const PreparedPoints& prep, const Cluster& cluste
     return model.LogLikelihood(prep.points, cluster.sensor_origin, pose, first + level, exact);
   };
   Track& t = s->track;
-  const Pose2 start = ToSensor(sensor, t.pose.x, t.pose.y, t.pose.yaw);
+  const Pose2 start = Relative(sensor, t.pose);
   const double radius = std::min(std::max(params_.local_radius, 2.0 * t.position_sigma), 0.5 * t.length);
   ScalingSeriesResult r = local_.Estimate(start, radius, score, rng);
-  if (!(r.score >= score(start, local_.params().iterations))) {
+  const double at_start = score(start, local_.params().iterations);
+  if (!(r.score >= at_start)) {
     r.best = start;
-    r.score = score(start, local_.params().iterations);
+    r.score = at_start;
   }
   // The see-through check (params.h, SeeThroughParams) where the scan has a range image: the
   // field cannot place a vehicle seen in part along its side, nor can the motion for long.
   const Pose2 searched = r.best;
   const PoseEstimate checked = model.Finish(cluster, scan, prep, r, 0, 0u);
-  const Pose2 w = ToWorld(sensor, checked.pose);
-  const Pose2 ws = ToWorld(sensor, searched);
+  const Pose2 w = Compose(sensor, checked.pose);
+  const Pose2 ws = Compose(sensor, searched);
   // A shift the check makes moves the particles with it.
   if (checked.pose.x != searched.x || checked.pose.y != searched.y) {
     for (Particle& p : s->particles) {
@@ -276,7 +259,7 @@ void Tracker::Resize(State* s, const Cluster& cluster, const ScanContext& scan, 
   if (!e.ok() || !e.has_size) return;
   Track& t = s->track;
   if (std::abs(e.length - t.length) < 1e-3 && std::abs(e.width - t.width) < 1e-3) return;
-  const Pose2 w = ToWorld(sensor, e.pose);
+  const Pose2 w = Compose(sensor, e.pose);
   if (OrientationError(w.yaw, t.pose.yaw) > 20.0 * M_PI / 180.0) return;
   const double dx = w.x - t.pose.x, dy = w.y - t.pose.y;
   for (Particle& p : s->particles) {
@@ -293,8 +276,8 @@ void Tracker::Birth(const Cluster& cluster, const TrackerFrame& frame, int index
   const PoseEstimate e = birth_->Estimate(cluster, frame.scan, rng);
   if (!e.ok()) return;
   const double t = ClusterTime(cluster, frame);
-  const Pose2 sensor = SensorAt(frame, frame.duration > 0 ? (t - frame.time) / frame.duration : 0.0);
-  const Pose2 w = ToWorld(sensor, e.pose);
+  const Pose2 sensor = SensorAt(frame, t);
+  const Pose2 w = Compose(sensor, e.pose);
   State s;
   s.track.id = next_id_++;
   s.track.length = e.has_size ? e.length : estimator_params_.model.length;
@@ -321,7 +304,7 @@ void Tracker::Birth(const Cluster& cluster, const TrackerFrame& frame, int index
     const ScalingSeriesResult f = turn_search_.Estimate(turned, 0.5 * s.track.length, score, rng);
     const double tie = estimator_params_.flip_check.margin * model.alpha() * static_cast<double>(prep.points.size());
     if (OrientationError(f.best.yaw, e.pose.yaw) > M_PI_4 && f.score >= kept - tie) {
-      hypotheses.push_back(ToWorld(sensor, f.best));
+      hypotheses.push_back(Compose(sensor, f.best));
     }
   }
   // Each hypothesis with both of the box's headings, any speed.
@@ -350,12 +333,9 @@ std::vector<Track> Tracker::Step(const TrackerFrame& frame, Rng& rng) {
   // The clusters' centroids in the world, then the pairs within the gate, nearest first.
   const std::size_t nc = frame.clusters.size();
   std::vector<Eigen::Vector2d> centroid(nc);
-  std::vector<Pose2> sensor(nc);
-  std::vector<double> when(nc);
   for (std::size_t j = 0; j < nc; ++j) {
-    when[j] = ClusterTime(frame.clusters[j], frame);
-    sensor[j] = SensorAt(frame, frame.duration > 0 ? (when[j] - frame.time) / frame.duration : 0.0);
-    centroid[j] = WorldCentroid(frame.clusters[j], sensor[j]);
+    const Cluster& c = frame.clusters[j];
+    centroid[j] = WorldCentroid(c, SensorAt(frame, ClusterTime(c, frame)));
   }
   // The cost of a pair: the centroid's distance from the track's predicted box (0 inside it: a
   // visible face's points lie anywhere in the box), a tenth of its distance from the box's
@@ -419,7 +399,7 @@ std::vector<Track> Tracker::Step(const TrackerFrame& frame, Rng& rng) {
       const std::size_t j = static_cast<std::size_t>(cluster_of[i]);
       const double t = ClusterTime(merged[i], frame);
       Predict(&s, t, rng);
-      const Pose2 at = SensorAt(frame, frame.duration > 0 ? (t - frame.time) / frame.duration : 0.0);
+      const Pose2 at = SensorAt(frame, t);
       Update(&s, merged[i], frame.scan, at, rng);
       ++s.track.hits;
       const int h = s.track.hits, every = params_.resize_every;

@@ -1,6 +1,7 @@
 #include "velopose/estimator/types.h"
 
 #include <cmath>
+#include <utility>
 
 namespace velopose::estimator {
 
@@ -14,12 +15,29 @@ const char* ToString(Status status) {
   return "error";
 }
 
+namespace {
+
+constexpr std::pair<Check, const char*> kCheckNames[] = {
+    {kFlipCheck, "flip"}, {kSeeThroughCheck, "see_through"}, {kRayAboveHeight, "ray_above_height"}};
+
+}  // namespace
+
 std::vector<std::string> CheckNames(std::uint32_t checks) {
   std::vector<std::string> names;
-  if (checks & kFlipCheck) names.emplace_back("flip");
-  if (checks & kSeeThroughCheck) names.emplace_back("see_through");
-  if (checks & kRayAboveHeight) names.emplace_back("ray_above_height");
+  for (const auto& [bit, name] : kCheckNames) {
+    if (checks & bit) names.emplace_back(name);
+  }
   return names;
+}
+
+bool CheckOfName(const std::string& name, std::uint32_t* bit) {
+  for (const auto& [b, n] : kCheckNames) {
+    if (name == n) {
+      *bit = b;
+      return true;
+    }
+  }
+  return false;
 }
 
 double WrapPi(double angle) {
@@ -32,6 +50,21 @@ double WrapHalfPiFar(double angle) {
   double a = std::remainder(angle, M_PI);  // [-pi/2, pi/2]
   if (a <= -M_PI_2) a += M_PI;
   return a;
+}
+
+Pose2 Compose(const Pose2& frame, const Pose2& p) {
+  const double c = std::cos(frame.yaw), s = std::sin(frame.yaw);
+  return {frame.x + c * p.x - s * p.y, frame.y + s * p.x + c * p.y, WrapPi(frame.yaw + p.yaw)};
+}
+
+Pose2 Relative(const Pose2& frame, const Pose2& p) {
+  const double c = std::cos(frame.yaw), s = std::sin(frame.yaw);
+  const double dx = p.x - frame.x, dy = p.y - frame.y;
+  return {c * dx + s * dy, -s * dx + c * dy, p.yaw - frame.yaw};
+}
+
+Pose2 Interpolate(const Pose2& a, const Pose2& b, double s) {
+  return {a.x + s * (b.x - a.x), a.y + s * (b.y - a.y), WrapPi(a.yaw + s * WrapPi(b.yaw - a.yaw))};
 }
 
 double OrientationError(double yaw_a, double yaw_b) { return std::abs(WrapHalfPi(yaw_a - yaw_b)); }

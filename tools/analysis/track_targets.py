@@ -8,7 +8,7 @@ gave its estimate had first given one at least 10 frames (1 s at 10 Hz) before. 
 vehicle-frames, the track's and the per-frame method's position error means (the same
 vehicle-frames), the share of moving vehicles' (> 2 m/s) estimates with the heading within 10
 degrees modulo 2 pi (an estimate whose sign is unknown counts as a miss), the velocity error
-mean; over every vehicle-frame, identity switches per 1000 and the xy-occluded vehicles' share
+mean and median, and the three vehicles of the largest mean velocity error; over every vehicle-frame, identity switches per 1000 and the xy-occluded vehicles' share
 within 0.5 m and 10 degrees for both methods.
 """
 import csv
@@ -37,6 +37,7 @@ def main():
         if r["status"] == "ok":
             first.setdefault(r["track_id"], int(r["frame"]))
     n = pos_t = pos_p = vel = 0.0
+    vel_of = {}  # per vehicle: its velocity errors
     moving = heading_ok = 0
     for r in tr:
         if r["status"] != "ok" or int(r["frame"]) - first[r["track_id"]] < 10:
@@ -48,7 +49,9 @@ def main():
         pos_t += float(r["position_error"])
         pos_p += float(p["position_error"])
         tvx, tvy = float(r["true_vx"]), float(r["true_vy"])
-        vel += math.hypot(float(r["est_vx"]) - tvx, float(r["est_vy"]) - tvy)
+        ve = math.hypot(float(r["est_vx"]) - tvx, float(r["est_vy"]) - tvy)
+        vel += ve
+        vel_of.setdefault((r["object_id"], r["type"]), []).append(ve)
         if math.hypot(tvx, tvy) > 2.0:
             moving += 1
             # The heading modulo 2 pi where its sign is known; unknown, a miss.
@@ -76,7 +79,13 @@ def main():
           % (track, pos_t / n, per_frame, pos_p / n, pos_t / pos_p))
     print("  moving faster than 2 m/s: %d, heading within 10 deg modulo 2 pi: %.1f %%"
           % (moving, 100.0 * heading_ok / max(1, moving)))
-    print("  velocity error mean: %.2f m/s" % (vel / n))
+    everything = sorted(e for v in vel_of.values() for e in v)
+    print("  velocity error mean: %.2f m/s, median %.2f m/s" % (vel / n, everything[len(everything) // 2]))
+    worst = sorted(((sum(v) / len(v), len(v), k) for k, v in vel_of.items()), reverse=True)[:3]
+    for mean, count, (obj, kind) in worst:
+        rest = (vel - mean * count) / max(1, n - count)
+        print("    vehicle %s (%s): %.2f m/s mean over %d vehicle-frames; the mean without it %.2f m/s"
+              % (obj, kind, mean, count, rest))
     print("identity switches: %d in %d vehicle-frames (%.1f per 1000)" % (switches, frames, 1000.0 * switches / frames))
     for m, rs in ((track, tr), (per_frame, list(pf.values()))):
         k, v = occluded(rs)

@@ -2,7 +2,6 @@
 
 #include <chrono>
 #include <cmath>
-#include <functional>
 #include <map>
 #include <set>
 #include <stdexcept>
@@ -119,6 +118,23 @@ std::shared_ptr<const estimator::RangeImage> Evaluator::RangeImageOf(const std::
       estimator::BuildRangeImage(xyz, rings, {0.0, 0.0}, params_.range_image));
 }
 
+namespace {
+
+// What an estimator is given of a cluster (lfm-given-size's oracle size aside).
+estimator::Cluster ClusterOf(const LabelledCluster& c, double sensor_height) {
+  estimator::Cluster cluster;
+  cluster.points = c.points;
+  cluster.times = c.times;
+  cluster.ground_z = std::isfinite(c.ground_z) ? c.ground_z : -sensor_height;
+  return cluster;
+}
+
+}  // namespace
+
+estimator::Pose2 FrameTiming::SensorAt(double since_start) const {
+  return estimator::Interpolate(sensor_start, sensor_end, duration > 0 ? since_start / duration : 0.0);
+}
+
 void Evaluator::AddClusters(const std::vector<LabelledCluster>& clusters,
                             const std::vector<Eigen::Vector3f>& obstacles, double sensor_height, std::uint64_t seed,
                             int frame, std::shared_ptr<const estimator::RangeImage> range_image,
@@ -138,20 +154,6 @@ void Evaluator::AddClusters(const std::vector<LabelledCluster>& clusters,
   for (const LabelledCluster& c : clusters) {
     if (static_cast<int>(c.points.size()) >= params_.min_points) todo.push_back(&c);
   }
-  const auto cluster_of = [&](const LabelledCluster& c) {
-    estimator::Cluster cluster;
-    cluster.points = c.points;
-    cluster.times = c.times;
-    cluster.ground_z = std::isfinite(c.ground_z) ? c.ground_z : -sensor_height;
-    return cluster;
-  };
-  // The sensor's yaw at a vehicle's reference time: its velocity in the sensor's axes.
-  const auto sensor_at = [&](double since_start) {
-    const double s = timing.duration > 0 ? since_start / timing.duration : 0.0;
-    const estimator::Pose2 &a = timing.sensor_start, &b = timing.sensor_end;
-    return estimator::Pose2{a.x + s * (b.x - a.x), a.y + s * (b.y - a.y),
-                            estimator::WrapPi(a.yaw + s * estimator::WrapPi(b.yaw - a.yaw))};
-  };
   const std::size_t nm = estimators_.size();
   std::vector<EstimateRecord> out(todo.size() * nm);
   for (std::size_t job = 0; job < out.size(); ++job) {
@@ -169,16 +171,18 @@ void Evaluator::AddClusters(const std::vector<LabelledCluster>& clusters,
     r.truth = {c.truth.pose.x, c.truth.pose.y, c.truth.pose.yaw};
     r.true_length = c.truth.length;
     r.true_width = c.truth.width;
-    const double yaw = sensor_at(c.truth.reference_time).yaw, cy = std::cos(yaw), sy = std::sin(yaw);
-    r.true_vx = cy * c.truth.vx_world + sy * c.truth.vy_world;
-    r.true_vy = -sy * c.truth.vx_world + cy * c.truth.vy_world;
+    // The truth's velocity in the axes of the sensor at its reference time.
+    const estimator::Pose2 v = estimator::Relative({0.0, 0.0, timing.SensorAt(c.truth.reference_time).yaw},
+                                                   {c.truth.vx_world, c.truth.vy_world, 0.0});
+    r.true_vx = v.x;
+    r.true_vy = v.y;
     r.true_yaw_rate = c.truth.yaw_rate;
   }
   tbb::parallel_for(std::size_t{0}, out.size(), [&](std::size_t job) {
     const LabelledCluster& c = *todo[job / nm];
     const std::size_t m = job % nm;
     if (trackers_[m]) return;  // below, frame by frame
-    estimator::Cluster cluster = cluster_of(c);
+    estimator::Cluster cluster = ClusterOf(c, sensor_height);
     cluster.length = c.truth.length;  // an oracle recognition, for lfm-given-size
     cluster.width = c.truth.width;
     estimator::Rng rng(EstimateSeed(seed, frame, c.truth.id, m));
@@ -189,15 +193,14 @@ void Evaluator::AddClusters(const std::vector<LabelledCluster>& clusters,
     ScoreRecord(&r);
   });
   for (std::size_t m = 0; m < nm; ++m) {
-    if (trackers_[m]) Track(m, clusters, todo, cluster_of, sensor_at, timing, scan, seed, frame, &out);
+    if (trackers_[m]) Track(m, clusters, todo, sensor_height, timing, scan, seed, frame, &out);
   }
   for (EstimateRecord& r : out) records_.push_back(std::move(r));
 }
 
 void Evaluator::Track(std::size_t m, const std::vector<LabelledCluster>& clusters,
                       const std::vector<const LabelledCluster*>& todo,
-                      const std::function<estimator::Cluster(const LabelledCluster&)>& cluster_of,
-                      const std::function<estimator::Pose2(double)>& sensor_at, const FrameTiming& timing,
+                      double sensor_height, const FrameTiming& timing,
                       const estimator::ScanContext& scan, std::uint64_t seed, int frame,
                       std::vector<EstimateRecord>* out) {
   const std::size_t nm = estimators_.size();
@@ -213,7 +216,7 @@ void Evaluator::Track(std::size_t m, const std::vector<LabelledCluster>& cluster
   for (const LabelledCluster& c : clusters) {
     if (c.points.size() < 3) continue;
     index[&c] = static_cast<int>(f.clusters.size());
-    f.clusters.push_back(cluster_of(c));
+    f.clusters.push_back(ClusterOf(c, sensor_height));
   }
   estimator::Rng rng(EstimateSeed(seed, frame, 0xFFFFFFFEu, m));
   const auto t0 = std::chrono::steady_clock::now();
@@ -236,18 +239,18 @@ void Evaluator::Track(std::size_t m, const std::vector<LabelledCluster>& cluster
       e.reason = "no track: the birth method placed no box";
     } else {
       // The track's pose and velocity in the sensor frame of the instant it is for.
-      const estimator::Pose2 s = sensor_at(t->time - timing.time_start);
-      const double c = std::cos(s.yaw), sn = std::sin(s.yaw), dx = t->pose.x - s.x, dy = t->pose.y - s.y;
-      const double yaw = t->pose.yaw - s.yaw;
+      const estimator::Pose2 s = timing.SensorAt(t->time - timing.time_start);
+      const estimator::Pose2 p = estimator::Relative(s, t->pose);
+      const estimator::Pose2 v = estimator::Relative({0.0, 0.0, s.yaw}, {t->vx, t->vy, 0.0});
       e.status = estimator::Status::kOk;
-      e.pose = {c * dx + sn * dy, -sn * dx + c * dy, t->heading_known ? estimator::WrapPi(yaw) : estimator::WrapHalfPi(yaw)};
+      e.pose = {p.x, p.y, t->heading_known ? estimator::WrapPi(p.yaw) : estimator::WrapHalfPi(p.yaw)};
       e.has_heading = t->heading_known;
       e.has_size = true;
       e.length = t->length;
       e.width = t->width;
       e.has_velocity = true;
-      e.vx = c * t->vx + sn * t->vy;
-      e.vy = -sn * t->vx + c * t->vy;
+      e.vx = v.x;
+      e.vy = v.y;
       e.yaw_rate = t->yaw_rate;
       r.track_id = t->id;
     }

@@ -175,15 +175,11 @@ double Real(const nlohmann::json& v) {
 std::uint32_t ChecksOf(const nlohmann::json& names) {
   std::uint32_t checks = 0;
   for (const nlohmann::json& n : names) {
-    bool known = false;
-    for (std::uint32_t bit = 1; bit != 0 && bit <= estimator::kRayAboveHeight; bit <<= 1) {
-      const std::vector<std::string> name = estimator::CheckNames(bit);
-      if (n.is_string() && name.size() == 1 && name[0] == n.get<std::string>()) {
-        checks |= bit;
-        known = true;
-      }
+    std::uint32_t bit = 0;
+    if (!n.is_string() || !estimator::CheckOfName(n.get<std::string>(), &bit)) {
+      throw std::runtime_error("record: unknown check " + n.dump());
     }
-    if (!known) throw std::runtime_error("record: unknown check " + n.dump());
+    checks |= bit;
   }
   return checks;
 }

@@ -16,6 +16,10 @@ namespace velopose::estimator {
 // voxel_weight_exponent, max_points and min_points of `params`.
 PointRule LikelihoodFieldPointRule(const EstimatorParams& params);
 
+// The flip check's second search (params.h, FlipCheckParams): the search's, within
+// flip_check.yaw_radius of the pose turned by 90 degrees.
+ScalingSeriesParams FlipSearchParams(const EstimatorParams& params);
+
 class LikelihoodFieldEstimator final : public PoseEstimator {
  public:
   // Throws std::invalid_argument with Validate()'s message for invalid params. Builds the

@@ -51,7 +51,7 @@ struct TrackerParams {
   // The pose a track reports: Algorithm 1's search around the particles' mean (the last
   // `local_iterations` of its annealing levels, V0 of twice the particles' spread, at least
   // `local_radius` [m] and at most half the length, and pi/8 in yaw), then the see-through check;
-  // the particles move with the correction. 0 iterations = the particles' mean as it is.
+  // the particles move with the check's shift. 0 iterations = the particles' mean as it is.
   int local_iterations = 4;
   double local_radius = 0.3;
   // The size: the birth method's (its class for lfm-sized), asked again at the track's 3rd and

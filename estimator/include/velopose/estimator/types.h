@@ -72,6 +72,8 @@ enum Check : std::uint32_t {
 };
 // The names of the checks in `checks` ("flip", "see_through", "ray_above_height"), in bit order.
 std::vector<std::string> CheckNames(std::uint32_t checks);
+// The bit of the check named `name` (as CheckNames writes it); false for a name it does not write.
+bool CheckOfName(const std::string& name, std::uint32_t* bit);
 
 enum class Status {
   kOk,           // pose is the estimator's answer
@@ -125,6 +127,13 @@ inline double WrapHalfPi(double angle) {
 double WrapPi(double angle);
 // Orientation difference modulo pi, in [0, pi/2] (design.md: how orientation error is measured).
 double OrientationError(double yaw_a, double yaw_b);
+// `p`, given in the frame whose pose is `frame`, in the frame `frame` is given in; yaw in (-pi, pi].
+Pose2 Compose(const Pose2& frame, const Pose2& p);
+// `p` in the frame whose pose is `frame` (Compose's inverse); the yaw is the plain difference,
+// not wrapped: wrap it as the use needs (WrapPi for a heading, WrapHalfPi for a box).
+Pose2 Relative(const Pose2& frame, const Pose2& p);
+// The pose a fraction s of the way from a to b, the yaw by the shorter turn, in (-pi, pi].
+Pose2 Interpolate(const Pose2& a, const Pose2& b, double s);
 // Heading difference modulo 2 pi, in [0, pi].
 double HeadingError(double yaw_a, double yaw_b);
 

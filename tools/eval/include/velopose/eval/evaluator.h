@@ -5,7 +5,6 @@
 
 #include <cmath>
 #include <cstdint>
-#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -51,6 +50,8 @@ struct EvaluatorParams {
 struct FrameTiming {
   double time_start = 0.0, duration = 0.1;  // [s]
   estimator::Pose2 sensor_start, sensor_end;
+  // The sensor's pose `since_start` [s] into the spin.
+  estimator::Pose2 SensorAt(double since_start) const;
 };
 
 // A vehicle's cluster and truth, for inputs that come segmented (KITTI boxes).
@@ -97,8 +98,7 @@ class Evaluator {
   // The track: method m's step over the frame's clusters (every one of 3+ points), into the
   // records of those in `todo` in `out`.
   void Track(std::size_t m, const std::vector<LabelledCluster>& clusters, const std::vector<const LabelledCluster*>& todo,
-             const std::function<estimator::Cluster(const LabelledCluster&)>& cluster_of,
-             const std::function<estimator::Pose2(double)>& sensor_at, const FrameTiming& timing,
+             double sensor_height, const FrameTiming& timing,
              const estimator::ScanContext& scan, std::uint64_t seed, int frame, std::vector<EstimateRecord>* out);
 
   EvaluatorParams params_;
