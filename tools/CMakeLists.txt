@@ -34,10 +34,8 @@ add_executable(velopose
   cli/main.cpp
   cli/estimate_command.cpp
   cli/simulate_command.cpp
-  cli/scenario_runner.cpp
   cli/evaluate_command.cpp
   cli/evaluation.cpp
-  cli/output_folder.cpp
   cli/render_command.cpp
   cli/replay_command.cpp)
 # Plugins (velopose --plugin LIB) resolve velopose's symbols, its estimator registry among them,
@@ -45,7 +43,7 @@ add_executable(velopose
 set_target_properties(velopose PROPERTIES ENABLE_EXPORTS ON)
 target_compile_definitions(velopose PRIVATE VELOPOSE_VERSION="${PROJECT_VERSION}")
 target_link_libraries(velopose PRIVATE ${CMAKE_DL_LIBS})
-target_link_libraries(velopose PRIVATE velopose::estimator velopose::sim velopose::io velopose::eval TBB::tbb CLI11::CLI11
+target_link_libraries(velopose PRIVATE velopose::estimator velopose::sim velopose::io velopose::eval velopose::testbed TBB::tbb CLI11::CLI11
                       nlohmann_json::nlohmann_json velopose_warnings)
 
 # velopose::eval — segmentation, metrics, the evaluation's reports (summary.json, CSV, Markdown,
@@ -65,6 +63,22 @@ target_link_libraries(velopose_eval
   PUBLIC velopose::estimator velopose::sim velopose::io Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE velopose::style TBB::tbb yaml-cpp velopose_warnings)
 target_compile_features(velopose_eval PUBLIC cxx_std_17)
+
+# velopose::testbed — the testbed driven from code: a scenario stepped frame by frame, the closed
+# loop of `evaluate` over a run folder, the run folder's file names, the reader of objects.csv.
+# The command line and the Python module are thin layers over it.
+add_library(velopose_testbed
+  testbed/src/evaluation.cpp
+  testbed/src/objects_csv.cpp
+  testbed/src/output_folder.cpp
+  testbed/src/run_layout.cpp
+  testbed/src/scenario.cpp)
+add_library(velopose::testbed ALIAS velopose_testbed)
+target_include_directories(velopose_testbed PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/testbed/include>)
+target_link_libraries(velopose_testbed
+  PUBLIC velopose::estimator velopose::sim velopose::io velopose::eval nlohmann_json::nlohmann_json
+  PRIVATE TBB::tbb velopose_warnings)
+target_compile_features(velopose_testbed PUBLIC cxx_std_17)
 
 # velopose::render — off-screen pictures with OSMesa (llvmpipe: no display, no GPU). OSMesa is
 # linked alone: with libGL as well, GL calls go to a library without a context and draw nothing.

@@ -5,11 +5,14 @@
 // Exit codes (docs/usage.md): 0 success, 1 internal failure, 2 bad input (a missing or
 // malformed file, an invalid parameter), 3 a regression gate failed (evaluate --baseline).
 
+#include <cstdint>
 #include <cstdio>
 #include <functional>
 #include <string>
 
 #include <CLI/CLI.hpp>
+
+#include "velopose/testbed/run_layout.h"
 
 namespace velopose::cli {
 
@@ -49,12 +52,22 @@ inline CLI::Validator ThreadCount() {
   return WholeNumber(0, kMaxThreads, "the number of threads (0: every core)");
 }
 
-// The file stem of frame k in a run folder: 000012 (scans/, labels/, render's PNGs).
-inline std::string FrameName(int k) {
-  char b[16];
-  std::snprintf(b, sizeof b, "%06d", k);
-  return b;
+using testbed::FrameName;  // 000012
+
+// --body: a body the scenarios know, said as scenario.yaml's own check says it.
+inline CLI::Validator BodyName() {
+  return CLI::Validator(
+      [](std::string& text) {
+        for (const char* b : {"shaped", "box", "sedan", "hatchback", "van", "truck", "bus"}) {
+          if (text == b) return std::string();
+        }
+        return "expected shaped, box, sedan, hatchback, van, truck or bus, got '" + text + "'";
+      },
+      "BODY");
 }
+
+// --seed of a scenario: SUMO takes an int.
+constexpr std::uint64_t kMaxSeed = 2147483647;
 
 void AddEstimateCommand(CLI::App& app, Runner* run);
 void AddSimulateCommand(CLI::App& app, Runner* run);

@@ -24,8 +24,6 @@
 #include "commands.h"
 #include "render_command.h"
 #include "evaluation.h"
-#include "output_folder.h"
-#include "scenario_runner.h"
 #include "velopose/estimator/virtual_scan.h"
 #include "velopose/eval/kitti_scan.h"
 #include "velopose/eval/report.h"
@@ -36,6 +34,8 @@
 #include "velopose/io/point_cloud.h"
 #include "velopose/io/scan_io.h"
 #include "velopose/io/scenario_yaml.h"
+#include "velopose/testbed/evaluation.h"
+#include "velopose/testbed/output_folder.h"
 
 namespace velopose::cli {
 namespace {
@@ -115,211 +115,38 @@ std::string RenderWorst(const fs::path& out, const eval::Evaluator& evaluator, i
 #endif
 }
 
-// evaluate --resume: every frame's records go to DIR/records/NNNNNN.json (through a rename)
-// once the frame is done, after its scans and labels; DIR/records/manifest.json holds what
-// determines them. A resumed run checks the manifest, reads the records of the leading complete
-// frames back instead of estimating them again (replaying the traffic to reach the rest) and
-// writes the same outputs as one uninterrupted run would from the same records.
-fs::path RecordsFile(const fs::path& out, int k) { return out / "records" / (FrameName(k) + ".json"); }
-
-// The folder for a resumed run: created if absent; else it must hold an evaluate run with the
-// same manifest. Returns how many leading frames are complete. Throws io::InputError.
-int PrepareResume(const fs::path& out, const nlohmann::json& manifest, int frames) {
-  if (fs::exists(out) && !fs::is_directory(out)) throw io::InputError(out.string() + ": exists and is not a folder");
-  if (!fs::exists(out) || fs::is_empty(out)) return 0;  // killed before it wrote anything: start afresh
-  const fs::path file = out / "records" / "manifest.json";
-  bool any_file = false;  // but temporaries
-  for (const auto& e : fs::recursive_directory_iterator(out)) {
-    const std::string name = e.path().filename().string();
-    any_file = any_file || (e.is_regular_file() && name.find(".tmp.") == std::string::npos);
-  }
-  if (!any_file) return 0;  // killed before the manifest was written: nothing to keep
-  if (!fs::exists(file)) {
-    throw io::InputError(out.string() + ": not an evaluate run that can be resumed (no records/manifest.json)");
-  }
-  std::ifstream in(file);
-  const nlohmann::json before = nlohmann::json::parse(in, nullptr, false);
-  for (const auto& [key, value] : manifest.items()) {
-    if (before.is_object() && before.contains(key) && before[key] == value) continue;
-    const std::string was = before.is_object() && before.contains(key) ? before[key].dump() : "absent";
-    throw io::InputError(file.string() + ": --resume of a different run (" + key + " " +
-                         (key == "params" ? "differ: compare with velopose estimate --print-params"
-                                          : "was " + was + ", now " + value.dump()) +
-                         ")");
-  }
-  io::RemoveTemporaries(out.string());  // what the killed run was writing
-  int k = 0;
-  while (k < frames && fs::exists(RecordsFile(out, k))) ++k;
-  return k;
-}
-
-std::vector<eval::EstimateRecord> ReadRecords(const fs::path& file) {
-  std::ifstream in(file);
-  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
-  if (j.is_discarded() || !j.is_object() || !j.contains("records") || !j["records"].is_array()) {
-    throw io::InputError(file.string() + ": not a records file (expected a JSON object with \"records\")");
-  }
-  std::vector<eval::EstimateRecord> records;
-  try {
-    for (const nlohmann::json& r : j["records"]) records.push_back(eval::RecordFromJson(r));
-  } catch (const std::runtime_error& e) {
-    throw io::InputError(file.string() + ": " + e.what());
-  }
-  return records;
-}
-
-// The scenario with the options' overrides, and what the run is made of.
-struct EvaluatePlan {
-  io::ScenarioConfig sc;
-  int frames = 0;
-  std::uint64_t seed = 0;
-  int worst = 0;            // --render worst=K: K, else 0
-  bool keep_scans = false;  // the pictures are drawn from the kept scans
-};
-
-EvaluatePlan PlanEvaluate(const EvaluateOptions& o) {
-  EvaluatePlan p;
-  p.sc = io::LoadScenario(o.scenario);
-  if (!o.return_model.empty() && !sim::ParseReturnModelKind(o.return_model, &p.sc.return_model)) {
-    throw io::InputError("--return-model: expected ideal or calibrated, got '" + o.return_model + "'");
-  }
-  if (!o.body.empty()) io::SetBodies(&p.sc, o.body, "--body");
-  p.frames = o.frames > 0 ? o.frames : p.sc.frames;
-  p.seed = o.seed.value_or(p.sc.seed);
-  if (p.seed > 2147483647ull) throw io::InputError("--seed: must be in [0, 2147483647] (SUMO's)");
-  p.worst = o.render.empty() ? 0 : WorstK(o.render);
-  if (p.worst < 0) throw io::InputError("--render: expected worst=K with K in [1, 1000], got '" + o.render + "'");
-  p.keep_scans = o.keep_scans || p.worst > 0;
-  return p;
-}
-
-// Everything the per-frame records depend on: a resumed run must be the same run.
-nlohmann::json EvaluateManifest(const EvaluateOptions& o, const EvaluatePlan& p, const eval::EvaluatorParams& ep) {
-  return {{"command", "evaluate"},
-          {"scenario", p.sc.dir},
-          {"seed", p.seed},
-          {"return_model", sim::ToString(p.sc.return_model)}, {"bodies", io::BodiesOf(p.sc)},
-          {"frames_asked", p.frames},
-          {"methods", o.eval.methods},
-          {"segmentation", o.segmentation},
-          {"min_points", o.eval.min_points},
-          {"exec_timeout", o.eval.exec_timeout},
-          {"params", io::EstimatorParamsToYaml(ep.estimator)},
-          {"keep_scans", p.keep_scans},
-          {"timing", !o.no_timing}};
-}
-
-// run.json while the run runs.
-nlohmann::json EvaluateRunJson(const EvaluateOptions& o, const EvaluatePlan& p) {
-  return {{"command", "evaluate"},  {"scenario", p.sc.dir},         {"seed", p.seed}, {"return_model", sim::ToString(p.sc.return_model)}, {"bodies", io::BodiesOf(p.sc)},
-          {"frames_asked", p.frames}, {"segmentation", o.segmentation}, {"methods", o.eval.methods},
-          {"min_points", o.eval.min_points}, {"status", "running"}};
-}
-
-// One new frame: its scan and labels when kept, its estimates, then its records file, which
-// marks it complete.
-void EvaluateFrame(const fs::path& out, const sim::Scan& scan, int k, bool keep_scans,
-                   const eval::SegmentationParams& seg, std::uint64_t seed, eval::Evaluator* evaluator) {
-  if (keep_scans) {
-    io::WriteScanPcd((out / "scans" / (FrameName(k) + ".pcd")).string(), scan);
-    io::WriteLabelsJson((out / "labels" / (FrameName(k) + ".json")).string(), scan.truth);
-  }
-  const std::size_t before = evaluator->records().size();
-  evaluator->AddScan(scan, seg, seed, k);
-  nlohmann::json records = nlohmann::json::array();
-  for (std::size_t i = before; i < evaluator->records().size(); ++i) {
-    records.push_back(eval::RecordToJson(evaluator->records()[i]));
-  }
-  io::WriteFileAtomically(RecordsFile(out, k).string(), nlohmann::json{{"frame", k}, {"records", records}}.dump() + "\n");
-}
-
-// The run's frames, the first `resume_from` read back from their records; how many were done
-// (fewer than asked when the ego leaves the network).
-int EvaluateFrames(const EvaluateOptions& o, const EvaluatePlan& p, const fs::path& out, int resume_from,
-                   ScenarioRunner* runner, eval::Evaluator* evaluator) {
-  eval::SegmentationParams seg;
-  seg.mode = o.segmentation == "clusters" ? eval::Segmentation::kClusters : eval::Segmentation::kOracle;
-  const bool progress = ::isatty(STDERR_FILENO);
-  sim::Scan scan;
-  int done = 0;
-  for (int k = 0; k < p.frames; ++k) {
-    const bool stored = k < resume_from;
-    if (!runner->Frame(k, stored ? nullptr : &scan, o.threads)) {
-      std::cerr << "velopose evaluate: the ego left the network after " << k << " frames\n";
-      break;
-    }
-    if (stored) {
-      evaluator->AddRecords(ReadRecords(RecordsFile(out, k)));
-    } else {
-      EvaluateFrame(out, scan, k, p.keep_scans, seg, p.seed, evaluator);
-    }
-    ++done;
-    if (progress) {
-      std::fprintf(stderr, "\r%s: frame %d/%d, %zu estimates   ", p.sc.name.c_str(), k + 1, p.frames,
-                   evaluator->records().size());
-    }
-  }
-  if (progress) std::fprintf(stderr, "\n");
-  return done;
-}
-
 int RunEvaluate(const EvaluateOptions& o) {
-  const auto t_begin = std::chrono::steady_clock::now();
   try {
-    const EvaluatePlan plan = PlanEvaluate(o);
-    eval::EvaluatorParams ep = MakeEvaluatorParams(o.eval);
-    ep.measure_time = !o.no_timing;
-    eval::Evaluator evaluator(ep);  // bad methods or parameters fail first
-    const Gate gate = LoadGate(o.eval);
-    const fs::path out(o.eval.out);
-    const nlohmann::json manifest = EvaluateManifest(o, plan, ep);
-    // Every input is read and checked (the sensor, SUMO started on its network, built in a
-    // staging folder) before anything is written into the output folder.
-    const OutputFolder folder{out, "evaluate", {"run.json", "records", "summary.json", "objects.csv", "report.md", "plots",
-                                                "comparison.json", "scans", "labels", "net", "worst"}};
-    int resume_from = 0;
-    bool replace = false;
-    if (o.resume) {
-      for (const std::string& m : ep.methods) {
-        if (m.rfind("track:", 0) == 0) {
-          throw io::InputError("--resume: " + m + "'s tracks live in memory from the first frame on, so a run with a "
-                               "track: method cannot be finished from its records: run it whole");
-        }
-      }
-      resume_from = PrepareResume(out, manifest, plan.frames);
-    } else {
-      replace = CheckOutputFolder(folder, o.overwrite, "pass --overwrite to replace it, --resume to finish it");
-    }
-    const StagingFolder staging;
-    ScenarioRunner runner(plan.sc, plan.seed, staging.path(), 0);
-    ClaimOutputFolder(folder, replace);
-    io::CreateOutputFolder((out / "records").string());
-    io::WriteFileAtomically((out / "records" / "manifest.json").string(), manifest.dump(1) + "\n");
-    nlohmann::json run = EvaluateRunJson(o, plan);
-    io::WriteFileAtomically((out / "run.json").string(), run.dump(1) + "\n");
-    try {
-      staging.MoveInto(out / "net");
-      if (plan.keep_scans) {
-        io::CreateOutputFolder((out / "scans").string());
-        io::CreateOutputFolder((out / "labels").string());
-      }
-      std::optional<tbb::global_control> limit;
-      if (o.threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, o.threads);
-      run["frames"] = EvaluateFrames(o, plan, out, resume_from, &runner, &evaluator);
-      run["status"] = "complete";
-      if (!o.no_timing) {
-        run["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
-      }
-      // The run's own run.json first: the renderer reads the scenario from it.
-      io::WriteFileAtomically((out / "run.json").string(), run.dump(1) + "\n");
-      const int worst = plan.worst;
-      return FinishEvaluation(out, evaluator, "velopose evaluate " + plan.sc.name, run, "velopose evaluate", gate,
-                              worst > 0 ? std::function<std::string()>([&] { return RenderWorst(out, evaluator, worst); })
-                                        : nullptr);
-    } catch (const std::exception& e) {  // after writing: run.json says the run failed, and why
-      MarkRunFailed(out / "run.json", run, e.what());
-      throw;
-    }
+    if (o.seed && *o.seed > kMaxSeed) throw io::InputError("--seed: must be in [0, 2147483647] (SUMO's)");
+    const int worst = o.render.empty() ? 0 : WorstK(o.render);
+    if (worst < 0) throw io::InputError("--render: expected worst=K with K in [1, 1000], got '" + o.render + "'");
+    testbed::ClosedLoopOptions c;
+    c.scenario = o.scenario;
+    c.scenario_options.seed = o.seed;
+    c.scenario_options.return_model = o.return_model;
+    c.scenario_options.body = o.body;
+    c.scenario_options.frames = o.frames;
+    c.scenario_options.threads = o.threads;
+    c.evaluation = o.eval;
+    c.segmentation = o.segmentation;
+    c.keep_scans = o.keep_scans || worst > 0;  // the pictures are drawn from the kept scans
+    c.overwrite = o.overwrite;
+    c.resume = o.resume;
+    c.timing = !o.no_timing;
+    const bool tty = ::isatty(STDERR_FILENO);
+    const std::string name = fs::path(o.scenario).lexically_normal().filename().string();
+    const testbed::ClosedLoopResult r = testbed::RunClosedLoop(
+        c,
+        [&](int k, int frames, std::size_t estimates) {
+          if (tty) std::fprintf(stderr, "\r%s: frame %d/%d, %zu estimates   ", name.c_str(), k + 1, frames, estimates);
+        },
+        [&](const eval::Evaluator& evaluator) {
+          return worst > 0 ? RenderWorst(c.evaluation.out, evaluator, worst) : std::string();
+        });
+    if (tty) std::fprintf(stderr, "\n");
+    if (r.ego_left) std::cerr << "velopose evaluate: the ego left the network after " << r.frames << " frames\n";
+    return PrintEvaluation(r.evaluation, testbed::RunLayout(c.evaluation.out), "velopose evaluate " + r.name,
+                           "velopose evaluate");
   } catch (const io::InputError& e) {
     std::cerr << "velopose evaluate: " << e.what() << "\n";
     return kExitBadInput;
@@ -353,9 +180,9 @@ int RunEvaluateKitti(const EvaluateKittiOptions& o) {
   try {
     const io::KittiRoot root(o.root);
     const std::vector<io::KittiFrame> frames = root.Select(o.frames);
-    eval::Evaluator evaluator(MakeEvaluatorParams(o.eval));
-    const Gate gate = LoadGate(o.eval);
-    const fs::path out(o.eval.out);
+    eval::Evaluator evaluator(testbed::MakeEvaluatorParams(o.eval));
+    const testbed::Gate gate = testbed::LoadGate(o.eval);
+    const testbed::RunLayout out(o.eval.out);
     // Every label and calibration read, every scan checked as far as it can be without reading
     // its points, before anything is written.
     for (const io::KittiFrame& f : frames) {
@@ -363,9 +190,8 @@ int RunEvaluateKitti(const EvaluateKittiOptions& o) {
       root.Labels(f);
       root.Calib(f);
     }
-    const OutputFolder folder{out, "evaluate-kitti",
-                              {"run.json", "summary.json", "objects.csv", "report.md", "plots", "comparison.json"}};
-    ClaimOutputFolder(folder, CheckOutputFolder(folder, o.overwrite, "pass --overwrite to replace it"));
+    const testbed::OutputFolder folder{out.dir(), "evaluate-kitti", testbed::RunLayout::EvaluateKittiEntries()};
+    testbed::ClaimOutputFolder(folder, testbed::CheckOutputFolder(folder, o.overwrite, "pass --overwrite to replace it"));
     std::vector<std::string> names;
     for (const io::KittiFrame& f : frames) names.push_back(f.name);
     nlohmann::json run = {{"command", "evaluate-kitti"}, {"root", fs::absolute(o.root).string()},
@@ -374,7 +200,7 @@ int RunEvaluateKitti(const EvaluateKittiOptions& o) {
                           {"above_bottom", o.above_bottom}, {"methods", o.eval.methods},
                           {"min_points", o.eval.min_points}, {"seed", o.seed}, {"status", "running"}};
     if (!o.frames.empty()) run["frames_named"] = names;
-    io::WriteFileAtomically((out / "run.json").string(), run.dump(1) + "\n");
+    io::WriteFileAtomically(out.run_json().string(), run.dump(1) + "\n");
     try {
       std::optional<tbb::global_control> limit;
       if (o.threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, o.threads);
@@ -409,10 +235,12 @@ int RunEvaluateKitti(const EvaluateKittiOptions& o) {
       run["clusters"] = per_frame;
       run["status"] = "complete";
       run["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
-      io::WriteFileAtomically((out / "run.json").string(), run.dump(1) + "\n");
-      return FinishEvaluation(out, evaluator, "velopose evaluate-kitti " + o.root, run, "velopose evaluate-kitti", gate);
+      io::WriteFileAtomically(out.run_json().string(), run.dump(1) + "\n");
+      const std::string title = "velopose evaluate-kitti " + o.root;
+      return PrintEvaluation(testbed::WriteEvaluation(out, evaluator, title, run, gate), out, title,
+                             "velopose evaluate-kitti");
     } catch (const std::exception& e) {  // after writing: run.json says the run failed, and why
-      MarkRunFailed(out / "run.json", run, e.what());
+      testbed::MarkRunFailed(out.run_json(), run, e.what());
       throw;
     }
   } catch (const io::InputError& e) {
@@ -474,7 +302,8 @@ void AddEvaluateCommand(CLI::App& app, Runner* run) {
   cmd->add_option("--seed", o->seed, "Seed of SUMO, the sensor and the estimators (default: the scenario's)");
   cmd->add_option("--body", o->body,
                   "shaped, box, or a class (sedan, hatchback, van, truck, bus): every vehicle's body "
-                  "(default: the scenario's appearance.<type>.body, else box)");
+                  "(default: the scenario's appearance.<type>.body, else box)")
+      ->check(BodyName());
   cmd->add_option("--return-model", o->return_model,
                   "ideal or calibrated: the sensor's return model (default: the scenario's sensor.return_model, else ideal)")
       ->check(CLI::IsMember({"ideal", "calibrated"}));

@@ -27,6 +27,8 @@
 #include "velopose/io/sumo_net.h"
 #include "velopose/io/sumo_polygons.h"
 #include "velopose/render/renderer.h"
+#include "velopose/testbed/objects_csv.h"
+#include "velopose/testbed/run_layout.h"
 #endif
 
 namespace velopose::cli {
@@ -36,89 +38,20 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The fields of one CSV line; "quoted, fields" and "" inside quotes as RFC 4180 has them.
-std::vector<std::string> CsvFields(const std::string& line) {
-  std::vector<std::string> out(1);
-  bool quoted = false;
-  for (std::size_t i = 0; i < line.size(); ++i) {
-    const char c = line[i];
-    if (quoted) {
-      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
-        out.back() += '"';
-        ++i;
-      } else if (c == '"') {
-        quoted = false;
-      } else {
-        out.back() += c;
-      }
-    } else if (c == '"') {
-      quoted = true;
-    } else if (c == ',') {
-      out.emplace_back();
-    } else if (c != '\r') {
-      out.back() += c;
-    }
-  }
-  return out;
-}
-
-bool MethodWanted(const std::string& method, const std::vector<std::string>& wanted) {
-  if (wanted.empty()) return true;
-  for (const std::string& w : wanted) {
-    if (w == method) return true;
-    if (!w.empty() && w.back() == '*' && method.rfind(w.substr(0, w.size() - 1), 0) == 0) return true;
-  }
-  return false;
-}
-
-// objects.csv (velopose evaluate) by its header's names, the estimates that are there, by frame.
+// objects.csv's estimates, by frame.
 std::map<int, std::vector<render::EstimateBox>> ReadEstimates(const std::string& path,
                                                               const std::vector<std::string>& methods) {
-  std::ifstream in(path);
-  if (!in) throw io::InputError(path + ": cannot open estimates file");
-  std::string line;
-  if (!std::getline(in, line)) throw io::InputError(path + ": empty (expected a header line)");
-  const std::vector<std::string> header = CsvFields(line);
-  auto column = [&](const char* name, bool required) {
-    for (std::size_t i = 0; i < header.size(); ++i) {
-      if (header[i] == name) return static_cast<int>(i);
-    }
-    if (required) throw io::InputError(path + ": line 1: no column '" + name + "'");
-    return -1;
-  };
-  const int c_frame = column("frame", true), c_id = column("object_id", true), c_method = column("method", true);
-  const int c_x = column("est_x", true), c_y = column("est_y", true), c_yaw = column("est_yaw", true);
-  const int c_status = column("status", false), c_l = column("est_length", false), c_w = column("est_width", false);
   std::map<int, std::vector<render::EstimateBox>> out;
-  for (int n = 2; std::getline(in, line); ++n) {
-    if (line.empty() || line == "\r") continue;
-    const std::vector<std::string> f = CsvFields(line);
-    const auto at = [&](int c) { return c >= 0 && c < static_cast<int>(f.size()) ? f[c] : std::string(); };
-    const std::string where = path + ": line " + std::to_string(n);
-    if (c_status >= 0 && at(c_status) != "ok") continue;
-    if (!MethodWanted(at(c_method), methods) || at(c_x).empty()) continue;
-    auto number = [&](int c, const char* name, double fallback) {
-      const std::string s = at(c);
-      if (s.empty()) return fallback;
-      char* end = nullptr;
-      const double v = std::strtod(s.c_str(), &end);
-      if (*end != '\0' || !std::isfinite(v)) throw io::InputError(where + ": " + name + ": not a number: '" + s + "'");
-      return v;
-    };
-    const double frame = number(c_frame, "frame", NAN), id = number(c_id, "object_id", NAN);
-    if (!(frame >= 0) || frame != std::floor(frame) || !(id >= 0) || id != std::floor(id)) {
-      throw io::InputError(where + ": frame and object_id must be whole numbers >= 0");
-    }
+  for (const testbed::EstimateRow& r : testbed::ReadEstimateRows(path, methods)) {
     render::EstimateBox e;
-    e.method = at(c_method);
-    e.object_id = static_cast<std::uint32_t>(id);
-    e.x = number(c_x, "est_x", NAN);
-    e.y = number(c_y, "est_y", NAN);
-    e.yaw = number(c_yaw, "est_yaw", NAN);
-    if (!std::isfinite(e.x) || !std::isfinite(e.y) || !std::isfinite(e.yaw)) continue;
-    e.length = number(c_l, "est_length", 4.8);
-    e.width = number(c_w, "est_width", 1.8);
-    out[static_cast<int>(frame)].push_back(e);
+    e.method = r.method;
+    e.object_id = r.object_id;
+    e.x = r.x;
+    e.y = r.y;
+    e.yaw = r.yaw;
+    e.length = r.length;
+    e.width = r.width;
+    out[r.frame].push_back(e);
   }
   return out;
 }
@@ -139,13 +72,13 @@ RunRenderer::RunRenderer(const std::string& run_dir, RunRenderOptions options)
     : run_dir_(run_dir), options_(std::move(options)) {
   std::string error;
   if (!options_.params.Validate(&error)) throw std::invalid_argument(error);
-  const fs::path dir(run_dir);
-  if (!fs::is_directory(dir)) throw io::InputError(run_dir + ": no such run directory");
-  if (!fs::is_directory(dir / "labels")) {
+  const testbed::RunLayout dir(run_dir);
+  if (!fs::is_directory(dir.dir())) throw io::InputError(run_dir + ": no such run directory");
+  if (!fs::is_directory(dir.labels_dir())) {
     throw io::InputError(run_dir + ": not a run directory (no labels/ folder; expected the output of velopose simulate "
                                    "or evaluate --keep-scans)");
   }
-  for (const auto& entry : fs::directory_iterator(dir / "labels")) {
+  for (const auto& entry : fs::directory_iterator(dir.labels_dir())) {
     const std::string stem = entry.path().stem().string();
     if (entry.path().extension() == ".json" && stem.size() == 6 &&
         stem.find_first_not_of("0123456789") == std::string::npos) {
@@ -157,7 +90,7 @@ RunRenderer::RunRenderer(const std::string& run_dir, RunRenderOptions options)
   if (name_.empty()) name_ = fs::path(run_dir).lexically_normal().parent_path().filename().string();
 
   // The scenario's buildings: its SUMO additional files, and its own `buildings` file.
-  const fs::path run_file = dir / "run.json";
+  const fs::path run_file = dir.run_json();
   std::string scenario;
   if (fs::exists(run_file)) {
     std::ifstream in(run_file);
@@ -182,9 +115,9 @@ RunRenderer::RunRenderer(const std::string& run_dir, RunRenderOptions options)
   }
 
   // The road surface.
-  if (fs::is_directory(dir / "net")) {
+  if (fs::is_directory(dir.net_dir())) {
     std::vector<fs::path> nets;
-    for (const auto& entry : fs::directory_iterator(dir / "net")) {
+    for (const auto& entry : fs::directory_iterator(dir.net_dir())) {
       const std::string n = entry.path().filename().string();
       if (n.size() > 8 && n.compare(n.size() - 8, 8, ".net.xml") == 0) nets.push_back(entry.path());
     }
@@ -201,14 +134,13 @@ RunRenderer::RunRenderer(const std::string& run_dir, RunRenderOptions options)
     }
   }
 
-  const std::string csv = options_.objects_csv.empty() ? (dir / "objects.csv").string() : options_.objects_csv;
+  const std::string csv = options_.objects_csv.empty() ? dir.objects_csv().string() : options_.objects_csv;
   if (!options_.objects_csv.empty() || fs::exists(csv)) estimates_ = ReadEstimates(csv, options_.methods);
 }
 
 render::RenderScene RunRenderer::Scene(int frame) const {
-  const fs::path dir(run_dir_);
-  const std::string name = FrameName(frame);
-  const fs::path labels_file = dir / "labels" / (name + ".json");
+  const testbed::RunLayout dir(run_dir_);
+  const fs::path labels_file = dir.labels(frame);
   if (!fs::exists(labels_file)) throw io::InputError("frame " + std::to_string(frame) + ": no " + labels_file.string());
   const sim::GroundTruth truth = io::ReadLabelsJson(labels_file.string());
   render::RenderScene scene;
@@ -229,8 +161,7 @@ render::RenderScene RunRenderer::Scene(int frame) const {
     scene.vehicles.push_back(v);
   }
   // The points, with their labels where the file has them.
-  for (const fs::path& scan : {dir / "scans" / (name + ".pcd"), dir / "velodyne" / (name + ".pcd"),
-                               dir / "kitti" / "velodyne" / (name + ".bin")}) {
+  for (const fs::path& scan : {dir.scan(frame), dir.velodyne_pcd(frame), dir.kitti_scan(frame)}) {
     if (!fs::exists(scan)) continue;
     const io::PointCloud cloud = io::ReadCloud(scan.string());
     const std::vector<double>* label = cloud.Field("label");
@@ -362,7 +293,7 @@ std::vector<int> FramesToDraw(const RenderOptions& o, const RunRenderer& rendere
     frames.clear();
     for (int k = a; k <= b; ++k) {
       if (!std::binary_search(renderer.frames().begin(), renderer.frames().end(), k)) {
-        throw io::InputError("frame " + std::to_string(k) + ": not in " + o.run_dir + " (no labels/" + FrameName(k) +
+        throw io::InputError("frame " + std::to_string(k) + ": not in " + o.run_dir + " (no labels/" + testbed::FrameName(k) +
                              ".json)");
       }
       frames.push_back(k);
@@ -400,7 +331,7 @@ DrawnFrames DrawFrames(RunRenderer* renderer, const std::vector<int>& frames,
     render::Image image = renderer->Draw(scene);
     d.read_seconds += std::chrono::duration<double>(t1 - t0).count();
     d.draw_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
-    io::WriteFileAtomically((out / (FrameName(frames[i]) + ".png")).string(), render::EncodePng(image));
+    io::WriteFileAtomically((out / (testbed::FrameName(frames[i]) + ".png")).string(), render::EncodePng(image));
     if (std::find(sheet_index.begin(), sheet_index.end(), i) != sheet_index.end()) {
       d.sheet.push_back(std::move(image));
       d.captions.push_back("frame " + std::to_string(frames[i]));

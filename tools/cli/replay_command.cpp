@@ -22,7 +22,7 @@
 #include <tbb/global_control.h>
 
 #include "commands.h"
-#include "output_folder.h"
+#include "velopose/testbed/output_folder.h"
 #include "evaluation.h"
 #include "velopose/eval/kitti_scan.h"
 #include "velopose/eval/segmentation.h"
@@ -475,8 +475,8 @@ int RunReplay(const ReplayOptions& o) {
     const sim::Hdl64eCalibration calibration = io::LoadCalibration(o.calibration);
     const fs::path out(o.out);
     // After the options and the root have been checked.
-    const OutputFolder folder{out, "replay-kitti", {"run.json", "replay.txt", "twin.json", "report.md", "plots", "sim"}};
-    ClaimOutputFolder(folder, CheckOutputFolder(folder, o.overwrite, "pass --overwrite to replace it"));
+    const testbed::OutputFolder folder{out, "replay-kitti", {"run.json", "replay.txt", "twin.json", "report.md", "plots", "sim"}};
+    testbed::ClaimOutputFolder(folder, testbed::CheckOutputFolder(folder, o.overwrite, "pass --overwrite to replace it"));
     nlohmann::json run = ReplayRunJson(o, root, frames, eo);
     io::WriteFileAtomically((out / "run.json").string(), run.dump(1) + "\n");
     run_file = out / "run.json";
@@ -530,11 +530,11 @@ int RunReplay(const ReplayOptions& o) {
               << eval::TwinTables(summary);
     return kExitOk;
   } catch (const io::InputError& e) {
-    if (!run_file.empty()) MarkRunFailed(run_file, run_started, e.what());
+    if (!run_file.empty()) testbed::MarkRunFailed(run_file, run_started, e.what());
     std::cerr << "velopose replay-kitti: " << e.what() << "\n";
     return kExitBadInput;
   } catch (const std::invalid_argument& e) {
-    if (!run_file.empty()) MarkRunFailed(run_file, run_started, e.what());
+    if (!run_file.empty()) testbed::MarkRunFailed(run_file, run_started, e.what());
     std::cerr << "velopose replay-kitti: " << e.what() << "\n";
     return kExitBadInput;
   }

@@ -16,8 +16,6 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
-#include "output_folder.h"
-#include "scenario_runner.h"
 #include "velopose/io/atomic_file.h"
 #include "velopose/io/calibration_yaml.h"
 #include "velopose/io/scan_io.h"
@@ -25,6 +23,9 @@
 #include "velopose/io/sumo_polygons.h"
 #include "velopose/sim/hdl64e_scanner.h"
 #include "velopose/sim/sumo_traffic.h"
+#include "velopose/testbed/output_folder.h"
+#include "velopose/testbed/run_layout.h"
+#include "velopose/testbed/scenario.h"
 
 namespace velopose::cli {
 namespace {
@@ -47,31 +48,29 @@ struct SimulateOptions {
   int traci_port = 0;  // > 0: drive a sumo started with --remote-port instead of libsumo
 };
 
-// A frame is complete when its labels file exists: they are written last, each file through a
-// rename. Returns how many leading frames of `out` are complete.
-int CompleteFrames(const fs::path& out, int frames) {
-  int k = 0;
-  while (k < frames && fs::exists(out / "labels" / (FrameName(k) + ".json"))) ++k;
-  return k;
-}
-
 // One run of the scenario with one seed into `folder` (its earlier output replaced when
 // `replace`). `resume_from` frames already on disk are
 // not written again (the traffic is replayed to reach them, so the rest is the same bytes).
-void RunOne(const io::ScenarioConfig& sc, const SimulateOptions& o, std::uint64_t seed, const OutputFolder& folder,
-            int frames, int resume_from, bool replace) {
-  const fs::path& out = folder.dir;
+void RunOne(const io::ScenarioConfig& sc, const SimulateOptions& o, std::uint64_t seed,
+            const testbed::OutputFolder& folder, int frames, int resume_from, bool replace) {
+  const testbed::RunLayout out(folder.dir);
   const auto t_begin = std::chrono::steady_clock::now();
   const bool pcd = std::find(o.formats.begin(), o.formats.end(), "pcd") != o.formats.end();
   const bool kitti = std::find(o.formats.begin(), o.formats.end(), "kitti") != o.formats.end();
   // The sensor and the traffic first (the network built in a staging folder): a bad
   // calibration, sensor key or SUMO file fails before anything is written.
-  const StagingFolder staging;
-  ScenarioRunner runner(sc, seed, staging.path(), o.traci_port);
+  testbed::ScenarioOptions so;
+  so.seed = seed;
+  so.return_model = o.return_model;
+  so.body = o.body;
+  so.frames = frames;
+  so.threads = o.threads;
+  so.traci_port = o.traci_port;
+  const std::unique_ptr<testbed::Scenario> scenario = testbed::Scenario::Open(o.scenario, so);
   // What the run is; a resumed run must be the same run.
   const nlohmann::json what = {{"scenario", sc.dir}, {"seed", seed}, {"frames_asked", frames}, {"formats", o.formats},
                                {"return_model", sim::ToString(sc.return_model)}, {"bodies", io::BodiesOf(sc)}};
-  const fs::path run_file = out / "run.json";
+  const fs::path run_file = out.run_json();
   if (resume_from > 0 || (o.resume && fs::exists(run_file))) {  // only when resuming
     std::ifstream in(run_file);
     nlohmann::json before = nlohmann::json::parse(in, nullptr, false);
@@ -82,38 +81,39 @@ void RunOne(const io::ScenarioConfig& sc, const SimulateOptions& o, std::uint64_
       }
     }
   }
-  ClaimOutputFolder(folder, replace);
-  if (o.resume) io::RemoveTemporaries(out.string());  // what a killed run was writing
+  testbed::ClaimOutputFolder(folder, replace);
+  if (o.resume) io::RemoveTemporaries(out.dir().string());  // what a killed run was writing
   nlohmann::json run = what;
   run["command"] = "simulate";
   run["status"] = "running";
   io::WriteFileAtomically(run_file.string(), run.dump(1) + "\n");
   try {
-    staging.MoveInto(out / "net");
-    io::CreateOutputFolder((out / "scans").string());
-    io::CreateOutputFolder((out / "labels").string());
-    if (kitti) io::CreateOutputFolder((out / "kitti" / "velodyne").string());
+    scenario->MoveNetworkInto(out.net_dir());
+    io::CreateOutputFolder(out.scans_dir().string());
+    io::CreateOutputFolder(out.labels_dir().string());
+    if (kitti) io::CreateOutputFolder(out.kitti_velodyne_dir().string());
 
-    const double t0 = runner.time_start();
+    const double t0 = scenario->runner().time_start();
     const bool progress = ::isatty(STDERR_FILENO);
-    sim::Scan scan;
     int written = resume_from;
-    for (int k = 0; k < frames; ++k) {
-      const double t = runner.frame_time(k);
-      if (!runner.Frame(k, k < resume_from ? nullptr : &scan, o.threads)) {
-        std::cerr << "velopose simulate: the ego left the network at t = " << t << " s after " << k << " frames\n";
-        break;
-      }
-      if (k < resume_from) continue;  // on disk already
-      const std::string name = FrameName(k);
-      if (pcd) io::WriteScanPcd((out / "scans" / (name + ".pcd")).string(), scan);
-      if (kitti) io::WriteScanKittiBin((out / "kitti" / "velodyne" / (name + ".bin")).string(), scan);
-      io::WriteLabelsJson((out / "labels" / (name + ".json")).string(), scan.truth);  // last: marks the frame complete
+    while (scenario->next_index() < resume_from && scenario->SkipFrame()) {  // on disk already
+    }
+    testbed::Frame f;
+    while (!scenario->ego_left() && scenario->NextFrame(&f)) {
+      const int k = f.index;
+      if (pcd) io::WriteScanPcd(out.scan(k).string(), f.scan);
+      if (kitti) io::WriteScanKittiBin(out.kitti_scan(k).string(), f.scan);
+      io::WriteLabelsJson(out.labels(k).string(), f.scan.truth);  // last: marks the frame complete
       ++written;
       if (progress) {
         std::fprintf(stderr, "\r%s seed %llu: frame %d/%d (t = %.1f s, %zu points)   ", sc.name.c_str(),
-                     static_cast<unsigned long long>(seed), k + 1, frames, t, scan.points.size());
+                     static_cast<unsigned long long>(seed), k + 1, frames, f.time, f.scan.points.size());
       }
+    }
+    if (scenario->ego_left()) {
+      const int k = scenario->next_index();
+      std::cerr << "velopose simulate: the ego left the network at t = " << scenario->runner().frame_time(k)
+                << " s after " << k << " frames\n";
     }
     if (progress) std::fprintf(stderr, "\n");
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
@@ -121,19 +121,17 @@ void RunOne(const io::ScenarioConfig& sc, const SimulateOptions& o, std::uint64_
     run["frames"] = written;
     run["time_start"] = t0;
     run["rate_hz"] = sc.rate_hz;
-    run["calibration"] = runner.model().calibration().name;
+    run["calibration"] = scenario->runner().model().calibration().name;
     run["version"] = kVersion;
     run["seconds"] = seconds;
     io::WriteFileAtomically(run_file.string(), run.dump(1) + "\n");
-    std::cout << sc.name << " seed " << seed << ": " << written << " frames in " << out.string() << " (" << seconds
+    std::cout << sc.name << " seed " << seed << ": " << written << " frames in " << out.dir().string() << " (" << seconds
               << " s)\n";
   } catch (const std::exception& e) {  // after writing: run.json says the run failed, and why
-    MarkRunFailed(run_file, run, e.what());
+    testbed::MarkRunFailed(run_file, run, e.what());
     throw;
   }
 }
-
-constexpr std::uint64_t kMaxSeed = 2147483647;  // SUMO takes an int
 
 // A whole number in [0, kMaxSeed], digits only.
 bool ParseSeed(const std::string& text, std::uint64_t* v) {
@@ -151,17 +149,17 @@ bool ParseSeeds(const std::string& text, std::uint64_t* a, std::uint64_t* b) {
 
 int RunSimulate(const SimulateOptions& o) {
   try {
-    io::ScenarioConfig sc = io::LoadScenario(o.scenario);
-    if (!o.return_model.empty() && !sim::ParseReturnModelKind(o.return_model, &sc.return_model)) {
-      throw io::InputError("--return-model: expected ideal or calibrated, got '" + o.return_model + "'");
-    }
-    if (!o.body.empty()) io::SetBodies(&sc, o.body, "--body");
-    const int frames = o.frames > 0 ? o.frames : sc.frames;
+    if (o.seed && *o.seed > kMaxSeed) throw io::InputError("--seed: must be in [0, 2147483647] (SUMO's)");
+    testbed::ScenarioOptions so;
+    so.return_model = o.return_model;
+    so.body = o.body;
+    so.frames = o.frames;
+    const io::ScenarioConfig sc = testbed::LoadScenario(o.scenario, so);
+    const int frames = testbed::FramesOf(sc, so);
     // Seeds: one run into DIR, or with --seeds A..B one into DIR/seed_S per seed, of which
     // --shard i/n takes every n-th from the i-th: disjoint shards whose union is the whole.
     std::vector<std::pair<std::uint64_t, fs::path>> runs;
     if (!o.shard.empty() && o.seeds.empty()) throw io::InputError("--shard: needs --seeds A..B");
-    if (o.seed && *o.seed > kMaxSeed) throw io::InputError("--seed: must be in [0, 2147483647] (SUMO's)");
     if (o.seeds.empty()) {
       runs.push_back({o.seed.value_or(sc.seed), fs::path(o.out)});
     } else {
@@ -179,11 +177,11 @@ int RunSimulate(const SimulateOptions& o) {
       }
     }
     for (const auto& [seed, out] : runs) {
-      const OutputFolder folder{out, "simulate", {"run.json", "scans", "labels", "kitti", "net"}};
+      const testbed::OutputFolder folder{out, "simulate", testbed::RunLayout::SimulateEntries()};
       int resume_from = 0;
       bool replace = false;
       if (o.resume && fs::is_directory(out) && !fs::is_empty(out)) {
-        resume_from = CompleteFrames(out, frames);
+        resume_from = testbed::RunLayout(out).CompleteFrames(frames);
       } else {
         // Never a folder that holds the scenario.
         std::error_code ec;
@@ -191,7 +189,7 @@ int RunSimulate(const SimulateOptions& o) {
         if (fs::exists(out) && (canon == fs::path(sc.dir) || fs::path(sc.dir).string().rfind(canon.string() + "/", 0) == 0)) {
           throw io::InputError(out.string() + ": holds the scenario: refusing to write into it");
         }
-        replace = CheckOutputFolder(folder, o.overwrite, "pass --overwrite to replace it, --resume to finish it");
+        replace = testbed::CheckOutputFolder(folder, o.overwrite, "pass --overwrite to replace it, --resume to finish it");
       }
       RunOne(sc, o, seed, folder, frames, resume_from, replace);
     }
@@ -224,7 +222,8 @@ void AddSimulateCommand(CLI::App& app, Runner* run) {
   cmd->add_option("--seed", o->seed, "Seed of SUMO and of the sensor's noise, 0-2147483647 (default: the scenario's)");
   cmd->add_option("--body", o->body,
                   "shaped, box, or a class (sedan, hatchback, van, truck, bus): every vehicle's body "
-                  "(default: the scenario's appearance.<type>.body, else box)");
+                  "(default: the scenario's appearance.<type>.body, else box)")
+      ->check(BodyName());
   cmd->add_option("--return-model", o->return_model,
                   "ideal or calibrated: the sensor's return model (default: the scenario's sensor.return_model, else ideal)")
       ->check(CLI::IsMember({"ideal", "calibrated"}));

@@ -11,7 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
-namespace velopose::cli {
+namespace velopose::testbed {
 
 struct OutputFolder {
   std::filesystem::path dir;
@@ -54,4 +54,4 @@ class StagingFolder {
 // the folder). Never throws: it is called while another error is on its way out.
 void MarkRunFailed(const std::filesystem::path& run_file, nlohmann::json run, const std::string& why);
 
-}  // namespace velopose::cli
+}  // namespace velopose::testbed

@@ -1,4 +1,4 @@
-#include "scenario_runner.h"
+#include "velopose/testbed/scenario.h"
 
 #include <cstdlib>
 #include <fstream>
@@ -6,9 +6,10 @@
 
 #include "velopose/io/atomic_file.h"
 #include "velopose/io/calibration_yaml.h"
+#include "velopose/io/scenario_yaml.h"
 #include "velopose/io/sumo_polygons.h"
 
-namespace velopose::cli {
+namespace velopose::testbed {
 namespace {
 
 namespace fs = std::filesystem;
@@ -139,4 +140,51 @@ bool ScenarioRunner::Frame(int k, sim::Scan* scan, int threads) {
   return true;
 }
 
-}  // namespace velopose::cli
+io::ScenarioConfig LoadScenario(const fs::path& dir, const ScenarioOptions& o) {
+  io::ScenarioConfig sc = io::LoadScenario(dir.string());
+  if (!o.return_model.empty() && !sim::ParseReturnModelKind(o.return_model, &sc.return_model)) {
+    throw io::InputError("return_model: expected ideal or calibrated, got '" + o.return_model + "'");
+  }
+  if (!o.body.empty()) io::SetBodies(&sc, o.body, "body");
+  if (o.seed && *o.seed > 2147483647ull) throw io::InputError("seed: must be in [0, 2147483647] (SUMO's)");
+  if (o.frames < 0) throw io::InputError("frames: must be >= 0 (0: the scenario's), got " + std::to_string(o.frames));
+  if (o.threads < 0) throw io::InputError("threads: must be >= 0 (0: every core), got " + std::to_string(o.threads));
+  if (o.traci_port < 0 || o.traci_port > 65535) {
+    throw io::InputError("traci_port: must be in [0, 65535], got " + std::to_string(o.traci_port));
+  }
+  return sc;
+}
+
+std::uint64_t SeedOf(const io::ScenarioConfig& sc, const ScenarioOptions& o) { return o.seed.value_or(sc.seed); }
+
+int FramesOf(const io::ScenarioConfig& sc, const ScenarioOptions& o) { return o.frames > 0 ? o.frames : sc.frames; }
+
+Scenario::Scenario(io::ScenarioConfig sc, const ScenarioOptions& o)
+    : sc_(std::move(sc)), seed_(SeedOf(sc_, o)), frames_(FramesOf(sc_, o)), threads_(o.threads) {
+  runner_ = std::make_unique<ScenarioRunner>(sc_, seed_, staging_.path(), o.traci_port);
+}
+
+std::unique_ptr<Scenario> Scenario::Open(const fs::path& dir, const ScenarioOptions& options) {
+  return std::unique_ptr<Scenario>(new Scenario(LoadScenario(dir, options), options));
+}
+
+bool Scenario::Advance(Frame* frame) {
+  if (next_ >= frames_ || ego_left_) return false;
+  const int k = next_;
+  if (!runner_->Frame(k, frame ? &frame->scan : nullptr, threads_)) {
+    ego_left_ = true;
+    return false;
+  }
+  if (frame) {
+    frame->index = k;
+    frame->time = runner_->frame_time(k);
+  }
+  ++next_;
+  return true;
+}
+
+bool Scenario::NextFrame(Frame* frame) { return Advance(frame); }
+
+bool Scenario::SkipFrame() { return Advance(nullptr); }
+
+}  // namespace velopose::testbed

@@ -1,14 +1,15 @@
-#include "output_folder.h"
+#include "velopose/testbed/output_folder.h"
 
 #include <unistd.h>
 
+#include <atomic>
 #include <fstream>
 #include <system_error>
 
 #include "velopose/io/atomic_file.h"
 #include "velopose/io/errors.h"
 
-namespace velopose::cli {
+namespace velopose::testbed {
 
 namespace fs = std::filesystem;
 
@@ -56,7 +57,7 @@ void ClaimOutputFolder(const OutputFolder& f, bool replace) {
 }
 
 StagingFolder::StagingFolder() {
-  static int made = 0;
+  static std::atomic<int> made{0};  // Scenarios may be opened from several threads (Python)
   path_ = fs::temp_directory_path() / ("velopose_staging_" + std::to_string(::getpid()) + "_" + std::to_string(++made));
   std::error_code ec;
   fs::remove_all(path_, ec);
@@ -91,4 +92,4 @@ void MarkRunFailed(const fs::path& run_file, nlohmann::json run, const std::stri
   }
 }
 
-}  // namespace velopose::cli
+}  // namespace velopose::testbed
