@@ -71,6 +71,7 @@ add_library(velopose_testbed
   testbed/src/evaluation.cpp
   testbed/src/objects_csv.cpp
   testbed/src/output_folder.cpp
+  testbed/src/replay.cpp
   testbed/src/run_layout.cpp
   testbed/src/scenario.cpp)
 add_library(velopose::testbed ALIAS velopose_testbed)
