@@ -18,6 +18,8 @@
 
 #include "support/run_velopose.h"
 #include "support/temp_dir_test.h"
+#include "velopose/testbed/evaluation.h"
+#include "velopose/testbed/scenario.h"
 
 namespace {
 
@@ -30,6 +32,21 @@ std::string Slurp(const fs::path& p) { return velopose::testing::FileBytes(p); }
 nlohmann::json Summary(const fs::path& dir) { return nlohmann::json::parse(Slurp(dir / "summary.json")); }
 
 std::string Scenario(const std::string& name) { return std::string(VELOPOSE_SOURCE_DIR) + "/scenarios/" + name; }
+
+// The closed loop from code (velopose::testbed), for the contracts on what it scores.
+velopose::eval::EvaluatorParams InMemoryParams(const std::vector<std::string>& methods) {
+  velopose::testbed::EvaluationOptions eo;
+  eo.methods = methods;
+  return velopose::testbed::MakeEvaluatorParams(eo);
+}
+
+nlohmann::json EvaluateInMemory(const std::string& scenario, const velopose::testbed::ScenarioOptions& so,
+                                const std::vector<std::string>& methods) {
+  velopose::eval::Evaluator evaluator(InMemoryParams(methods));
+  const auto s = velopose::testbed::Scenario::Open(Scenario(scenario), so);
+  velopose::testbed::EvaluateScenario(s.get(), {}, &evaluator);
+  return velopose::testbed::SummarizeEvaluation(evaluator, nlohmann::json::object()).summary;
+}
 
 class Evaluate : public velopose::testing::TempDirTest {
  protected:
@@ -327,10 +344,7 @@ TEST_F(Evaluate, BadInputIsAOneLineErrorWithExitCode2) {
 
 // Issue 6's first contract: the open-square protocol (the paper's Table I), the whole 2000 scans.
 TEST_F(Evaluate, OpenSquareBeatsThePapersTableI) {
-  const fs::path out = dir_ / "os";
-  const Result r = Velopose("evaluate " + Scenario("open-square") + " --out " + out.string() + " --methods lfm,petrovskaya");
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  const nlohmann::json s = Summary(out)["methods"];
+  const nlohmann::json s = EvaluateInMemory("open-square", {}, {"lfm", "petrovskaya"})["methods"];
   const nlohmann::json& lfm = s["lfm"];
   std::printf("open-square lfm: %d estimates, position %.4f m, orientation %.4f rad, %.1f %% under 5 deg; "
               "petrovskaya position %.4f m\n",
@@ -354,34 +368,17 @@ TEST_F(Evaluate, OpenSquareBeatsThePapersTableI) {
 // a truck whose top is above the field of view for a van), lfm with the paper's fixed 4.8 x 1.8 m
 // 54 %.
 TEST_F(Evaluate, CrowdedCrossroadsOccludedVehicles) {
-  const fs::path out = dir_ / "cc";
-  const Result r = Velopose("evaluate " + Scenario("crowded-crossroads") + " --out " + out.string() +
-                            " --frames 100 --methods lfm,lfm-sized,lfm-given-size,petrovskaya");
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  std::istringstream csv(Slurp(out / "objects.csv"));
-  std::string line;
-  std::getline(csv, line);
-  std::vector<std::string> header;
-  {
-    std::istringstream h(line);
-    for (std::string f; std::getline(h, f, ',');) header.push_back(f);
-  }
-  auto col = [&](const std::string& name) {
-    return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
-  };
-  const std::size_t c_method = col("method"), c_status = col("status"), c_points = col("num_points"),
-                    c_occ = col("xy_occluded"), c_pos = col("position_error"), c_ori = col("orientation_error");
-  ASSERT_LT(c_ori, header.size());
+  velopose::testbed::ScenarioOptions so;
+  so.frames = 100;
+  velopose::eval::Evaluator evaluator(InMemoryParams({"lfm", "lfm-sized", "lfm-given-size", "petrovskaya"}));
+  const auto scenario = velopose::testbed::Scenario::Open(Scenario("crowded-crossroads"), so);
+  ASSERT_EQ(velopose::testbed::EvaluateScenario(scenario.get(), {}, &evaluator), 100);
   std::map<std::string, int> asked, within, not_visible;
-  while (std::getline(csv, line)) {
-    std::vector<std::string> f;
-    std::istringstream l(line);
-    for (std::string v; std::getline(l, v, ',');) f.push_back(v);
-    if (f.size() < header.size() || f[c_occ] != "1" || std::stoi(f[c_points]) < 20) continue;
-    const std::string& m = f[c_method];
-    ++asked[m];
-    not_visible[m] += f[c_status] == "not_visible";
-    within[m] += f[c_status] == "ok" && std::stod(f[c_pos]) <= 0.5 && std::stod(f[c_ori]) <= 10 * M_PI / 180;
+  for (const velopose::eval::EstimateRecord& r : evaluator.records()) {
+    if (!r.xy_occluded || r.num_points < 20) continue;
+    ++asked[r.method];
+    not_visible[r.method] += r.estimate.status == velopose::estimator::Status::kNotVisible;
+    within[r.method] += r.estimate.ok() && r.position_error <= 0.5 && r.orientation_error <= 10 * M_PI / 180;
   }
   ASSERT_GT(asked["lfm"], 300);  // the scenario's point: many vehicles seen only over others
   for (const char* m : {"lfm", "lfm-sized", "lfm-given-size", "petrovskaya"}) {
