@@ -24,7 +24,11 @@ eval::EvaluatorParams MakeEvaluatorParams(const EvaluationOptions& o) {
   p.methods = o.methods;
   p.min_points = o.min_points;
   p.exec_timeout = o.exec_timeout;
-  if (!o.params_file.empty()) p.estimator = io::LoadEstimatorParams(o.params_file);
+  if (o.estimator_params) {
+    p.estimator = *o.estimator_params;
+  } else if (!o.params_file.empty()) {
+    p.estimator = io::LoadEstimatorParams(o.params_file);
+  }
   return p;
 }
 

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -27,12 +28,14 @@ struct EvaluationOptions {
   std::vector<std::string> methods = eval::EvaluatorParams{}.methods;  // built-in, exec:PROGRAM, track:METHOD
   int min_points = 10;        // vehicles with fewer points are not estimated, >= 1
   std::string params_file;    // estimator parameters (YAML), empty = the defaults
+  std::optional<estimator::EstimatorParams> estimator_params;  // when set, these instead of params_file's
   std::string baseline;       // a stored summary.json to gate on, empty = none
   std::string tolerance;      // tolerances (YAML) for the gate, empty = the defaults
   double exec_timeout = 10.0; // [s] per answer of an exec: method
 };
 
 // The evaluator's parameters for `o`; throws io::InputError for a bad parameter file.
+// (EvaluatorParams::Validate, called by the Evaluator, checks the methods and the rest.)
 eval::EvaluatorParams MakeEvaluatorParams(const EvaluationOptions& o);
 
 // The gate's inputs, read before the run so a bad file fails first (io::InputError).
