@@ -18,13 +18,7 @@ void AddEvaluationOptions(CLI::App* cmd, EvaluationOptions* o) {
                       "born by METHOD; not with --resume)")
       ->delimiter(',')
       ->check(CLI::Validator(
-          [known](std::string& m) {
-            const auto names = estimator::EstimatorNames();
-            if (m.rfind("exec:", 0) == 0 && m.size() > 5) return std::string();
-            const std::string base = m.rfind("track:", 0) == 0 ? m.substr(6) : m;
-            if (std::find(names.begin(), names.end(), base) != names.end()) return std::string();
-            return "unknown method '" + m + "' (known: " + known + ", exec:PROGRAM, track:METHOD)";
-          },
+          [](std::string& m) { return testbed::MethodError(m); },
           "METHOD"))
       ->capture_default_str();
   cmd->add_option("--exec-timeout", o->exec_timeout, "Seconds an exec: method may take per answer")

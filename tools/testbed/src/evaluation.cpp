@@ -1,11 +1,13 @@
 #include "velopose/testbed/evaluation.h"
 
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <optional>
 
 #include <tbb/global_control.h>
 
+#include "velopose/estimator/pose_estimator.h"
 #include "velopose/eval/report.h"
 #include "velopose/io/atomic_file.h"
 #include "velopose/io/errors.h"
@@ -19,7 +21,21 @@ namespace velopose::testbed {
 
 namespace fs = std::filesystem;
 
+std::string MethodError(const std::string& m) {
+  const auto names = estimator::EstimatorNames();
+  if (m.rfind("exec:", 0) == 0 && m.size() > 5) return "";
+  const std::string base = m.rfind("track:", 0) == 0 ? m.substr(6) : m;
+  if (std::find(names.begin(), names.end(), base) != names.end()) return "";
+  std::string known;
+  for (const std::string& n : names) known += (known.empty() ? "" : ", ") + n;
+  return "unknown method '" + m + "' (known: " + known + ", exec:PROGRAM, track:METHOD)";
+}
+
 eval::EvaluatorParams MakeEvaluatorParams(const EvaluationOptions& o) {
+  for (const std::string& m : o.methods) {
+    const std::string error = MethodError(m);
+    if (!error.empty()) throw std::invalid_argument(error);
+  }
   eval::EvaluatorParams p;
   p.methods = o.methods;
   p.min_points = o.min_points;

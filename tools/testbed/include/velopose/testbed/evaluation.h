@@ -34,7 +34,12 @@ struct EvaluationOptions {
   double exec_timeout = 10.0; // [s] per answer of an exec: method
 };
 
-// The evaluator's parameters for `o`; throws io::InputError for a bad parameter file.
+// "" when `method` names a method evaluate can run (a built-in or registered one, exec:PROGRAM,
+// track:METHOD); else the one line saying why, as `--methods` says it.
+std::string MethodError(const std::string& method);
+
+// The evaluator's parameters for `o` (an unknown method is std::invalid_argument with
+// MethodError's line); throws io::InputError for a bad parameter file.
 // (EvaluatorParams::Validate, called by the Evaluator, checks the methods and the rest.)
 eval::EvaluatorParams MakeEvaluatorParams(const EvaluationOptions& o);
 
