@@ -17,6 +17,8 @@ option(VELOPOSE_BUILD_BENCHMARKS "Build the Google Benchmark binaries (skipped w
 option(VELOPOSE_WERROR "Treat compiler warnings as errors" OFF)
 option(VELOPOSE_BUILD_FUZZERS "Build the libFuzzer targets of the readers (clang; tests/fuzz/)" OFF)
 option(VELOPOSE_BUILD_RENDER "Build velopose::render and `velopose render` (OSMesa, OpenCV imgcodecs; with VELOPOSE_BUILD_TOOLS)" ON)
+option(VELOPOSE_BUILD_PYTHON
+       "Build the Python module velopose (pybind11; with VELOPOSE_BUILD_TOOLS; skipped with a message without pybind11)" ON)
 if(VELOPOSE_BUILD_FUZZERS AND NOT VELOPOSE_BUILD_TOOLS)
   message(FATAL_ERROR "VELOPOSE_BUILD_FUZZERS needs VELOPOSE_BUILD_TOOLS: the fuzzed readers are velopose::io's")
 endif()
@@ -37,6 +39,32 @@ if(VELOPOSE_BUILD_TOOLS)
   find_package(CLI11 REQUIRED)
   find_package(nlohmann_json 3 REQUIRED)
   find_package(yaml-cpp REQUIRED)
+endif()
+
+# The Python module (tools/python/): found here, before any library is declared, because the static libraries it links
+# must then be position-independent code.
+set(VELOPOSE_PYTHON OFF)
+if(VELOPOSE_BUILD_PYTHON AND NOT VELOPOSE_BUILD_TOOLS)
+  message(STATUS "velopose: the Python module is not built: it needs VELOPOSE_BUILD_TOOLS")
+elseif(VELOPOSE_BUILD_PYTHON)
+  # Debian's interpreter, the one python3-numpy and python3-pytest belong to, unless the user names another.
+  if(NOT Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python interpreter the module is built for")
+  endif()
+  find_package(Python3 COMPONENTS Interpreter Development.Module)
+  if(Python3_FOUND)
+    find_package(pybind11 CONFIG)
+  endif()
+  if(NOT Python3_FOUND)
+    message(STATUS "velopose: Python 3 (interpreter and headers) not found, the Python module is not built "
+                   "(Debian: python3-dev)")
+  elseif(NOT pybind11_FOUND)
+    message(STATUS "velopose: pybind11 not found, the Python module is not built (Debian: pybind11-dev)")
+  else()
+    set(VELOPOSE_PYTHON ON)
+    # The libraries are static; the module is a shared object they are linked into.
+    set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  endif()
 endif()
 
 # Our warning flags, linked privately (as $<BUILD_INTERFACE:velopose_warnings> by installed targets): not installed, so

@@ -132,3 +132,13 @@ if(VELOPOSE_BUILD_TOOLS)
     set_tests_properties(example_regression_gate PROPERTIES TIMEOUT 300)
   endif()
 endif()
+
+if(VELOPOSE_PYTHON)
+  # The Python package (tools/python/) with pytest, against the command line it must agree with.
+  add_test(NAME python_estimate
+           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python
+           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python_estimate PROPERTIES
+                       ENVIRONMENT
+                       "PYTHONPATH=${VELOPOSE_PYTHON_DIR};PYTHONDONTWRITEBYTECODE=1;VELOPOSE_CLI=$<TARGET_FILE:velopose>")
+endif()

@@ -24,8 +24,8 @@ add_library(velopose_io
 add_library(velopose::io ALIAS velopose_io)
 target_include_directories(velopose_io PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/io/include>)
 target_link_libraries(velopose_io
-  PUBLIC velopose::estimator velopose::sim Eigen3::Eigen
-  PRIVATE yaml-cpp nlohmann_json::nlohmann_json velopose_warnings)
+  PUBLIC velopose::estimator velopose::sim Eigen3::Eigen nlohmann_json::nlohmann_json
+  PRIVATE yaml-cpp velopose_warnings)
 target_compile_features(velopose_io PUBLIC cxx_std_17)
 target_compile_definitions(velopose_io PRIVATE VELOPOSE_CALIBRATION_DIR="${VELOPOSE_CALIBRATION_DIR}"
                            VELOPOSE_CALIBRATION_FROM_BINDIR="${VELOPOSE_CALIBRATION_FROM_BINDIR}")
@@ -52,6 +52,7 @@ target_link_libraries(velopose PRIVATE velopose::estimator velopose::sim velopos
 # gnuplot plots).
 add_library(velopose_eval
   eval/src/baseline.cpp
+  eval/src/estimate_json.cpp
   eval/src/evaluator.cpp
   eval/src/exec_estimator.cpp
   eval/src/kitti_scan.cpp
@@ -90,4 +91,9 @@ if(VELOPOSE_BUILD_RENDER)
   target_compile_features(velopose_render PUBLIC cxx_std_17)
   target_link_libraries(velopose PRIVATE velopose::render)
   target_compile_definitions(velopose PRIVATE VELOPOSE_HAVE_RENDER)
+endif()
+
+# The Python package velopose (pybind11): top-level CMakeLists.txt found Python and pybind11.
+if(VELOPOSE_PYTHON)
+  add_subdirectory(python)
 endif()

@@ -14,6 +14,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev               # tests, benchmarks
   clang libclang-rt-14-dev                                 # sanitizer build, libFuzzer targets
   python3                                                  # the exec: protocol's example
+  python3-dev pybind11-dev python3-numpy python3-pytest    # the Python module velopose, its tests
 )
 
 missing=()

@@ -4,7 +4,7 @@
 #  2. the same suite built by clang with AddressSanitizer and UndefinedBehaviorSanitizer
 #     (build-asan/; any report fails the test it happens in), plus the libFuzzer targets of every
 #     reader and of the exec: answer parser, each for VELOPOSE_FUZZ_SECONDS (20) from its seed
-#     corpus (tests/fuzz/).
+#     corpus (tests/fuzz/). Without the Python module: an ASan extension cannot load into a plain python.
 # `tools/test.sh --quick` runs only the first.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -17,7 +17,7 @@ if [ "${1:-}" = "--quick" ]; then
 fi
 echo "== build-asan: clang, -fsanitize=address,undefined, fuzzers"
 CC=clang CXX=clang++ cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DVELOPOSE_BUILD_BENCHMARKS=OFF -DVELOPOSE_BUILD_FUZZERS=ON \
+  -DVELOPOSE_BUILD_BENCHMARKS=OFF -DVELOPOSE_BUILD_FUZZERS=ON -DVELOPOSE_BUILD_PYTHON=OFF \
   -DVELOPOSE_FUZZ_SECONDS="${VELOPOSE_FUZZ_SECONDS:-20}" \
   "-DCMAKE_CXX_FLAGS=-fsanitize=address,undefined,fuzzer-no-link -fno-sanitize-recover=undefined -fno-omit-frame-pointer" \
   >/dev/null

@@ -1,6 +1,4 @@
 // velopose estimate CLOUD... : one JSON line per cluster file.
-#include <chrono>
-#include <cmath>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -10,7 +8,7 @@
 
 #include "commands.h"
 #include "velopose/estimator/pose_estimator.h"
-#include "velopose/estimator/virtual_scan.h"
+#include "velopose/eval/estimate_json.h"
 #include "velopose/io/estimator_params_yaml.h"
 #include "velopose/io/input_file.h"
 #include "velopose/io/point_cloud.h"
@@ -26,9 +24,6 @@ struct EstimateOptions {
   bool print_params = false;
   std::vector<double> size;  // --size L W: the vehicle's length and width (lfm-given-size)
 };
-
-// JSON has no NaN or Inf: write null for them.
-nlohmann::json Number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
 // One line of JSON; a byte that is not UTF-8 (none is left by ValidUtf8) would be replaced, never
 // an exception that ends the run.
@@ -79,37 +74,15 @@ int RunEstimate(const EstimateOptions& o) {
       exit_code = kExitBadInput;
       continue;
     }
-    // A lone cluster's scene: its own virtual scan (the flip check and petrovskaya read it; with
-    // nothing else in the scan, every ray beside the cluster counts as free).
-    estimator::ScanContext scan;
-    scan.virtual_scan = std::make_shared<estimator::VirtualScan>(
-        estimator::BuildVirtualScan(cluster.points, cluster.sensor_origin, estimator::VirtualScanParams{}));
-    // Each file gets a generator seeded alike: its estimate does not depend on the other files.
     if (o.size.size() == 2) {
       cluster.length = o.size[0];
       cluster.width = o.size[1];
     }
-    estimator::Rng rng(o.seed);
-    const auto t0 = std::chrono::steady_clock::now();
-    const estimator::PoseEstimate e = est->Estimate(cluster, scan, rng);
-    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    line["status"] = e.ok() ? "ok" : "error";
-    line["reason"] = e.ok() ? std::string() : io::ValidUtf8(std::string(estimator::ToString(e.status)) + ": " + e.reason);
-    if (e.ok()) {
-      line["x"] = Number(e.pose.x);
-      line["y"] = Number(e.pose.y);
-      line["yaw"] = Number(e.pose.yaw);
-      line["score"] = Number(e.score);
-      if (e.has_size) {
-        line["length"] = Number(e.length);
-        line["width"] = Number(e.width);
-      }
-    }
-    line["num_points"] = e.num_points;
-    line["num_dropped"] = e.num_dropped;
-    line["num_used"] = e.num_used;
-    line["checks"] = estimator::CheckNames(e.checks);
-    line["elapsed_ms"] = ms;
+    // A lone cluster's scene: its own virtual scan (the flip check and petrovskaya read it; with nothing else in the
+    // scan, every ray beside the cluster counts as free). Each file gets a generator seeded alike: its estimate does
+    // not depend on the other files.
+    line.update(eval::EstimateCluster(*est, cluster, eval::VirtualScanContext(cluster.points, cluster.sensor_origin),
+                                      o.seed));
     std::cout << Dump(line) << std::endl;
   }
   return exit_code;

@@ -7,6 +7,7 @@
 #include <utility>
 #include <vector>
 
+#include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
 
 #include "velopose/io/input_file.h"
@@ -261,19 +262,9 @@ std::string Where(const std::string& path, const YAML::Node& n, const std::strin
   return s + ": key '" + key + "'";
 }
 
-}  // namespace
-
-EstimatorParams LoadEstimatorParams(const std::string& path, EstimatorParams params) {
-  YAML::Node root;
-  RequireFile(path, "a parameter file");
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw InputError(path + ": cannot open parameter file");
-  } catch (const YAML::Exception& e) {
-    throw InputError(path + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
-  }
-  CheckUniqueKeys(root, path);
+// The parameters `root` gives over `params`; errors name `path` (a file's, or the caller's name of the values) and
+// the key, with the line where the node has one.
+EstimatorParams ReadParams(YAML::Node root, const std::string& path, EstimatorParams params) {
   if (root.IsNull()) return params;  // an empty file keeps every default
   if (!root.IsMap()) throw InputError(path + ": expected a mapping of parameter names to values");
   std::vector<Binding> bindings = Bindings(params);
@@ -320,6 +311,45 @@ EstimatorParams LoadEstimatorParams(const std::string& path, EstimatorParams par
   std::string error;
   if (!params.Validate(&error)) throw InputError(path + ": " + error);
   return params;
+}
+
+// `j` as a YAML node of the same shape. Scalars hold the text a YAML file would: numbers as JSON writes them (a whole
+// number without a point, so an integer field rejects 4.5 as it does in a file), strings as they are.
+YAML::Node ToYaml(const nlohmann::json& j) {
+  if (j.is_object()) {
+    YAML::Node n(YAML::NodeType::Map);
+    for (const auto& [k, v] : j.items()) n[k] = ToYaml(v);
+    return n;
+  }
+  if (j.is_array()) {
+    YAML::Node n(YAML::NodeType::Sequence);
+    for (const auto& v : j) n.push_back(ToYaml(v));
+    return n;
+  }
+  if (j.is_null()) return YAML::Node(YAML::NodeType::Null);
+  if (j.is_string()) return YAML::Node(j.get<std::string>());
+  return YAML::Node(j.dump());  // numbers and booleans
+}
+
+}  // namespace
+
+EstimatorParams LoadEstimatorParams(const std::string& path, EstimatorParams params) {
+  YAML::Node root;
+  RequireFile(path, "a parameter file");
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw InputError(path + ": cannot open parameter file");
+  } catch (const YAML::Exception& e) {
+    throw InputError(path + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
+  }
+  CheckUniqueKeys(root, path);
+  return ReadParams(root, path, std::move(params));
+}
+
+EstimatorParams EstimatorParamsFromJson(const nlohmann::json& values, const std::string& source,
+                                        EstimatorParams params) {
+  return ReadParams(ToYaml(values), source, std::move(params));
 }
 
 std::string EstimatorParamsToYaml(const EstimatorParams& params) {

@@ -25,6 +25,8 @@
 
 #include <string>
 
+#include <nlohmann/json_fwd.hpp>
+
 #include "velopose/estimator/params.h"
 #include "velopose/io/errors.h"
 
@@ -34,6 +36,11 @@ namespace velopose::io {
 // the key for a syntax error, an unknown key, a wrong type, or a value Validate() rejects.
 estimator::EstimatorParams LoadEstimatorParams(const std::string& path,
                                                estimator::EstimatorParams params = {});
+
+// The same from `values`, a JSON object of the file's shape (the Python module's params dict): the same keys, types and
+// checks; errors name `source` in place of the file, and no line ("params: key 'model.lenght': unknown key").
+estimator::EstimatorParams EstimatorParamsFromJson(const nlohmann::json& values, const std::string& source,
+                                                   estimator::EstimatorParams params = {});
 
 // The parameters as YAML, every key present: a starting point for a --params file.
 std::string EstimatorParamsToYaml(const estimator::EstimatorParams& params);
