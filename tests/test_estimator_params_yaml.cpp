@@ -6,6 +6,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "velopose/io/estimator_params_yaml.h"
 
@@ -328,6 +329,48 @@ TEST(EstimatorParamsYaml, TheRivalsSectionsReportInvalidValues) {
   EXPECT_EQ(ErrorOf(path), path + ": SizeClassParams::height_tolerance must be in [0, 2] (got 5)");
   path = WriteTemp("v_yaw.yaml", "flip_check: {yaw_radius: 2}\n");
   EXPECT_EQ(ErrorOf(path), path + ": FlipCheckParams::yaw_radius must be in (0, pi/2] (got 2)");
+}
+
+// The Python module's params dict, as JSON: the file's keys, types and checks; errors name the source, with no line.
+std::string JsonErrorOf(const nlohmann::json& values) {
+  try {
+    EstimatorParamsFromJson(values, "params");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(EstimatorParamsYaml, ReadsJsonAsTheFileSays) {
+  const auto j = nlohmann::json::parse(R"({"model": {"sigma": 0.08, "band_placement": "straddle"},
+      "search": {"particles_per_neighbourhood": 40}, "voxel_size": 0, "flip_check": {"enabled": false},
+      "size_classes": {"classes": [{"name": "van", "length": 5.2, "width": 2.0, "min_height": 1.8,
+                                    "max_height": 2.6}]}})");
+  const estimator::EstimatorParams p = EstimatorParamsFromJson(j, "params");
+  const std::string path = WriteTemp("json.yaml",
+                                     "model: {sigma: 0.08, band_placement: straddle}\n"
+                                     "search: {particles_per_neighbourhood: 40}\nvoxel_size: 0\n"
+                                     "flip_check: {enabled: false}\n"
+                                     "size_classes:\n  classes:\n"
+                                     "    - {name: van, length: 5.2, width: 2.0, min_height: 1.8, max_height: 2.6}\n");
+  EXPECT_EQ(EstimatorParamsToYaml(p), EstimatorParamsToYaml(LoadEstimatorParams(path)));
+  EXPECT_EQ(p.model.sigma, 0.08);
+  EXPECT_FALSE(p.flip_check.enabled);
+  ASSERT_EQ(p.size_classes.classes.size(), 1u);
+  EXPECT_EQ(p.size_classes.classes[0].name, "van");
+  EXPECT_EQ(EstimatorParamsToYaml(EstimatorParamsFromJson(nlohmann::json::object(), "params")),
+            EstimatorParamsToYaml(estimator::EstimatorParams{}));
+}
+
+TEST(EstimatorParamsYaml, JsonErrorsNameTheKeyWithoutALine) {
+  EXPECT_EQ(JsonErrorOf({{"model", {{"lenght", 3.0}}}}), "params: key 'model.lenght': unknown key");
+  EXPECT_EQ(JsonErrorOf({{"modle", {{"length", 3.0}}}}), "params: key 'modle': unknown section");
+  EXPECT_EQ(JsonErrorOf({{"search", {{"iterations", 2.5}}}}),
+            "params: key 'search.iterations': expected a value of the field's type, got '2.5'");
+  EXPECT_EQ(JsonErrorOf({{"flip_check", {{"enabled", 1}}}}),
+            "params: key 'flip_check.enabled': expected a value of the field's type, got '1'");
+  EXPECT_EQ(JsonErrorOf(nlohmann::json::array({1, 2})), "params: expected a mapping of parameter names to values");
+  EXPECT_NE(JsonErrorOf({{"model", {{"length", -1.0}}}}).rfind("params: ", 0), std::string::npos);
 }
 
 }  // namespace

@@ -166,6 +166,20 @@ def test_points_of_another_shape_raise_value_error():
         velopose.estimate(np.array([["a", "b", "c"]]))
 
 
+def test_a_point_no_sensor_returns_raises_input_error_as_the_cli_refuses_the_file(tmp_path):
+    bad = POINTS.copy()
+    bad[5] = [2000.0, 0.0, 0.0]
+    r = run_cli(write_pcd(tmp_path / "far.pcd", bad))
+    reason = json.loads(r.stdout)["reason"]
+    with pytest.raises(velopose.InputError) as info:
+        velopose.estimate(bad)
+    assert str(info.value) == reason.replace(str(tmp_path / "far.pcd"), "points")
+    assert "point 5 (2000, 0, 0) is farther than 1000 m" in str(info.value)
+    bad[5] = [np.nan, 0.0, 0.0]
+    with pytest.raises(velopose.InputError, match=r"^virtual_scan: point 5 \(nan, 0, 0\) is not finite"):
+        velopose.estimate(POINTS, virtual_scan=bad)
+
+
 def test_too_few_points_is_a_status_not_an_exception(tmp_path):
     got = velopose.estimate(POINTS[:2], method="lfm")
     want = cli_estimate("--method", "lfm", write_pcd(tmp_path / "two.pcd", POINTS[:2]))

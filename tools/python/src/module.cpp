@@ -18,6 +18,7 @@
 #include "velopose/eval/estimate_json.h"
 #include "velopose/io/errors.h"
 #include "velopose/io/estimator_params_yaml.h"
+#include "velopose/io/point_cloud.h"
 
 namespace py = pybind11;
 
@@ -89,7 +90,8 @@ nlohmann::json FromPython(py::handle o, const std::string& where) {
 }
 
 // `o` as (N, 3) points [m]: any array-like of real numbers (any dtype, any memory layout), converted to float32 as a
-// PCD's points are. ValueError naming `name` and the shape expected for anything else.
+// PCD's points are. ValueError naming `name` and the shape expected for anything else; velopose.InputError, as the
+// command line's readers, for a point no sensor returns (not finite, or farther than 1 km: io::CheckPointRanges).
 std::vector<Eigen::Vector3f> ToPoints(const py::object& o, const char* name) {
   py::array a = py::array::ensure(o);
   if (!a) throw py::value_error(std::string(name) + ": expected an (N, 3) array of x, y, z [m]");
@@ -109,7 +111,10 @@ std::vector<Eigen::Vector3f> ToPoints(const py::object& o, const char* name) {
   const auto r = f.unchecked<2>();
   std::vector<Eigen::Vector3f> points(static_cast<std::size_t>(r.shape(0)));
   for (py::ssize_t i = 0; i < r.shape(0); ++i) points[static_cast<std::size_t>(i)] = {r(i, 0), r(i, 1), r(i, 2)};
-  return points;
+  io::PointCloud cloud;
+  cloud.xyz = std::move(points);
+  io::CheckPointRanges(cloud, name);
+  return std::move(cloud.xyz);
 }
 
 // ---------------------------------------------------------------------------------------------------------------------
@@ -207,7 +212,8 @@ reason ("" or "STATUS: REASON"), x, y [m] (box centre), yaw [rad, in (-pi/2, pi/
 width [m] (when ok and the method has a size), num_points, num_dropped, num_used, checks (list of str), elapsed_ms.
 
 Raises ValueError for points of another shape, an unknown method or an invalid size; velopose.InputError (a
-ValueError) for a parameter file or dict with an unknown key, a wrong type or an invalid value.)doc");
+ValueError) for a point no sensor returns (NaN, inf, farther than 1 km: the command line refuses such a file) and for
+a parameter file or dict with an unknown key, a wrong type or an invalid value.)doc");
   m.def("methods", &estimator::EstimatorNames,
         "The names estimate() takes as method: the built-in methods in a stable order (velopose estimate --method).");
   m.def(
