@@ -18,7 +18,7 @@ option(VELOPOSE_WERROR "Treat compiler warnings as errors" OFF)
 option(VELOPOSE_BUILD_FUZZERS "Build the libFuzzer targets of the readers (clang; tests/fuzz/)" OFF)
 option(VELOPOSE_BUILD_RENDER "Build velopose::render and `velopose render` (OSMesa, OpenCV imgcodecs; with VELOPOSE_BUILD_TOOLS)" ON)
 option(VELOPOSE_BUILD_PYTHON
-       "Build the Python module velopose (pybind11; with VELOPOSE_BUILD_TOOLS; skipped with a message without pybind11)" ON)
+       "Build the Python package velopose (pybind11, with VELOPOSE_BUILD_TOOLS; skipped with a message without it)" ON)
 if(VELOPOSE_BUILD_FUZZERS AND NOT VELOPOSE_BUILD_TOOLS)
   message(FATAL_ERROR "VELOPOSE_BUILD_FUZZERS needs VELOPOSE_BUILD_TOOLS: the fuzzed readers are velopose::io's")
 endif()

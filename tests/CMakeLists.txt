@@ -138,7 +138,7 @@ if(VELOPOSE_PYTHON)
   add_test(NAME python_estimate
            COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
-  set_tests_properties(python_estimate PROPERTIES
-                       ENVIRONMENT
-                       "PYTHONPATH=${VELOPOSE_PYTHON_DIR};PYTHONDONTWRITEBYTECODE=1;VELOPOSE_CLI=$<TARGET_FILE:velopose>")
+  set(VELOPOSE_PYTHON_TEST_ENV PYTHONPATH=${VELOPOSE_PYTHON_DIR} PYTHONDONTWRITEBYTECODE=1
+      VELOPOSE_CLI=$<TARGET_FILE:velopose>)
+  set_tests_properties(python_estimate PROPERTIES ENVIRONMENT "${VELOPOSE_PYTHON_TEST_ENV}")
 endif()

@@ -17,7 +17,8 @@ if [ "${1:-}" = "--quick" ]; then
 fi
 echo "== build-asan: clang, -fsanitize=address,undefined, fuzzers"
 CC=clang CXX=clang++ cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DVELOPOSE_BUILD_BENCHMARKS=OFF -DVELOPOSE_BUILD_FUZZERS=ON -DVELOPOSE_BUILD_PYTHON=OFF \
+  -DVELOPOSE_BUILD_BENCHMARKS=OFF -DVELOPOSE_BUILD_FUZZERS=ON \
+  -DVELOPOSE_BUILD_PYTHON=OFF \
   -DVELOPOSE_FUZZ_SECONDS="${VELOPOSE_FUZZ_SECONDS:-20}" \
   "-DCMAKE_CXX_FLAGS=-fsanitize=address,undefined,fuzzer-no-link -fno-sanitize-recover=undefined -fno-omit-frame-pointer" \
   >/dev/null
