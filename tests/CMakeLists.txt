@@ -135,11 +135,14 @@ if(VELOPOSE_BUILD_TOOLS)
 endif()
 
 if(VELOPOSE_PYTHON)
-  # The Python package (tools/python/) with pytest, against the command line it must agree with.
-  add_test(NAME python_estimate
-           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python
-           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  # The Python package (tools/python/) with pytest, against the command line it must agree with: one ctest test per
+  # file (python_estimate, python_testbed), so they run side by side.
   set(VELOPOSE_PYTHON_TEST_ENV PYTHONPATH=${VELOPOSE_PYTHON_DIR} PYTHONDONTWRITEBYTECODE=1
-      VELOPOSE_CLI=$<TARGET_FILE:velopose>)
-  set_tests_properties(python_estimate PROPERTIES ENVIRONMENT "${VELOPOSE_PYTHON_TEST_ENV}")
+      VELOPOSE_CLI=$<TARGET_FILE:velopose> VELOPOSE_SCENARIOS=${PROJECT_SOURCE_DIR}/scenarios)
+  foreach(part estimate testbed)
+    add_test(NAME python_${part}
+             COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider test_${part}.py
+             WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
+    set_tests_properties(python_${part} PROPERTIES ENVIRONMENT "${VELOPOSE_PYTHON_TEST_ENV}" TIMEOUT 600)
+  endforeach()
 endif()

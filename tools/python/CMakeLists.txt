@@ -7,7 +7,7 @@ pybind11_add_module(velopose_python MODULE src/module.cpp)
 set_target_properties(velopose_python PROPERTIES OUTPUT_NAME _velopose
                       LIBRARY_OUTPUT_DIRECTORY ${VELOPOSE_PYTHON_DIR}/velopose)
 target_compile_definitions(velopose_python PRIVATE VELOPOSE_VERSION="${PROJECT_VERSION}")
-target_link_libraries(velopose_python PRIVATE velopose::estimator velopose::io velopose::eval
+target_link_libraries(velopose_python PRIVATE velopose::estimator velopose::io velopose::eval velopose::testbed TBB::tbb
                       nlohmann_json::nlohmann_json velopose_warnings)
 
 set(VELOPOSE_PYTHON_FILES __init__.py __init__.pyi py.typed)

@@ -1,7 +1,14 @@
 // _velopose: the C++ half of the Python package velopose (tools/python/velopose/__init__.py re-exports it).
-// Sections: conversions between Python and JSON, errors, the estimator (estimate, methods, default_params).
+// Sections: conversions between Python and JSON, errors, the estimator (estimate, methods, default_params), the
+// testbed (Scenario and its frames, evaluate), methods written in Python (register_method).
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <map>
 #include <memory>
+#include <mutex>
+#include <optional>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -11,6 +18,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
+#include <tbb/global_control.h>
 
 #include "velopose/estimator/params.h"
 #include "velopose/estimator/pose_estimator.h"
@@ -19,6 +27,12 @@
 #include "velopose/io/errors.h"
 #include "velopose/io/estimator_params_yaml.h"
 #include "velopose/io/point_cloud.h"
+#include "velopose/io/scan_io.h"
+#include "velopose/io/scenario_yaml.h"
+#include "velopose/sim/scan.h"
+#include "velopose/sim/sumo_traffic.h"
+#include "velopose/testbed/evaluation.h"
+#include "velopose/testbed/scenario.h"
 
 namespace py = pybind11;
 
@@ -179,6 +193,272 @@ py::dict Estimate(const py::object& points, const std::string& method, std::uint
   return ToPython(line).cast<py::dict>();
 }
 
+// ---------------------------------------------------------------------------------------------------------------------
+// The testbed: a scenario's frames
+
+// A frame as Python sees it: its points as one structured array (the PCD's fields; the array owns the scan's own
+// vector, no copy), its labels converted when first asked.
+struct PyFrame {
+  int index = 0;
+  double time = 0;
+  py::array points;
+  sim::GroundTruth truth;
+  py::object labels_cache;
+  py::dict Labels() {
+    if (!labels_cache) labels_cache = ToPython(nlohmann::json::parse(io::LabelsToJson(truth)));
+    return labels_cache.cast<py::dict>();
+  }
+};
+
+py::dict PoseDict(const sim::SensorPose& p) {
+  py::dict d;
+  d["x"] = p.x;
+  d["y"] = p.y;
+  d["z"] = p.z;
+  d["yaw"] = p.yaw;
+  return d;
+}
+
+// `points` as a numpy array of ScanPoint records that owns the vector (freed with the array).
+py::array PointsArray(std::vector<sim::ScanPoint> points) {
+  auto* owned = new std::vector<sim::ScanPoint>(std::move(points));
+  py::capsule free_when_done(owned, [](void* p) { delete static_cast<std::vector<sim::ScanPoint>*>(p); });
+  return py::array_t<sim::ScanPoint>({static_cast<py::ssize_t>(owned->size())}, owned->data(), free_when_done);
+}
+
+std::optional<std::uint64_t> OptionalSeed(const py::object& seed) {
+  if (seed.is_none()) return std::nullopt;
+  const auto v = seed.cast<long long>();
+  if (v < 0) throw io::InputError("seed: must be in [0, 2147483647] (SUMO's), got " + std::to_string(v));
+  return static_cast<std::uint64_t>(v);
+}
+
+testbed::ScenarioOptions ScenarioOptionsOf(const py::object& seed, const py::object& return_model,
+                                           const py::object& body, const py::object& frames, int threads) {
+  testbed::ScenarioOptions o;
+  o.seed = OptionalSeed(seed);
+  if (!return_model.is_none()) o.return_model = return_model.cast<std::string>();
+  if (!body.is_none()) o.body = body.cast<std::string>();
+  if (!frames.is_none()) {
+    o.frames = frames.cast<int>();
+    if (o.frames < 1) throw io::InputError("frames: must be >= 1, got " + std::to_string(o.frames));
+  }
+  o.threads = threads;
+  return o;
+}
+
+std::string PathOf(const py::object& path) { return py::str(py::module_::import("os").attr("fspath")(path)); }
+
+class PyScenario {
+ public:
+  PyScenario(const py::object& dir, const py::object& seed, const py::object& return_model, const py::object& body,
+             const py::object& frames, int threads) {
+    const testbed::ScenarioOptions o = ScenarioOptionsOf(seed, return_model, body, frames, threads);
+    const std::string path = PathOf(dir);
+    py::gil_scoped_release release;
+    s_ = testbed::Scenario::Open(path, o);
+  }
+  PyFrame Next() {
+    testbed::Scenario& s = Get();
+    testbed::Frame f;
+    bool ok = false;
+    {
+      py::gil_scoped_release release;
+      ok = s.NextFrame(&f);
+    }
+    if (!ok) throw py::stop_iteration();
+    PyFrame p;
+    p.index = f.index;
+    p.time = f.time;
+    p.points = PointsArray(std::move(f.scan.points));
+    p.truth = std::move(f.scan.truth);
+    return p;
+  }
+  void Close() { s_.reset(); }
+  testbed::Scenario& Get() const {
+    if (!s_) throw py::value_error("the scenario is closed");
+    return *s_;
+  }
+
+ private:
+  std::unique_ptr<testbed::Scenario> s_;
+};
+
+// ---------------------------------------------------------------------------------------------------------------------
+// The testbed: the closed loop
+
+eval::Segmentation SegmentationOf(const std::string& s) {
+  if (s == "oracle") return eval::Segmentation::kOracle;
+  if (s == "clusters") return eval::Segmentation::kClusters;
+  throw io::InputError("segmentation: expected oracle or clusters, got '" + s + "'");
+}
+
+py::dict Evaluate(const py::object& scenario_dir, const py::object& methods, const py::object& frames,
+                  const py::object& out, const py::object& seed, const py::object& return_model, const py::object& body,
+                  const std::string& segmentation, int min_points, const py::object& params, int threads,
+                  bool overwrite, bool timing, const py::object& progress) {
+  testbed::ClosedLoopOptions c;
+  c.scenario = PathOf(scenario_dir);
+  c.scenario_options = ScenarioOptionsOf(seed, return_model, body, frames, threads);
+  if (!methods.is_none()) c.evaluation.methods = methods.cast<std::vector<std::string>>();
+  if (min_points < 1) throw io::InputError("min_points: must be >= 1, got " + std::to_string(min_points));
+  c.evaluation.min_points = min_points;
+  if (!params.is_none()) c.evaluation.estimator_params = ToParams(params);
+  c.segmentation = segmentation;
+  SegmentationOf(segmentation);
+  c.overwrite = overwrite;
+  c.timing = timing;
+  const testbed::FrameProgress report = [&progress](int k, int n, std::size_t estimates) {
+    if (progress.is_none()) return;
+    py::gil_scoped_acquire gil;
+    progress(k, n, estimates);
+  };
+  if (!out.is_none()) c.evaluation.out = PathOf(out);
+  nlohmann::json summary;
+  {
+    py::gil_scoped_release release;
+    if (!out.is_none()) {
+      summary = testbed::RunClosedLoop(c, report).evaluation.summary;
+    } else {
+      eval::EvaluatorParams ep = testbed::MakeEvaluatorParams(c.evaluation);
+      ep.measure_time = timing;
+      eval::Evaluator evaluator(ep);
+      const auto s = testbed::Scenario::Open(c.scenario, c.scenario_options);
+      eval::SegmentationParams seg;
+      seg.mode = SegmentationOf(segmentation);
+      std::optional<tbb::global_control> limit;
+      if (threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, threads);
+      const int done = testbed::EvaluateScenario(s.get(), seg, &evaluator, report);
+      const nlohmann::json run = {{"command", "velopose.evaluate"}, {"scenario", s->config().dir},
+                                  {"seed", s->seed()}, {"return_model", sim::ToString(s->config().return_model)},
+                                  {"bodies", io::BodiesOf(s->config())}, {"frames_asked", s->frames()},
+                                  {"frames", done}, {"segmentation", segmentation},
+                                  {"methods", c.evaluation.methods}, {"min_points", min_points}};
+      summary = testbed::SummarizeEvaluation(evaluator, run).summary;
+    }
+  }
+  return ToPython(summary).cast<py::dict>();
+}
+
+// ---------------------------------------------------------------------------------------------------------------------
+// Methods written in Python
+
+// The Python functions registered as methods, by name. A function registered again under its name replaces the
+// last; the estimator registry keeps one factory per name, which looks the function up here.
+struct PyMethods {
+  std::mutex mutex;
+  std::map<std::string, std::shared_ptr<py::object>> functions;
+};
+PyMethods& TheMethods() {
+  static PyMethods* m = new PyMethods;  // never destroyed: its functions are dropped at the interpreter's exit
+  return *m;
+}
+
+// A Python object that may be dropped on any thread: the last owner takes the GIL to release it (and leaks it when
+// the interpreter is gone).
+std::shared_ptr<py::object> Shared(py::object o) {
+  return std::shared_ptr<py::object>(new py::object(std::move(o)), [](py::object* p) {
+    if (Py_IsInitialized()) {
+      py::gil_scoped_acquire gil;
+      delete p;
+    }
+  });
+}
+
+double Field(const py::dict& d, const char* key, bool required, double fallback) {
+  if (!d.contains(key)) {
+    if (required) throw std::runtime_error(std::string("the answer has no '") + key + "'");
+    return fallback;
+  }
+  return d[key].cast<double>();
+}
+
+class PythonEstimator : public estimator::PoseEstimator {
+ public:
+  explicit PythonEstimator(std::string name) : name_(std::move(name)) {}
+  std::string name() const override { return name_; }
+  bool reads_range_image() const override { return false; }
+
+ protected:
+  estimator::PoseEstimate DoEstimate(const estimator::Cluster& cluster, const estimator::ScanContext&,
+                                     estimator::Rng& rng) const override {
+    std::shared_ptr<py::object> fn;
+    {
+      PyMethods& m = TheMethods();
+      std::lock_guard<std::mutex> lock(m.mutex);
+      fn = m.functions.at(name_);
+    }
+    const std::uint64_t seed = rng();
+    estimator::PoseEstimate e;
+    py::gil_scoped_acquire gil;
+    try {
+      py::array_t<float> pts({static_cast<py::ssize_t>(cluster.points.size()), py::ssize_t{3}});
+      auto w = pts.mutable_unchecked<2>();
+      for (std::size_t i = 0; i < cluster.points.size(); ++i) {
+        for (int k = 0; k < 3; ++k) w(static_cast<py::ssize_t>(i), k) = cluster.points[i][k];
+      }
+      py::dict info;
+      info["sensor_origin"] = py::make_tuple(cluster.sensor_origin.x(), cluster.sensor_origin.y());
+      info["ground_z"] = cluster.ground_z;
+      info["length"] = cluster.length;
+      info["width"] = cluster.width;
+      info["seed"] = seed;
+      const py::object answer = (*fn)(pts, info);
+      if (answer.is_none()) {
+        e.status = estimator::Status::kNotVisible;
+        e.reason = "the method returned None";
+        return e;
+      }
+      if (!py::isinstance<py::dict>(answer)) throw std::runtime_error("expected a dict with x, y, yaw, got " +
+                                                                       py::str(answer.get_type().attr("__name__"))
+                                                                           .cast<std::string>());
+      const py::dict d = answer.cast<py::dict>();
+      e.pose.x = Field(d, "x", true, 0);
+      e.pose.y = Field(d, "y", true, 0);
+      e.pose.yaw = estimator::WrapHalfPi(Field(d, "yaw", true, 0));
+      e.score = Field(d, "score", false, 0);
+      if (d.contains("length") || d.contains("width")) {
+        e.has_size = true;
+        e.length = Field(d, "length", true, 0);
+        e.width = Field(d, "width", true, 0);
+      }
+      if (!std::isfinite(e.pose.x) || !std::isfinite(e.pose.y) || !std::isfinite(e.pose.yaw)) {
+        throw std::runtime_error("x, y and yaw must be finite");
+      }
+      e.status = estimator::Status::kOk;
+      return e;
+    } catch (py::error_already_set& err) {  // with the GIL held: the Python error is read and dropped here
+      throw std::runtime_error(name_ + ": " + err.what());
+    } catch (const py::cast_error& err) {
+      throw std::runtime_error(name_ + ": " + err.what());
+    }
+  }
+
+ private:
+  std::string name_;
+};
+
+void RegisterMethod(const std::string& name, const py::object& fn) {
+  if (!PyCallable_Check(fn.ptr())) throw py::type_error("register_method: fn must be callable");
+  if (name.empty() || name.rfind("exec:", 0) == 0 || name.rfind("track:", 0) == 0 || name.find(',') != std::string::npos) {
+    throw py::value_error("register_method: '" + name + "' cannot name a method (empty, a comma, or exec:/track:)");
+  }
+  PyMethods& m = TheMethods();
+  {
+    std::lock_guard<std::mutex> lock(m.mutex);
+    if (m.functions.count(name) == 0) {
+      const auto names = estimator::EstimatorNames();
+      if (std::find(names.begin(), names.end(), name) != names.end()) {
+        throw py::value_error("register_method: '" + name + "' is a built-in or C++ method's name");
+      }
+    }
+    m.functions[name] = Shared(fn);
+  }
+  estimator::RegisterEstimator(name, [name](const estimator::EstimatorParams&) {
+    return std::make_unique<PythonEstimator>(name);
+  });
+}
+
 }  // namespace
 }  // namespace velopose::python
 
@@ -189,6 +469,7 @@ PYBIND11_MODULE(_velopose, m) {
 
   // Errors
   py::register_exception<io::InputError>(m, "InputError", PyExc_ValueError);
+  py::register_exception<sim::SumoError>(m, "SumoError", PyExc_RuntimeError);
 
   // The estimator
   m.def("estimate", &python::Estimate, py::arg("points"), py::arg("method") = "lfm-sized", py::arg("seed") = 1,
@@ -220,4 +501,109 @@ a parameter file or dict with an unknown key, a wrong type or an invalid value.)
       "default_params", []() { return io::EstimatorParamsToYaml(estimator::EstimatorParams{}); },
       "Every estimator parameter and its default, as the YAML of a parameter file (velopose estimate "
       "--print-params).");
+
+  // The testbed
+  PYBIND11_NUMPY_DTYPE(sim::ScanPoint, x, y, z, intensity, ring, time, label);
+  py::class_<python::PyFrame>(m, "Frame", "One scan of a scenario: its points, its labels and the sensor's pose.")
+      .def_readonly("index", &python::PyFrame::index, "The frame's number, from 0 (the run folder's NNNNNN).")
+      .def_readonly("time", &python::PyFrame::time, "The world's clock at the spin's start [s].")
+      .def_readonly("points", &python::PyFrame::points,
+                    "The points in firing order as one structured array with the PCD's fields: x, y, z (float32 "
+                    "[m], sensor frame at the point's firing time), intensity (float32, 0-255), ring (uint16, 0 = "
+                    "lowest laser), time (float32 [s] since the spin's start), label (uint32, 0 ground and scenery, "
+                    "else the vehicle's id). points[['x', 'y', 'z']] or numpy.stack([points['x'], points['y'], "
+                    "points['z']], 1) for an (N, 3) array.")
+      .def_property_readonly("labels", &python::PyFrame::Labels,
+                             "The frame's ground truth as the labels JSON has it (docs/formats.md): frame, "
+                             "time_start, time_end, sensor_pose_world, sensor_pose_end_world, objects (each vehicle's "
+                             "id, type, pose, size, points, occlusion, velocity).")
+      .def_property_readonly(
+          "ego_pose", [](const python::PyFrame& f) { return python::PoseDict(f.truth.sensor_pose_world); },
+          "The sensor's pose in the world at the spin's start: {x, y, z [m], yaw [rad]}.")
+      .def_property_readonly(
+          "ego_pose_end", [](const python::PyFrame& f) { return python::PoseDict(f.truth.sensor_pose_end_world); },
+          "The sensor's pose in the world at the spin's end.")
+      .def("__repr__", [](const python::PyFrame& f) {
+        return "<velopose.Frame " + std::to_string(f.index) + ": " + std::to_string(f.points.shape(0)) + " points, " +
+               std::to_string(f.truth.objects.size()) + " vehicles>";
+      });
+  py::class_<python::PyScenario>(m, "Scenario", R"doc(A scenario played frame by frame, as `velopose simulate` plays it.
+
+Scenario(scenario_dir, seed=None, return_model=None, body=None, frames=None, threads=0)
+
+scenario_dir: a scenario folder (holds scenario.yaml), e.g. "scenarios/crossroads".
+seed: SUMO's and the sensor noise's seed, 0-2147483647 (None: the scenario's). The same seed gives the same bytes
+  as `velopose simulate --seed SEED`, on any number of threads.
+return_model: "ideal" or "calibrated" (None: the scenario's sensor.return_model).
+body: "shaped", "box", or a class (sedan, hatchback, van, truck, bus) for every vehicle (None: the scenario's).
+frames: the number of scans (None: the scenario's).
+threads: ray-casting threads, 0 = every core.
+
+Iterate it for its Frames; each frame's ray casting runs without the GIL. libsumo runs one SUMO simulation per
+process: close() a scenario with traffic (or use it in a `with` block) before opening the next (SumoError
+otherwise). Raises velopose.InputError for a bad scenario or option (the command line's message), SumoError when
+SUMO fails.)doc")
+      .def(py::init<const py::object&, const py::object&, const py::object&, const py::object&, const py::object&,
+                    int>(),
+           py::arg("scenario_dir"), py::arg("seed") = py::none(), py::arg("return_model") = py::none(),
+           py::arg("body") = py::none(), py::arg("frames") = py::none(), py::arg("threads") = 0)
+      .def("__iter__", [](python::PyScenario& s) -> python::PyScenario& { return s; })
+      .def("__next__", &python::PyScenario::Next)
+      .def("__len__", [](const python::PyScenario& s) { return s.Get().frames(); },
+           "The frames asked (fewer come when the ego leaves the network).")
+      .def("__enter__", [](python::PyScenario& s) -> python::PyScenario& { return s; })
+      .def("__exit__", [](python::PyScenario& s, const py::args&) { s.Close(); })
+      .def("close", &python::PyScenario::Close, "Ends the simulation (SUMO included); the scenario gives no more frames.")
+      .def_property_readonly("name", [](const python::PyScenario& s) { return s.Get().config().name; })
+      .def_property_readonly("seed", [](const python::PyScenario& s) { return s.Get().seed(); })
+      .def_property_readonly("frames", [](const python::PyScenario& s) { return s.Get().frames(); },
+                             "The frames asked.")
+      .def_property_readonly("ego_left", [](const python::PyScenario& s) { return s.Get().ego_left(); },
+                             "True once the ego has left the network (the frames ended early).")
+      .def_property_readonly("return_model",
+                             [](const python::PyScenario& s) { return sim::ToString(s.Get().config().return_model); })
+      .def_property_readonly("bodies", [](const python::PyScenario& s) { return io::BodiesOf(s.Get().config()); },
+                             "The bodies by vehicle type, as run.json records them.");
+  m.def("evaluate", &python::Evaluate, py::arg("scenario_dir"), py::arg("methods") = py::none(),
+        py::arg("frames") = py::none(), py::arg("out") = py::none(), py::arg("seed") = py::none(),
+        py::arg("return_model") = py::none(), py::arg("body") = py::none(), py::arg("segmentation") = "oracle",
+        py::arg("min_points") = 10, py::arg("params") = py::none(), py::arg("threads") = 0,
+        py::arg("overwrite") = false, py::arg("timing") = true, py::arg("progress") = py::none(),
+        R"doc(The closed loop of `velopose evaluate`: simulate, segment, estimate with each method, score; the summary.
+
+scenario_dir, seed, return_model, body, frames, threads: as Scenario's.
+methods: method names (None: evaluate's default list): built-in ones, registered ones (register_method),
+  exec:PROGRAM, track:METHOD.
+out: None (nothing written; the summary only) or a run folder to write as `velopose evaluate --out` does
+  (summary.json, objects.csv, report.md, plots/, records/); overwrite=True replaces an earlier evaluate run there.
+segmentation: "oracle" (each vehicle's own points) or "clusters" (ground removal + Euclidean clustering).
+min_points: vehicles with fewer points are not estimated.
+params: estimator parameters: None, a YAML file's path, or a dict of its shape (as estimate's).
+timing: False leaves the wall times out (time_* null): the summary then depends on the inputs alone.
+progress: None or a function called after each frame with (frame, frames, estimates so far).
+
+Returns summary.json's content as a dict: {"methods": {NAME: {count, ok, failures, position_error_mean, ...}},
+"run": {...}}. The GIL is released while it runs (methods written in Python take it for each estimate).
+Raises velopose.InputError, ValueError (an unknown method: the command line's message) and SumoError.)doc");
+
+  // Methods written in Python
+  m.def("register_method", &python::RegisterMethod, py::arg("name"), py::arg("fn"),
+        R"doc(Make the Python function `fn` a method called `name`, for evaluate(methods=[...]) and estimate(method=...).
+
+fn(points, info) is called for every vehicle: points, the cluster as an (N, 3) float32 array [m] in the sensor frame
+(ground removed); info, a dict: sensor_origin (x, y), ground_z (the ground's z under the vehicle, NaN when unknown),
+length, width (a recognised size, NaN when none), seed (a seed for fn's own random draws: the same run gives the
+same seed). It returns a dict with x, y [m] (box centre) and yaw [rad] (modulo pi), optionally length, width [m] and
+score; or None when it cannot see the vehicle (status not_visible). An exception it raises fails that estimate
+(status error, the exception's message as reason); the run goes on.
+
+Registering a name again replaces its function. A built-in method's name is refused (ValueError).)doc");
+  py::module_::import("atexit").attr("register")(py::cpp_function([]() {
+    python::PyMethods& methods = python::TheMethods();
+    std::map<std::string, std::shared_ptr<py::object>> dropped;
+    {
+      std::lock_guard<std::mutex> lock(methods.mutex);
+      dropped.swap(methods.functions);
+    }
+  }));
 }

@@ -1,16 +1,23 @@
-"""velopose: vehicle pose estimation from Velodyne points (likelihood field model + Scaling Series).
+"""velopose: vehicle pose estimation from Velodyne points (likelihood field model + Scaling Series), and the
+testbed that scores it: SUMO traffic scanned by a simulated HDL-64E S2, every point with its ground truth.
 
-The functions are those of the C++ module velopose._velopose (tools/python/src/module.cpp); docs/python.md
-describes each. The same points, method, seed and parameters give the same answer as the command line's
-`velopose estimate`.
+The names are those of the C++ module velopose._velopose (tools/python/src/module.cpp); docs/python.md
+describes each. The same inputs, seeds and parameters give the same answers as the command line:
+estimate() as `velopose estimate`, Scenario as `velopose simulate`, evaluate() as `velopose evaluate`.
 """
 
 from ._velopose import (  # noqa: F401  (re-exported)
+    Frame,
     InputError,
+    Scenario,
+    SumoError,
     __version__,
     default_params,
     estimate,
+    evaluate,
     methods,
+    register_method,
 )
 
-__all__ = ["InputError", "__version__", "default_params", "estimate", "methods"]
+__all__ = ["Frame", "InputError", "Scenario", "SumoError", "__version__", "default_params", "estimate", "evaluate",
+           "methods", "register_method"]
