@@ -152,3 +152,17 @@ def test_bad_arguments_give_the_cli_messages(tmp_path):
         velopose.evaluate(CROWDED, segmentation="magic")
     with pytest.raises(velopose.InputError, match="^frames: must be >= 1, got 0$"):
         velopose.Scenario(CROWDED, frames=0)
+
+
+def test_the_example_saves_scans_and_scores_its_method(tmp_path):
+    import sys
+    example = pathlib.Path(__file__).parents[2] / "tools" / "examples" / "python_testbed.py"
+    r = subprocess.run([sys.executable, str(example), "--frames", "2", "--out", str(tmp_path / "scans.npz")],
+                       capture_output=True, text=True, env=os.environ.copy())
+    assert r.returncode == 0, r.stderr
+    scans = np.load(tmp_path / "scans.npz")
+    assert sorted(scans.files) == ["boxes_000000", "boxes_000001", "points_000000", "points_000001"]
+    assert scans["points_000001"].dtype.names == PCD_DTYPE.names and len(scans["points_000001"]) > 50000
+    assert scans["boxes_000000"].shape[1] == 6 and len(scans["boxes_000000"]) > 50
+    rows = {line.split("|")[1].strip(): line for line in r.stdout.splitlines() if line.startswith("| ")}
+    assert {"centroid-box", "lfm-sized", "lshape"} <= set(rows)
