@@ -74,7 +74,8 @@ add_library(velopose_testbed
   testbed/src/output_folder.cpp
   testbed/src/replay.cpp
   testbed/src/run_layout.cpp
-  testbed/src/scenario.cpp)
+  testbed/src/scenario.cpp
+  testbed/src/simulation.cpp)
 add_library(velopose::testbed ALIAS velopose_testbed)
 target_include_directories(velopose_testbed PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/testbed/include>)
 target_link_libraries(velopose_testbed

@@ -159,90 +159,14 @@ int RunEvaluate(const EvaluateOptions& o) {
   }
 }
 
-struct EvaluateKittiOptions {
-  std::string root;
-  std::vector<std::string> frames;  // empty: every frame of ROOT
-  EvaluationOptions eval;
-  std::vector<std::string> types{"Car"};
-  double grow = 0.3;
-  double above_bottom = 0.2;
-  std::uint64_t seed = 1;
-  int threads = 0;
-  bool overwrite = false;
-  bool rings = false;  // recover each point's ring from the file's order and build the range image
-};
-
-// KITTI object or tracking layout: each labelled box's points (grown, above its bottom) are its
-// cluster; the ground plane is fitted to the scan (the virtual scan's slice and lfm-sized's height
-// read it). Records carry the frame numbers of the file names (eval/kitti_scan.h).
-int RunEvaluateKitti(const EvaluateKittiOptions& o) {
-  const auto t_begin = std::chrono::steady_clock::now();
+int RunEvaluateKitti(const testbed::KittiEvaluationOptions& o) {
   try {
-    const io::KittiRoot root(o.root);
-    const std::vector<io::KittiFrame> frames = root.Select(o.frames);
-    eval::Evaluator evaluator(testbed::MakeEvaluatorParams(o.eval));
-    const testbed::Gate gate = testbed::LoadGate(o.eval);
-    const testbed::RunLayout out(o.eval.out);
-    // Every label and calibration read, every scan checked as far as it can be without reading
-    // its points, before anything is written.
-    for (const io::KittiFrame& f : frames) {
-      io::CheckKittiBin(root.VelodynePath(f));
-      root.Labels(f);
-      root.Calib(f);
-    }
-    const testbed::OutputFolder folder{out.dir(), "evaluate-kitti", testbed::RunLayout::EvaluateKittiEntries()};
-    testbed::ClaimOutputFolder(folder, testbed::CheckOutputFolder(folder, o.overwrite, "pass --overwrite to replace it"));
-    std::vector<std::string> names;
-    for (const io::KittiFrame& f : frames) names.push_back(f.name);
-    nlohmann::json run = {{"command", "evaluate-kitti"}, {"root", fs::absolute(o.root).string()},
-                          {"layout", root.layout() == io::KittiLayout::kTracking ? "tracking" : "object"},
-                          {"frames_asked", frames.size()}, {"types", o.types}, {"grow", o.grow},
-                          {"above_bottom", o.above_bottom}, {"methods", o.eval.methods},
-                          {"min_points", o.eval.min_points}, {"seed", o.seed}, {"status", "running"}};
-    if (!o.frames.empty()) run["frames_named"] = names;
-    io::WriteFileAtomically(out.run_json().string(), run.dump(1) + "\n");
-    try {
-      std::optional<tbb::global_control> limit;
-      if (o.threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, o.threads);
-      const bool progress = ::isatty(STDERR_FILENO);
-      nlohmann::json per_frame = nlohmann::json::array();
-      std::size_t with_rings = 0;
-      for (std::size_t k = 0; k < frames.size(); ++k) {
-        const io::KittiFrame& f = frames[k];
-        const int record_frame = eval::KittiRecordFrame(f, k);
-        const io::PointCloud cloud = io::ReadKittiBin(root.VelodynePath(f));
-        io::CheckPointRanges(cloud, root.VelodynePath(f));
-        const eval::ScanGround ground =
-            eval::FitScanGround(cloud.xyz, eval::EstimateSeed(o.seed, record_frame, 0xFFFFFFFFu, 254));
-        std::vector<eval::LabelledCluster> clusters;
-        for (const io::KittiCarCluster& car : io::KittiFrameCars(root, f, cloud.xyz, o.types, o.grow, o.above_bottom)) {
-          clusters.push_back(eval::KittiCluster(car, f, car.points, cloud.xyz, ground));
-          per_frame.push_back({{"frame", f.name}, {"label", car.label_index}, {"track_id", car.label.track_id},
-                               {"type", car.label.type}, {"range", clusters.back().truth.range},
-                               {"points", car.points.size()}});
-        }
-        // The see-through check and lfm-sized's height bound read the scan's range image.
-        const std::shared_ptr<const estimator::RangeImage> image =
-            o.rings ? evaluator.RangeImageOf(cloud.xyz, eval::KittiRings(cloud.xyz)) : nullptr;
-        with_rings += image != nullptr;
-        evaluator.AddClusters(clusters, ground.obstacles, ground.sensor_height, o.seed, record_frame, image);
-        if (progress) std::fprintf(stderr, "\rKITTI: frame %zu/%zu   ", k + 1, frames.size());
-      }
-      if (progress) std::fprintf(stderr, "\n");
-      run["frames"] = frames.size();
-      // Frames whose rings were recovered from the file's order: the range image's checks ran there.
-      run["frames_with_range_image"] = with_rings;
-      run["clusters"] = per_frame;
-      run["status"] = "complete";
-      run["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
-      io::WriteFileAtomically(out.run_json().string(), run.dump(1) + "\n");
-      const std::string title = "velopose evaluate-kitti " + o.root;
-      return PrintEvaluation(testbed::WriteEvaluation(out, evaluator, title, run, gate), out, title,
-                             "velopose evaluate-kitti");
-    } catch (const std::exception& e) {  // after writing: run.json says the run failed, and why
-      testbed::MarkRunFailed(out.run_json(), run, e.what());
-      throw;
-    }
+    const bool tty = ::isatty(STDERR_FILENO);
+    const testbed::KittiEvaluationResult r = testbed::RunKittiEvaluation(o, [&](std::size_t k, std::size_t n) {
+      if (tty) std::fprintf(stderr, "\rKITTI: frame %zu/%zu   ", k + 1, n);
+    });
+    if (tty) std::fprintf(stderr, "\n");
+    return PrintEvaluation(r.evaluation, testbed::RunLayout(o.eval.out), r.title, "velopose evaluate-kitti");
   } catch (const io::InputError& e) {
     std::cerr << "velopose evaluate-kitti: " << e.what() << "\n";
     return kExitBadInput;
@@ -255,7 +179,7 @@ int RunEvaluateKitti(const EvaluateKittiOptions& o) {
 }  // namespace
 
 void AddEvaluateKittiCommand(CLI::App& app, Runner* run) {
-  auto o = std::make_shared<EvaluateKittiOptions>();
+  auto o = std::make_shared<testbed::KittiEvaluationOptions>();
   CLI::App* cmd = app.add_subcommand(
       "evaluate-kitti",
       "Score the methods on real scans in the KITTI object layout (ROOT/velodyne, label_2, calib) or tracking layout\n"

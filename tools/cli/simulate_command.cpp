@@ -2,30 +2,21 @@
 // frame: DIR/scans/NNNNNN.pcd, DIR/labels/NNNNNN.json (DIR/kitti/velodyne/NNNNNN.bin), DIR/run.json.
 #include <unistd.h>
 
-#include <chrono>
-#include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <memory>
 #include <optional>
-#include <sstream>
 #include <string>
-
-#include <nlohmann/json.hpp>
+#include <utility>
+#include <vector>
 
 #include "commands.h"
-#include "velopose/io/atomic_file.h"
-#include "velopose/io/calibration_yaml.h"
-#include "velopose/io/scan_io.h"
+#include "velopose/io/errors.h"
 #include "velopose/io/scenario_yaml.h"
-#include "velopose/io/sumo_polygons.h"
-#include "velopose/sim/hdl64e_scanner.h"
 #include "velopose/sim/sumo_traffic.h"
-#include "velopose/testbed/output_folder.h"
-#include "velopose/testbed/run_layout.h"
 #include "velopose/testbed/scenario.h"
+#include "velopose/testbed/simulation.h"
 
 namespace velopose::cli {
 namespace {
@@ -48,89 +39,35 @@ struct SimulateOptions {
   int traci_port = 0;  // > 0: drive a sumo started with --remote-port instead of libsumo
 };
 
-// One run of the scenario with one seed into `folder` (its earlier output replaced when
-// `replace`). `resume_from` frames already on disk are
-// not written again (the traffic is replayed to reach them, so the rest is the same bytes).
-void RunOne(const io::ScenarioConfig& sc, const SimulateOptions& o, std::uint64_t seed,
-            const testbed::OutputFolder& folder, int frames, int resume_from, bool replace) {
-  const testbed::RunLayout out(folder.dir);
-  const auto t_begin = std::chrono::steady_clock::now();
-  const bool pcd = std::find(o.formats.begin(), o.formats.end(), "pcd") != o.formats.end();
-  const bool kitti = std::find(o.formats.begin(), o.formats.end(), "kitti") != o.formats.end();
-  // The sensor and the traffic first (the network built in a staging folder): a bad
-  // calibration, sensor key or SUMO file fails before anything is written.
-  testbed::ScenarioOptions so;
-  so.seed = seed;
-  so.return_model = o.return_model;
-  so.body = o.body;
-  so.frames = frames;
-  so.threads = o.threads;
-  so.traci_port = o.traci_port;
-  const std::unique_ptr<testbed::Scenario> scenario = testbed::Scenario::Open(o.scenario, so);
-  // What the run is; a resumed run must be the same run.
-  const nlohmann::json what = {{"scenario", sc.dir}, {"seed", seed}, {"frames_asked", frames}, {"formats", o.formats},
-                               {"return_model", sim::ToString(sc.return_model)}, {"bodies", io::BodiesOf(sc)}};
-  const fs::path run_file = out.run_json();
-  if (resume_from > 0 || (o.resume && fs::exists(run_file))) {  // only when resuming
-    std::ifstream in(run_file);
-    nlohmann::json before = nlohmann::json::parse(in, nullptr, false);
-    for (const auto& [key, value] : what.items()) {
-      if (!before.is_object() || before[key] != value) {
-        throw io::InputError(run_file.string() + ": --resume of a different run (" + key + " was " +
-                             (before.is_object() ? before[key].dump() : std::string("?")) + ", now " + value.dump() + ")");
-      }
-    }
+// One run of the scenario with one seed into `out`, its progress on a terminal.
+void RunOne(const SimulateOptions& o, const std::string& name, std::uint64_t seed, const fs::path& out) {
+  testbed::SimulationOptions so;
+  so.scenario = o.scenario;
+  so.scenario_options.seed = seed;
+  so.scenario_options.return_model = o.return_model;
+  so.scenario_options.body = o.body;
+  so.scenario_options.frames = o.frames;
+  so.scenario_options.threads = o.threads;
+  so.scenario_options.traci_port = o.traci_port;
+  so.out = out;
+  so.formats = o.formats;
+  so.overwrite = o.overwrite;
+  so.resume = o.resume;
+  so.version = kVersion;
+  const bool tty = ::isatty(STDERR_FILENO);
+  const testbed::SimulationResult r =
+      testbed::RunSimulation(so, [&](int k, int frames, double t, std::size_t points) {
+        if (!tty) return;
+        std::fprintf(stderr, "\r%s seed %llu: frame %d/%d (t = %.1f s, %zu points)   ", name.c_str(),
+                     static_cast<unsigned long long>(seed), k + 1, frames, t, points);
+      });
+  if (r.ego_left) {
+    std::cerr << "velopose simulate: the ego left the network at t = " << r.ego_left_time << " s after "
+              << r.ego_left_after << " frames\n";
   }
-  testbed::ClaimOutputFolder(folder, replace);
-  if (o.resume) io::RemoveTemporaries(out.dir().string());  // what a killed run was writing
-  nlohmann::json run = what;
-  run["command"] = "simulate";
-  run["status"] = "running";
-  io::WriteFileAtomically(run_file.string(), run.dump(1) + "\n");
-  try {
-    scenario->MoveNetworkInto(out.net_dir());
-    io::CreateOutputFolder(out.scans_dir().string());
-    io::CreateOutputFolder(out.labels_dir().string());
-    if (kitti) io::CreateOutputFolder(out.kitti_velodyne_dir().string());
-
-    const double t0 = scenario->runner().time_start();
-    const bool progress = ::isatty(STDERR_FILENO);
-    int written = resume_from;
-    while (scenario->next_index() < resume_from && scenario->SkipFrame()) {  // on disk already
-    }
-    testbed::Frame f;
-    while (!scenario->ego_left() && scenario->NextFrame(&f)) {
-      const int k = f.index;
-      if (pcd) io::WriteScanPcd(out.scan(k).string(), f.scan);
-      if (kitti) io::WriteScanKittiBin(out.kitti_scan(k).string(), f.scan);
-      io::WriteLabelsJson(out.labels(k).string(), f.scan.truth);  // last: marks the frame complete
-      ++written;
-      if (progress) {
-        std::fprintf(stderr, "\r%s seed %llu: frame %d/%d (t = %.1f s, %zu points)   ", sc.name.c_str(),
-                     static_cast<unsigned long long>(seed), k + 1, frames, f.time, f.scan.points.size());
-      }
-    }
-    if (scenario->ego_left()) {
-      const int k = scenario->next_index();
-      std::cerr << "velopose simulate: the ego left the network at t = " << scenario->runner().frame_time(k)
-                << " s after " << k << " frames\n";
-    }
-    if (progress) std::fprintf(stderr, "\n");
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
-    run["status"] = "complete";
-    run["frames"] = written;
-    run["time_start"] = t0;
-    run["rate_hz"] = sc.rate_hz;
-    run["calibration"] = scenario->runner().model().calibration().name;
-    run["version"] = kVersion;
-    run["seconds"] = seconds;
-    io::WriteFileAtomically(run_file.string(), run.dump(1) + "\n");
-    std::cout << sc.name << " seed " << seed << ": " << written << " frames in " << out.dir().string() << " (" << seconds
-              << " s)\n";
-  } catch (const std::exception& e) {  // after writing: run.json says the run failed, and why
-    testbed::MarkRunFailed(run_file, run, e.what());
-    throw;
-  }
+  if (tty) std::fprintf(stderr, "\n");
+  std::cout << r.name << " seed " << seed << ": " << r.written << " frames in " << out.string() << " (" << r.seconds
+            << " s)\n";
 }
 
 // A whole number in [0, kMaxSeed], digits only.
@@ -150,12 +87,10 @@ bool ParseSeeds(const std::string& text, std::uint64_t* a, std::uint64_t* b) {
 int RunSimulate(const SimulateOptions& o) {
   try {
     if (o.seed && *o.seed > kMaxSeed) throw io::InputError("--seed: must be in [0, 2147483647] (SUMO's)");
-    testbed::ScenarioOptions so;
+    testbed::ScenarioOptions so;  // the scenario and its options checked before the seeds
     so.return_model = o.return_model;
     so.body = o.body;
-    so.frames = o.frames;
     const io::ScenarioConfig sc = testbed::LoadScenario(o.scenario, so);
-    const int frames = testbed::FramesOf(sc, so);
     // Seeds: one run into DIR, or with --seeds A..B one into DIR/seed_S per seed, of which
     // --shard i/n takes every n-th from the i-th: disjoint shards whose union is the whole.
     std::vector<std::pair<std::uint64_t, fs::path>> runs;
@@ -176,23 +111,7 @@ int RunSimulate(const SimulateOptions& o) {
         }
       }
     }
-    for (const auto& [seed, out] : runs) {
-      const testbed::OutputFolder folder{out, "simulate", testbed::RunLayout::SimulateEntries()};
-      int resume_from = 0;
-      bool replace = false;
-      if (o.resume && fs::is_directory(out) && !fs::is_empty(out)) {
-        resume_from = testbed::RunLayout(out).CompleteFrames(frames);
-      } else {
-        // Never a folder that holds the scenario.
-        std::error_code ec;
-        const fs::path canon = fs::weakly_canonical(out, ec);
-        if (fs::exists(out) && (canon == fs::path(sc.dir) || fs::path(sc.dir).string().rfind(canon.string() + "/", 0) == 0)) {
-          throw io::InputError(out.string() + ": holds the scenario: refusing to write into it");
-        }
-        replace = testbed::CheckOutputFolder(folder, o.overwrite, "pass --overwrite to replace it, --resume to finish it");
-      }
-      RunOne(sc, o, seed, folder, frames, resume_from, replace);
-    }
+    for (const auto& [seed, out] : runs) RunOne(o, sc.name, seed, out);
     return kExitOk;
   } catch (const io::InputError& e) {
     std::cerr << "velopose simulate: " << e.what() << "\n";

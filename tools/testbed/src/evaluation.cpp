@@ -13,6 +13,9 @@
 #include "velopose/io/errors.h"
 #include "velopose/io/estimator_params_yaml.h"
 #include "velopose/io/input_file.h"
+#include "velopose/io/kitti_object.h"
+#include "velopose/io/point_cloud.h"
+#include "velopose/eval/kitti_scan.h"
 #include "velopose/io/scan_io.h"
 #include "velopose/io/scenario_yaml.h"
 #include "velopose/testbed/output_folder.h"
@@ -309,6 +312,75 @@ ClosedLoopResult RunClosedLoop(const ClosedLoopOptions& o, const FrameProgress& 
     return result;
   } catch (const std::exception& e) {  // after writing: run.json says the run failed, and why
     MarkRunFailed(out.run_json(), result.run, e.what());
+    throw;
+  }
+}
+
+KittiEvaluationResult RunKittiEvaluation(const KittiEvaluationOptions& o, const KittiProgress& progress) {
+  const auto t_begin = std::chrono::steady_clock::now();
+  const io::KittiRoot root(o.root);
+  const std::vector<io::KittiFrame> frames = root.Select(o.frames);
+  eval::Evaluator evaluator(MakeEvaluatorParams(o.eval));
+  const Gate gate = LoadGate(o.eval);
+  const RunLayout out(o.eval.out);
+  // Every label and calibration read, every scan checked as far as it can be without reading
+  // its points, before anything is written.
+  for (const io::KittiFrame& f : frames) {
+    io::CheckKittiBin(root.VelodynePath(f));
+    root.Labels(f);
+    root.Calib(f);
+  }
+  const OutputFolder folder{out.dir(), "evaluate-kitti", RunLayout::EvaluateKittiEntries()};
+  ClaimOutputFolder(folder, CheckOutputFolder(folder, o.overwrite, "pass --overwrite to replace it"));
+  std::vector<std::string> names;
+  for (const io::KittiFrame& f : frames) names.push_back(f.name);
+  nlohmann::json run = {{"command", "evaluate-kitti"}, {"root", fs::absolute(o.root).string()},
+                        {"layout", root.layout() == io::KittiLayout::kTracking ? "tracking" : "object"},
+                        {"frames_asked", frames.size()}, {"types", o.types}, {"grow", o.grow},
+                        {"above_bottom", o.above_bottom}, {"methods", o.eval.methods},
+                        {"min_points", o.eval.min_points}, {"seed", o.seed}, {"status", "running"}};
+  if (!o.frames.empty()) run["frames_named"] = names;
+  io::WriteFileAtomically(out.run_json().string(), run.dump(1) + "\n");
+  try {
+    std::optional<tbb::global_control> limit;
+    if (o.threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, o.threads);
+    nlohmann::json per_frame = nlohmann::json::array();
+    std::size_t with_rings = 0;
+    for (std::size_t k = 0; k < frames.size(); ++k) {
+      const io::KittiFrame& f = frames[k];
+      const int record_frame = eval::KittiRecordFrame(f, k);
+      const io::PointCloud cloud = io::ReadKittiBin(root.VelodynePath(f));
+      io::CheckPointRanges(cloud, root.VelodynePath(f));
+      const eval::ScanGround ground =
+          eval::FitScanGround(cloud.xyz, eval::EstimateSeed(o.seed, record_frame, 0xFFFFFFFFu, 254));
+      std::vector<eval::LabelledCluster> clusters;
+      for (const io::KittiCarCluster& car : io::KittiFrameCars(root, f, cloud.xyz, o.types, o.grow, o.above_bottom)) {
+        clusters.push_back(eval::KittiCluster(car, f, car.points, cloud.xyz, ground));
+        per_frame.push_back({{"frame", f.name}, {"label", car.label_index}, {"track_id", car.label.track_id},
+                             {"type", car.label.type}, {"range", clusters.back().truth.range},
+                             {"points", car.points.size()}});
+      }
+      // The see-through check and lfm-sized's height bound read the scan's range image.
+      const std::shared_ptr<const estimator::RangeImage> image =
+          o.rings ? evaluator.RangeImageOf(cloud.xyz, eval::KittiRings(cloud.xyz)) : nullptr;
+      with_rings += image != nullptr;
+      evaluator.AddClusters(clusters, ground.obstacles, ground.sensor_height, o.seed, record_frame, image);
+      if (progress) progress(k, frames.size());
+    }
+    run["frames"] = frames.size();
+    // Frames whose rings were recovered from the file's order: the range image's checks ran there.
+    run["frames_with_range_image"] = with_rings;
+    run["clusters"] = per_frame;
+    run["status"] = "complete";
+    run["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
+    io::WriteFileAtomically(out.run_json().string(), run.dump(1) + "\n");
+    KittiEvaluationResult r;
+    r.title = "velopose evaluate-kitti " + o.root;
+    r.evaluation = WriteEvaluation(out, evaluator, r.title, run, gate);
+    r.run = run;
+    return r;
+  } catch (const std::exception& e) {  // after writing: run.json says the run failed, and why
+    MarkRunFailed(out.run_json(), run, e.what());
     throw;
   }
 }

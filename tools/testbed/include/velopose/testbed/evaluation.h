@@ -112,4 +112,35 @@ ClosedLoopResult RunClosedLoop(const ClosedLoopOptions& o, const FrameProgress& 
 // Records of a records/NNNNNN.json file; io::InputError naming the file when it is not one.
 std::vector<eval::EstimateRecord> ReadRecords(const std::filesystem::path& file);
 
+// `velopose evaluate-kitti`: the methods on real scans in the KITTI object layout (ROOT/velodyne,
+// label_2, calib) or tracking layout (ROOT/velodyne/SSSS, label_02, calib). Each labelled box,
+// in the Velodyne frame, grown by `grow` and cut above its bottom plus `above_bottom`, is a
+// cluster; the ground plane is fitted to the scan (the virtual scan's slice and lfm-sized's
+// height read it). Records carry the frame numbers of the file names (eval/kitti_scan.h).
+struct KittiEvaluationOptions {
+  std::string root;
+  std::vector<std::string> frames;  // empty: every frame of ROOT
+  EvaluationOptions eval;           // eval.out: the run folder (required)
+  std::vector<std::string> types{"Car"};
+  double grow = 0.3;          // [m] on every side
+  double above_bottom = 0.2;  // [m]
+  std::uint64_t seed = 1;
+  int threads = 0;            // 0 = every core
+  bool overwrite = false;
+  bool rings = false;  // recover each point's ring from the file's order and build the range image
+};
+
+struct KittiEvaluationResult {
+  std::string title;  // "velopose evaluate-kitti ROOT"
+  EvaluationResult evaluation;
+  nlohmann::json run;  // run.json as written
+};
+
+// Called after each frame: its index, the frames asked.
+using KittiProgress = std::function<void(std::size_t frame, std::size_t frames)>;
+
+// Reads every label and calibration and checks every scan's size before it writes; throws
+// io::InputError, std::invalid_argument for bad input (run.json then says "failed").
+KittiEvaluationResult RunKittiEvaluation(const KittiEvaluationOptions& o, const KittiProgress& progress = nullptr);
+
 }  // namespace velopose::testbed
