@@ -111,3 +111,6 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/veloposeConfigVersi
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/veloposeConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/veloposeConfigVersion.cmake
               cmake/FindOpenCVLite.cmake
         DESTINATION ${VELOPOSE_CMAKE_DIR})
+if(VELOPOSE_BUILD_TOOLS)
+  install(FILES cmake/FindSumo.cmake DESTINATION ${VELOPOSE_CMAKE_DIR})
+endif()

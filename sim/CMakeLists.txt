@@ -28,7 +28,7 @@ target_include_directories(velopose_sim PUBLIC
   $<INSTALL_INTERFACE:include>)
 target_link_libraries(velopose_sim
   PUBLIC Eigen3::Eigen
-  PRIVATE embree TBB::tbb Sumo::libsumo Sumo::libtraci velopose_warnings)
+  PRIVATE embree TBB::tbb Sumo::libsumo Sumo::libtraci $<BUILD_INTERFACE:velopose_warnings>)
 target_compile_features(velopose_sim PUBLIC cxx_std_17)
 set_target_properties(velopose_sim PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # The scalar lanes (sim/src/lane_form.h) round every operation as the SSE lanes do, on targets
@@ -46,4 +46,10 @@ set(VELOPOSE_CALIBRATION_INSTALL_DIR "${CMAKE_INSTALL_DATADIR}/velopose/calibrat
 file(RELATIVE_PATH VELOPOSE_CALIBRATION_FROM_BINDIR "${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_BINDIR}"
      "${CMAKE_INSTALL_PREFIX}/${VELOPOSE_CALIBRATION_INSTALL_DIR}")
 set(VELOPOSE_CALIBRATION_FROM_BINDIR "${VELOPOSE_CALIBRATION_FROM_BINDIR}" PARENT_SCOPE)
+# Where they are once installed, for programs outside the prefix's bin/ that link the installed libraries.
+set(VELOPOSE_CALIBRATION_INSTALLED_DIR "${CMAKE_INSTALL_PREFIX}/${VELOPOSE_CALIBRATION_INSTALL_DIR}" PARENT_SCOPE)
 install(DIRECTORY calibration/ DESTINATION ${VELOPOSE_CALIBRATION_INSTALL_DIR} FILES_MATCHING PATTERN "*.yaml")
+
+set_target_properties(velopose_sim PROPERTIES EXPORT_NAME sim)
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS velopose_sim EXPORT veloposeTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})

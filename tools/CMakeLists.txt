@@ -5,8 +5,9 @@ find_package(TBB REQUIRED)
 # velopose::style — each method's colour and legend order, shared by the plots and the pictures.
 add_library(velopose_style style/src/method_style.cpp)
 add_library(velopose::style ALIAS velopose_style)
-target_include_directories(velopose_style PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/style/include>)
-target_link_libraries(velopose_style PRIVATE velopose_warnings)
+target_include_directories(velopose_style PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/style/include>
+                           $<INSTALL_INTERFACE:include>)
+target_link_libraries(velopose_style PRIVATE $<BUILD_INTERFACE:velopose_warnings>)
 target_compile_features(velopose_style PUBLIC cxx_std_17)
 
 # velopose::io — file formats (PCD, KITTI, parameter YAML). The only place that reads files.
@@ -22,13 +23,15 @@ add_library(velopose_io
   io/src/sumo_net.cpp
   io/src/sumo_polygons.cpp)
 add_library(velopose::io ALIAS velopose_io)
-target_include_directories(velopose_io PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/io/include>)
+target_include_directories(velopose_io PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/io/include>
+                           $<INSTALL_INTERFACE:include>)
 target_link_libraries(velopose_io
   PUBLIC velopose::estimator velopose::sim Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE yaml-cpp velopose_warnings)
+  PRIVATE yaml-cpp $<BUILD_INTERFACE:velopose_warnings>)
 target_compile_features(velopose_io PUBLIC cxx_std_17)
 target_compile_definitions(velopose_io PRIVATE VELOPOSE_CALIBRATION_DIR="${VELOPOSE_CALIBRATION_DIR}"
-                           VELOPOSE_CALIBRATION_FROM_BINDIR="${VELOPOSE_CALIBRATION_FROM_BINDIR}")
+                           VELOPOSE_CALIBRATION_FROM_BINDIR="${VELOPOSE_CALIBRATION_FROM_BINDIR}"
+                           VELOPOSE_CALIBRATION_INSTALLED_DIR="${VELOPOSE_CALIBRATION_INSTALLED_DIR}")
 
 add_executable(velopose
   cli/main.cpp
@@ -59,10 +62,11 @@ add_library(velopose_eval
   eval/src/segmentation.cpp
   eval/src/twin.cpp)
 add_library(velopose::eval ALIAS velopose_eval)
-target_include_directories(velopose_eval PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/eval/include>)
+target_include_directories(velopose_eval PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/eval/include>
+                           $<INSTALL_INTERFACE:include>)
 target_link_libraries(velopose_eval
   PUBLIC velopose::estimator velopose::sim velopose::io Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE velopose::style TBB::tbb yaml-cpp velopose_warnings)
+  PRIVATE velopose::style TBB::tbb yaml-cpp $<BUILD_INTERFACE:velopose_warnings>)
 target_compile_features(velopose_eval PUBLIC cxx_std_17)
 
 # velopose::testbed — the testbed driven from code: a scenario stepped frame by frame, the closed
@@ -77,10 +81,11 @@ add_library(velopose_testbed
   testbed/src/scenario.cpp
   testbed/src/simulation.cpp)
 add_library(velopose::testbed ALIAS velopose_testbed)
-target_include_directories(velopose_testbed PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/testbed/include>)
+target_include_directories(velopose_testbed PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/testbed/include>
+                           $<INSTALL_INTERFACE:include>)
 target_link_libraries(velopose_testbed
   PUBLIC velopose::estimator velopose::sim velopose::io velopose::eval nlohmann_json::nlohmann_json
-  PRIVATE TBB::tbb velopose_warnings)
+  PRIVATE TBB::tbb $<BUILD_INTERFACE:velopose_warnings>)
 target_compile_features(velopose_testbed PUBLIC cxx_std_17)
 
 # velopose::render — off-screen pictures with OSMesa (llvmpipe: no display, no GPU). OSMesa is
@@ -113,3 +118,13 @@ endif()
 if(VELOPOSE_PYTHON)
   add_subdirectory(python)
 endif()
+
+# The libraries a user's program links to drive the testbed (find_package(velopose): velopose::testbed, with
+# velopose::sim, velopose::io, velopose::eval and velopose::style beneath it), installed and exported with
+# velopose::estimator (CMakeLists.txt).
+foreach(lib style io eval testbed)
+  set_target_properties(velopose_${lib} PROPERTIES EXPORT_NAME ${lib})
+  install(DIRECTORY ${lib}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+endforeach()
+install(TARGETS velopose_style velopose_io velopose_eval velopose_testbed EXPORT veloposeTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})

@@ -12,3 +12,9 @@ target_link_libraries(user_method PRIVATE velopose::estimator)
 add_library(user_plugin MODULE plugin.cpp)
 target_include_directories(user_plugin PRIVATE $<TARGET_PROPERTY:velopose::estimator,INTERFACE_INCLUDE_DIRECTORIES>)
 target_link_libraries(user_plugin PRIVATE Eigen3::Eigen)
+
+# The testbed from C++, when the installed package has it (a build with the tools).
+if(TARGET velopose::testbed)
+  add_executable(user_testbed testbed.cpp)
+  target_link_libraries(user_testbed PRIVATE velopose::testbed)
+endif()

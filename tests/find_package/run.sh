@@ -22,10 +22,13 @@ cmake --build "$tmp/build" > "$tmp/build.log" || { cat "$tmp/build.log"; exit 1;
 case "$parts" in
   estimator)
     if [ -e "$tmp/prefix/bin/velopose" ]; then echo "an estimator-only build installed the command line"; exit 1; fi
+    if [ -e "$tmp/build/user_testbed" ]; then echo "an estimator-only build installed velopose::testbed"; exit 1; fi
     exit 0 ;;
   estimator-and-cli) ;;
   *) echo "run.sh: PARTS must be estimator or estimator-and-cli, got '$parts'"; exit 2 ;;
 esac
+# The testbed from the user's own program: a scenario's frames and the closed loop.
+"$tmp/build/user_testbed" "$here/../../scenarios/crowded-crossroads"
 # The plugin, through the installed command line, on a cluster of the repository's examples.
 out=$("$tmp/prefix/bin/velopose" --plugin "$tmp/build/libuser_plugin.so" estimate \
   "$here/../../tools/examples/clusters/car_corner_15m.pcd" --method box-centre)

@@ -36,13 +36,17 @@ T Get(const std::string& path, const YAML::Node& laser, const std::string& where
 std::string BundledCalibrationDir() {
   // Installed: <prefix>/<bindir>/velopose finds <prefix>/<datadir>/velopose/calibration by the
   // relative path from the one to the other. Otherwise (a build tree's binaries and tests) the
-  // source tree's sim/calibration.
+  // source tree's sim/calibration, and when that is gone (a user's program linking the installed
+  // libraries) the installed folder.
   namespace fs = std::filesystem;
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   if (!ec) {
     const fs::path installed = (exe.parent_path() / VELOPOSE_CALIBRATION_FROM_BINDIR).lexically_normal();
     if (fs::is_directory(installed, ec)) return installed.string();
+  }
+  if (!fs::is_directory(VELOPOSE_CALIBRATION_DIR, ec) && fs::is_directory(VELOPOSE_CALIBRATION_INSTALLED_DIR, ec)) {
+    return VELOPOSE_CALIBRATION_INSTALLED_DIR;
   }
   return VELOPOSE_CALIBRATION_DIR;
 }
