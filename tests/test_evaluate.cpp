@@ -398,11 +398,15 @@ TEST_F(Evaluate, CrowdedCrossroadsOccludedVehicles) {
 // them back (docs/results.md, "crossroads: the main job"). Measured: 40+ m, 723 estimates,
 // lshape 7.9 % under 5 degrees (92.1 % near 90), lshape-corrected 95.9 %.
 TEST_F(Evaluate, CrossroadsFarVehiclesLShapeCorrectedAlongTheirLength) {
-  const fs::path out = dir_ / "xr";
-  const Result r = Velopose("evaluate " + Scenario("crossroads") + " --out " + out.string() +
-                            " --segmentation clusters --methods lshape,lshape-corrected --no-timing");
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  const nlohmann::json s = Summary(out);
+  velopose::testbed::ClosedLoopOptions c;  // velopose evaluate, from code
+  c.scenario = Scenario("crossroads");
+  c.evaluation.out = dir_ / "xr";
+  c.evaluation.methods = {"lshape", "lshape-corrected"};
+  c.segmentation = "clusters";
+  c.timing = false;
+  const fs::path out = c.evaluation.out;
+  const nlohmann::json s = velopose::testbed::RunClosedLoop(c).evaluation.summary;
+  EXPECT_EQ(s, Summary(out));
   const nlohmann::json& far = s["methods"]["lshape-corrected"]["by_range"]["40+"];
   const nlohmann::json& far_plain = s["methods"]["lshape"]["by_range"]["40+"];
   EXPECT_GT(far["ok"].get<int>(), 500);
