@@ -259,7 +259,8 @@ def test_the_gil_is_released_while_estimating():
 
     def work():
         t0 = time.perf_counter()
-        velopose.estimate(POINTS, method="lfm-sized", params={"search": {"iterations": 30}})
+        # Parameters no other call uses: the method is made here, not taken from estimate's cache.
+        velopose.estimate(POINTS, method="lfm-sized", params={"search": {"iterations": 30}, "voxel_size": 0.0999})
         took.append(time.perf_counter() - t0)
 
     worker = threading.Thread(target=work)
@@ -270,3 +271,18 @@ def test_the_gil_is_released_while_estimating():
         longest_pause, last = max(longest_pause, now - last), now
     worker.join()
     assert longest_pause < took[0] / 2, (longest_pause, took[0])
+
+
+def test_a_method_is_made_once_per_parameters_and_answers_alike():
+    params = {"model": {"sigma": 0.0999}}  # no other test's
+    t0 = time.perf_counter()
+    first = velopose.estimate(POINTS, method="lfm-sized", params=params)
+    made = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    again = velopose.estimate(POINTS, method="lfm-sized", params=params)
+    kept = time.perf_counter() - t0
+    for key in first:
+        if key != "elapsed_ms":
+            assert again[key] == first[key], key
+    # lfm-sized builds a likelihood field per size class when it is made: the second call skips that.
+    assert kept < made / 3, (made, kept)

@@ -154,6 +154,29 @@ estimator::EstimatorParams ToParams(const py::object& params) {
                        py::str(params.get_type().attr("__name__")).cast<std::string>());
 }
 
+// The method `method` with parameters `p`, made once per (method, parameters) and kept: making one can take far
+// longer than an estimate (lfm-sized builds a likelihood field per size class). Estimate is const and thread-safe (the
+// evaluation shares one estimator across its threads), so calls share them. At most kMaxCached are kept; the next one
+// made starts the cache afresh. Null, with `error` set, for an unknown method or invalid parameters.
+std::shared_ptr<const estimator::PoseEstimator> CachedEstimator(const std::string& method,
+                                                                const estimator::EstimatorParams& p,
+                                                                std::string* error) {
+  constexpr std::size_t kMaxCached = 32;
+  static std::mutex mutex;
+  static auto* cache = new std::map<std::string, std::shared_ptr<const estimator::PoseEstimator>>;
+  const std::string key = method + "\n" + io::EstimatorParamsToYaml(p);
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    const auto it = cache->find(key);
+    if (it != cache->end()) return it->second;
+  }
+  std::shared_ptr<const estimator::PoseEstimator> est = estimator::CreateEstimator(method, p, error);
+  if (!est) return nullptr;
+  std::lock_guard<std::mutex> lock(mutex);
+  if (cache->size() >= kMaxCached) cache->clear();
+  return cache->emplace(key, std::move(est)).first->second;
+}
+
 // velopose.estimate (its docstring below says what it takes and returns).
 py::dict Estimate(const py::object& points, const std::string& method, std::uint64_t seed, const py::object& params,
                   const py::object& virtual_scan, const py::object& size) {
@@ -178,12 +201,12 @@ py::dict Estimate(const py::object& points, const std::string& method, std::uint
     throw py::value_error("method lfm-given-size needs the vehicle's size: size=(LENGTH, WIDTH) (m)");
   }
   const std::vector<Eigen::Vector3f>& obstacle_points = virtual_scan.is_none() ? cluster.points : scan_points;
-  // Making the method (lfm-sized: a likelihood field per size class) and estimating run without the GIL.
+  // Making the method (the first time: CachedEstimator) and estimating run without the GIL.
   std::string error;
   nlohmann::json line;
   {
     py::gil_scoped_release release;
-    const std::unique_ptr<estimator::PoseEstimator> est = estimator::CreateEstimator(method, p, &error);
+    const std::shared_ptr<const estimator::PoseEstimator> est = CachedEstimator(method, p, &error);
     if (est) {
       const estimator::ScanContext scan = eval::VirtualScanContext(obstacle_points, cluster.sensor_origin);
       line = eval::EstimateCluster(*est, cluster, scan, seed);
