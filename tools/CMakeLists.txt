@@ -110,7 +110,13 @@ if(VELOPOSE_BUILD_RENDER)
   target_link_libraries(velopose_render PUBLIC Eigen3::Eigen velopose::style
                         PRIVATE PkgConfig::OSMesa OpenCV::imgcodecs OpenCV::imgproc velopose_warnings)
   target_compile_features(velopose_render PUBLIC cxx_std_17)
-  target_link_libraries(velopose PRIVATE velopose::render)
+  # velopose::testbed_render — pictures of a run folder (RunRenderer), over velopose::render.
+  add_library(velopose_testbed_render testbed/src/run_renderer.cpp)
+  add_library(velopose::testbed_render ALIAS velopose_testbed_render)
+  target_link_libraries(velopose_testbed_render PUBLIC velopose::testbed velopose::render
+                        PRIVATE nlohmann_json::nlohmann_json $<BUILD_INTERFACE:velopose_warnings>)
+  target_compile_features(velopose_testbed_render PUBLIC cxx_std_17)
+  target_link_libraries(velopose PRIVATE velopose::render velopose::testbed_render)
   target_compile_definitions(velopose PRIVATE VELOPOSE_HAVE_RENDER)
 endif()
 

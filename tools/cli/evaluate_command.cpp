@@ -22,7 +22,9 @@
 #include <tbb/global_control.h>
 
 #include "commands.h"
-#include "render_command.h"
+#ifdef VELOPOSE_HAVE_RENDER
+#include "velopose/testbed/run_renderer.h"
+#endif
 #include "evaluation.h"
 #include "velopose/estimator/virtual_scan.h"
 #include "velopose/eval/kitti_scan.h"
@@ -77,7 +79,7 @@ std::string RenderWorst(const fs::path& out, const eval::Evaluator& evaluator, i
      << " estimates furthest from the truth (status not ok first), seen from above around the vehicle: truth "
         "green, the method's estimate in its colour.\n\n";
   fs::create_directories(out / "worst");
-  RunRenderOptions base;
+  testbed::RunRenderOptions base;
   base.params.bev_half_height = 12;
   for (const std::string& m : evaluator.methods()) {
     std::vector<const eval::EstimateRecord*> rs;
@@ -88,12 +90,12 @@ std::string RenderWorst(const fs::path& out, const eval::Evaluator& evaluator, i
     std::stable_sort(rs.begin(), rs.end(), [&](auto* a, auto* b) { return badness(a) > badness(b); });
     md << "### " << m << "\n\n| rank | frame | vehicle | type | range (m) | status | position error (m) | "
        << "orientation error (deg) | picture |\n| ---: | ---: | ---: | --- | ---: | --- | ---: | ---: | --- |\n";
-    RunRenderOptions o = base;
+    testbed::RunRenderOptions o = base;
     o.methods = {m};
-    std::unique_ptr<RunRenderer> one;  // one per method: network, estimates and context read once
+    std::unique_ptr<testbed::RunRenderer> one;  // one per method: network, estimates and context read once
     for (int i = 0; i < k && i < static_cast<int>(rs.size()); ++i) {
       const eval::EstimateRecord& r = *rs[i];
-      if (!one) one = std::make_unique<RunRenderer>(out.string(), o);
+      if (!one) one = std::make_unique<testbed::RunRenderer>(out.string(), o);
       one->set_focus(r.object_id);
       const std::string name = "worst/" + eval::MethodFileName(m) + "_" + std::to_string(i + 1) + ".png";
       one->RenderToPng(r.frame, (out / name).string());

@@ -1,6 +1,7 @@
 #pragma once
-// Pictures of a run directory: the output of `velopose simulate` (scans/, labels/, net/, run.json)
-// or of `velopose evaluate --keep-scans` (the same plus objects.csv, the estimates). Builds a
+// Pictures of a run directory (library velopose::testbed_render, built with velopose::render):
+// the output of `velopose simulate` (scans/, labels/, net/, run.json) or of `velopose evaluate
+// --keep-scans` (the same plus objects.csv, the estimates). Builds a
 // render::RenderScene per frame, everything in the frame's sensor frame:
 //   labels/NNNNNN.json     the truth boxes (their `pose`), xy_occluded, the sensor's pose
 //   scans/NNNNNN.pcd       the points and their labels (else velodyne/NNNNNN.pcd or
@@ -19,14 +20,12 @@
 #include <string>
 #include <vector>
 
-#ifdef VELOPOSE_HAVE_RENDER
+#include <Eigen/Core>
+
 #include "velopose/render/renderer.h"
 #include "velopose/render/scene.h"
-#endif
 
-namespace velopose::cli {
-
-#ifdef VELOPOSE_HAVE_RENDER
+namespace velopose::testbed {
 
 struct RunRenderOptions {
   render::RenderParams params;        // view, size, ...
@@ -81,6 +80,5 @@ class RunRenderer {
 void RenderRunFrame(const std::string& run_dir, int frame, const RunRenderOptions& options,
                     const std::string& png_path);
 
-#endif  // VELOPOSE_HAVE_RENDER
 
-}  // namespace velopose::cli
+}  // namespace velopose::testbed
