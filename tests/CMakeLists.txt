@@ -81,7 +81,7 @@ if(VELOPOSE_BUILD_TOOLS)
   add_dependencies(test_errors velopose)
   add_dependencies(test_cli velopose velopose-make-example-clusters)
   if(VELOPOSE_BUILD_RENDER)  # OSMesa pictures; the CLI tests run the binary
-    velopose_test(render velopose::render velopose::io OpenCV::imgcodecs)
+    velopose_test(render velopose::render velopose::testbed_render velopose::io OpenCV::imgcodecs nlohmann_json::nlohmann_json)
     add_dependencies(test_render velopose)
   endif()
 endif()

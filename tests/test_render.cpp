@@ -7,12 +7,15 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <set>
 #include <sstream>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "support/run_velopose.h"
@@ -22,6 +25,7 @@
 #include "velopose/render/renderer.h"
 #include "velopose/render/style.h"
 #include "velopose/render/triangulate.h"
+#include "velopose/testbed/run_renderer.h"
 
 namespace velopose::render {
 namespace {
@@ -171,6 +175,59 @@ TEST(Render, EstimatesAreDrawnInTheirMethodsColour) {
   EXPECT_EQ(MethodColour("lfm"), (Colour{230, 30, 30}));
   EXPECT_EQ(MethodColour("exec:anything"), MethodColour("exec:other"));
   EXPECT_FALSE(PointColour(1) == kTruthColour);
+}
+
+// A tracker's estimate: its trail (its earlier centres) on the ground behind it, its velocity as
+// an arrow of 1 s ahead, its track's id as text; none of them without the track's data.
+TEST(Render, TracksDrawTheirTrailVelocityArrowAndId) {
+  RenderScene scene = OneBox();
+  const TruthBox& v = scene.vehicles[0];
+  const Eigen::Vector2d ahead(std::cos(v.yaw), std::sin(v.yaw));
+  EstimateBox e{"track:lfm", v.id, v.x, v.y, v.yaw, 4.8, 1.8};
+  const RenderParams params = Params(View::kBev);
+  const Camera camera = MakeCamera(scene, params);
+  Renderer renderer;
+  // Whether a pixel within 1 of where `at` projects has the method's colour.
+  auto near = [&](const Image& image, const Eigen::Vector3d& at) {
+    Eigen::Vector2d px;
+    if (!camera.Project(at, &px)) return false;
+    for (int dy = -1; dy <= 1; ++dy) {
+      for (int dx = -1; dx <= 1; ++dx) {
+        if (HasColour(image, px + Eigen::Vector2d(dx, dy), MethodColour("track:lfm"), 0)) return true;
+      }
+    }
+    return false;
+  };
+  const Eigen::Vector2d behind = Eigen::Vector2d(v.x, v.y) - 5.0 * ahead, arrow = Eigen::Vector2d(v.x, v.y) + 4.0 * ahead;
+  scene.estimates = {e};
+  const Image plain = renderer.Render(scene, params);
+  EXPECT_FALSE(near(plain, {behind.x(), behind.y(), scene.ground_z + 0.05}));
+  EXPECT_FALSE(near(plain, {arrow.x(), arrow.y(), scene.ground_z + v.height}));
+  e.track_id = 7;
+  e.has_velocity = true;
+  e.vx = 6 * ahead.x();
+  e.vy = 6 * ahead.y();
+  for (double back : {8.0, 6.0, 4.0, 2.0}) e.trail.push_back(Eigen::Vector2d(v.x, v.y) - back * ahead);
+  scene.estimates = {e};
+  const Image tracked = renderer.Render(scene, params);
+  EXPECT_TRUE(near(tracked, {behind.x(), behind.y(), scene.ground_z + 0.05}));
+  EXPECT_TRUE(near(tracked, {arrow.x(), arrow.y(), scene.ground_z + v.height}));
+  // The id "#7" beside the box: the pictures with and without it differ there, and only there.
+  RenderScene no_id = scene;
+  no_id.estimates[0].track_id = 0;
+  const Image without = renderer.Render(no_id, params);
+  Eigen::Vector2d centre;
+  ASSERT_TRUE(camera.Project({v.x, v.y, scene.ground_z + 1.5}, &centre));
+  int differ = 0, far_off = 0;
+  for (int y = 0; y < tracked.height; ++y) {
+    for (int x = 0; x < tracked.width; ++x) {
+      if (std::memcmp(tracked.At(x, y), without.At(x, y), 3) == 0) continue;
+      ++differ;
+      far_off += std::hypot(x - centre.x(), y - centre.y()) > 40;
+    }
+  }
+  EXPECT_GT(differ, 15);
+  EXPECT_EQ(far_off, 0);
 }
 
 TEST(Render, MethodColoursAreNoneOfTheScenerys) {
@@ -453,6 +510,43 @@ TEST_F(RenderCommand, EvaluateRendersTheWorstEstimatesOfEachMethod) {
     EXPECT_GT(cv::norm(first, second, cv::NORM_L1), 0.0) << m;
   }
   EXPECT_FALSE(fs::exists(out / "worst" / "lfm_3.png"));
+}
+
+// A tracker's run with the ego driving (crossroads: about 1 m per frame): each track's estimate
+// carries its id, its velocity and its trail, its centres over the last 20 frames moved into this
+// frame's sensor frame. A vehicle standing at the lights stays where it is in the world, so its
+// whole trail lies at its box, though the ego drove some 20 m meanwhile.
+TEST_F(RenderCommand, TrackedEstimatesCarryTheirTrailsInTheWorld) {
+  const fs::path run = dir_ / "trk";
+  const Result r = Velopose("evaluate " + std::string(VELOPOSE_SOURCE_DIR) + "/scenarios/crossroads --out " +
+                            run.string() + " --frames 120 --methods track:lshape --keep-scans --no-timing");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const int frame = 119;
+  const nlohmann::json labels =
+      nlohmann::json::parse(velopose::testing::FileBytes(run / "labels" / "000119.json"));
+  const nlohmann::json before = nlohmann::json::parse(velopose::testing::FileBytes(run / "labels" / "000099.json"));
+  EXPECT_GT(labels["sensor_pose_world"]["x"].get<double>() - before["sensor_pose_world"]["x"].get<double>(), 15.0);
+  std::set<std::uint32_t> standing;
+  for (const nlohmann::json& o : labels["objects"]) {
+    if (o["speed"].get<double>() < 0.1) standing.insert(o["id"].get<std::uint32_t>());
+  }
+  velopose::testbed::RunRenderer renderer(run.string(), {});
+  const RenderScene scene = renderer.Scene(frame);
+  int tracked = 0, standing_with_trail = 0;
+  for (const EstimateBox& e : scene.estimates) {
+    ASSERT_GT(e.track_id, 0u);
+    ++tracked;
+    EXPECT_LE(e.trail.size(), 20u);
+    if (!standing.count(e.object_id) || e.trail.size() < 10) continue;
+    ++standing_with_trail;
+    double spread = 0;
+    for (const Eigen::Vector2d& p : e.trail) spread = std::max(spread, std::hypot(p.x() - e.x, p.y() - e.y));
+    std::printf("standing vehicle %u, track %llu: %zu trail points within %.2f m of its box\n", e.object_id,
+                static_cast<unsigned long long>(e.track_id), e.trail.size(), spread);
+    EXPECT_LT(spread, 1.5) << "vehicle " << e.object_id;
+  }
+  EXPECT_GE(tracked, 5);
+  EXPECT_GE(standing_with_trail, 2);
 }
 
 }  // namespace

@@ -147,11 +147,28 @@ void DrawLegend(const std::string& caption, const std::vector<Entry>& entries, c
   }
 }
 
+// Each track's id beside its box, in its method's colour: above the box's corner nearest the
+// picture's top right.
+void LabelTracks(const RenderScene& scene, const Camera& camera, const TextLayout& t, const Image& image, cv::Mat* mat) {
+  for (const EstimateBox& e : scene.estimates) {
+    if (e.track_id == 0) continue;
+    Eigen::Vector2d px;
+    if (!camera.Project(Eigen::Vector3d(e.x, e.y, scene.ground_z + 1.5), &px)) continue;
+    const int r = static_cast<int>(std::lround(0.25 * std::hypot(e.length, e.width) * t.line_h / 2));
+    const cv::Point at(static_cast<int>(px.x()) + r, static_cast<int>(px.y()) - r);
+    if (at.x < 0 || at.y < t.line_h || at.x >= image.width - 20 || at.y >= image.height) continue;
+    cv::putText(*mat, "#" + std::to_string(e.track_id), at, cv::FONT_HERSHEY_SIMPLEX, 0.8 * t.font,
+                Cv(MethodColour(e.method)), t.thick, cv::LINE_AA);
+  }
+}
+
 }  // namespace
 
 void Annotate(const RenderScene& scene, const RenderParams& params, const Camera& camera, Image* image) {
   cv::Mat mat(image->height, image->width, CV_8UC3, image->rgb.data());
   const TextLayout t(image->height);
+  LabelTracks(scene, camera, t, *image, &mat);
+  if (!params.legend) return;
   if (params.view == View::kBev) LabelRangeRings(scene, camera, t, *image, &mat);
   DrawLegend(scene.caption, LegendEntries(scene, params), t, *image, &mat);
 }

@@ -1,5 +1,6 @@
 #pragma once
-// Text on a finished picture (OpenCV): the caption, the legend, the range rings' labels.
+// Text on a finished picture (OpenCV): the tracks' ids; with RenderParams::legend the caption, the
+// legend and the range rings' labels.
 
 #include "velopose/render/renderer.h"
 

@@ -294,7 +294,28 @@ void DrawEstimates(const RenderScene& scene) {
   for (const EstimateBox* est_ptr : estimates) {
     const EstimateBox& est = *est_ptr;
     SetColour(ToVec(MethodColour(est.method)));
-    BoxEdges(Corners(est.x, est.y, est.yaw, est.length, est.width), g, g + EstimateHeight(scene, est.object_id));
+    const double top = g + EstimateHeight(scene, est.object_id);
+    BoxEdges(Corners(est.x, est.y, est.yaw, est.length, est.width), g, top);
+    if (!est.trail.empty()) {  // the track's way here, on the ground
+      glBegin(GL_LINE_STRIP);
+      for (const Eigen::Vector2d& p : est.trail) glVertex3d(p.x(), p.y(), g + 0.05);
+      glVertex3d(est.x, est.y, g + 0.05);
+      glEnd();
+    }
+    const double speed = std::hypot(est.vx, est.vy);
+    if (est.has_velocity && speed > 0.2) {  // where it is in 1 s, at the box's top, with a head
+      const Vec2 from(est.x, est.y), to(est.x + est.vx, est.y + est.vy);
+      const Vec2 back = (from - to).normalized() * std::min(0.8, 0.4 * speed);
+      const Vec2 side(-back.y() * 0.5, back.x() * 0.5);
+      glBegin(GL_LINES);
+      glVertex3d(from.x(), from.y(), top);
+      glVertex3d(to.x(), to.y(), top);
+      for (const Vec2& h : {Vec2(to + back + side), Vec2(to + back - side)}) {
+        glVertex3d(to.x(), to.y(), top);
+        glVertex3d(h.x(), h.y(), top);
+      }
+      glEnd();
+    }
   }
 }
 
@@ -505,7 +526,7 @@ Image Renderer::Render(const RenderScene& scene, const RenderParams& params) {
   DrawScene(scene, params, camera);
   impl_->Splat(scene, params, camera);
   Image image = impl_->Flip();
-  if (params.legend) detail::Annotate(scene, params, camera, &image);
+  detail::Annotate(scene, params, camera, &image);
   return image;
 }
 

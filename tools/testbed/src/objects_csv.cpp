@@ -74,6 +74,7 @@ std::vector<EstimateRow> ReadEstimateRows(const std::filesystem::path& path, con
   const int c_frame = column("frame", true), c_id = column("object_id", true), c_method = column("method", true);
   const int c_x = column("est_x", true), c_y = column("est_y", true), c_yaw = column("est_yaw", true);
   const int c_status = column("status", false), c_l = column("est_length", false), c_w = column("est_width", false);
+  const int c_track = column("track_id", false), c_vx = column("est_vx", false), c_vy = column("est_vy", false);
   std::vector<EstimateRow> out;
   for (std::size_t r = 0; r < t.rows.size(); ++r) {
     const std::vector<std::string>& f = t.rows[r];
@@ -103,6 +104,13 @@ std::vector<EstimateRow> ReadEstimateRows(const std::filesystem::path& path, con
     if (!std::isfinite(e.x) || !std::isfinite(e.y) || !std::isfinite(e.yaw)) continue;
     e.length = number(c_l, "est_length", 4.8);
     e.width = number(c_w, "est_width", 1.8);
+    const double track = number(c_track, "track_id", 0);
+    if (!(track >= 0) || track != std::floor(track)) throw io::InputError(where + ": track_id must be a whole number >= 0");
+    e.track_id = static_cast<std::uint64_t>(track);
+    e.vx = number(c_vx, "est_vx", NAN);
+    e.vy = number(c_vy, "est_vy", NAN);
+    e.has_velocity = std::isfinite(e.vx) && std::isfinite(e.vy);
+    if (!e.has_velocity) e.vx = e.vy = 0;
     out.push_back(std::move(e));
   }
   return out;

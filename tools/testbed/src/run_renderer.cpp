@@ -39,20 +39,21 @@ std::map<int, std::vector<render::EstimateBox>> ReadEstimates(const std::string&
     e.yaw = r.yaw;
     e.length = r.length;
     e.width = r.width;
+    e.track_id = r.track_id;
+    e.has_velocity = r.has_velocity;
+    e.vx = r.vx;
+    e.vy = r.vy;
     out[r.frame].push_back(e);
   }
   return out;
 }
 
-// World (x east, y north) into the sensor frame of a pose.
-struct WorldToSensor {
-  double x, y, c, s;
-  WorldToSensor(double px, double py, double yaw) : x(px), y(py), c(std::cos(yaw)), s(std::sin(yaw)) {}
-  Eigen::Vector2d operator()(const Eigen::Vector2d& p) const {
-    const double dx = p.x() - x, dy = p.y() - y;
-    return {c * dx + s * dy, -s * dx + c * dy};
-  }
-};
+// The sensor's pose halfway through the spin (world geometry and trails are placed with it).
+SensorPose2 MidSpin(const sim::GroundTruth& truth) {
+  const sim::SensorPose& a = truth.sensor_pose_world;
+  const sim::SensorPose& b = truth.sensor_pose_end_world;
+  return {(a.x + b.x) / 2, (a.y + b.y) / 2, a.yaw + sim::WrapAngle(b.yaw - a.yaw) / 2};
+}
 
 }  // namespace
 
@@ -135,7 +136,9 @@ render::RenderScene RunRenderer::Scene(int frame) const {
   const sim::SensorPose& a = truth.sensor_pose_world;
   const sim::SensorPose& b = truth.sensor_pose_end_world;
   scene.ground_z = -a.z;
-  const WorldToSensor to_sensor((a.x + b.x) / 2, (a.y + b.y) / 2, a.yaw + sim::WrapAngle(b.yaw - a.yaw) / 2);
+  const SensorPose2 mid = MidSpin(truth);
+  poses_[frame] = mid;
+  const WorldToSensor to_sensor(mid.x, mid.y, mid.yaw);
   for (const sim::ObjectTruth& o : truth.objects) {
     render::TruthBox v;
     v.id = o.id;
@@ -178,6 +181,7 @@ render::RenderScene RunRenderer::Scene(int frame) const {
     scene.buildings.push_back(std::move(p));
   }
   if (const auto it = estimates_.find(frame); it != estimates_.end()) scene.estimates = it->second;
+  AddTrails(frame, to_sensor, &scene.estimates);
   scene.highlight_ids = options_.highlight_ids;
   for (const render::TruthBox& v : scene.vehicles) {
     if (options_.focus_id == 0 || v.id != options_.focus_id) continue;
@@ -191,6 +195,32 @@ render::RenderScene RunRenderer::Scene(int frame) const {
                 render::ViewName(options_.params.view));
   scene.caption = caption;
   return scene;
+}
+
+std::optional<SensorPose2> RunRenderer::PoseOf(int frame) const {
+  if (const auto it = poses_.find(frame); it != poses_.end()) return it->second;
+  const fs::path labels = RunLayout(run_dir_).labels(frame);
+  if (!fs::exists(labels)) return std::nullopt;
+  const SensorPose2 p = MidSpin(io::ReadLabelsJson(labels.string()));
+  poses_[frame] = p;
+  return p;
+}
+
+void RunRenderer::AddTrails(int frame, const WorldToSensor& to_sensor, std::vector<render::EstimateBox>* estimates) const {
+  for (render::EstimateBox& e : *estimates) {
+    if (e.track_id == 0) continue;
+    for (int k = std::max(0, frame - kTrailFrames); k < frame; ++k) {
+      const auto it = estimates_.find(k);
+      if (it == estimates_.end()) continue;
+      for (const render::EstimateBox& before : it->second) {
+        if (before.track_id != e.track_id || before.method != e.method) continue;
+        const std::optional<SensorPose2> p = PoseOf(k);
+        if (!p) continue;
+        const double c = std::cos(p->yaw), sn = std::sin(p->yaw);  // its sensor frame into the world's
+        e.trail.push_back(to_sensor({p->x + c * before.x - sn * before.y, p->y + sn * before.x + c * before.y}));
+      }
+    }
+  }
 }
 
 render::Image RunRenderer::Render(int frame) { return Draw(Scene(frame)); }

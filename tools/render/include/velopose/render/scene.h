@@ -27,6 +27,14 @@ struct EstimateBox {
   std::uint32_t object_id = 0;
   double x = 0, y = 0, yaw = 0;
   double length = 4.8, width = 1.8;
+  // A tracker's estimate (track: methods): its track's id, written beside the box (0: none), its
+  // velocity over the ground [m/s] in the sensor frame's axes, drawn as an arrow of where it is
+  // in 1 s, and its earlier centres [m] in this frame's sensor frame, oldest first, drawn as a
+  // line to the box.
+  std::uint64_t track_id = 0;
+  bool has_velocity = false;
+  double vx = 0, vy = 0;
+  std::vector<Eigen::Vector2d> trail;
 };
 
 struct ScenePoint {

@@ -29,6 +29,9 @@ struct EstimateRow {
   std::string method;
   double x = 0, y = 0, yaw = 0;         // est_x, est_y [m], est_yaw [rad]
   double length = 4.8, width = 1.8;     // est_length, est_width [m]; these when the row has none
+  std::uint64_t track_id = 0;           // track_id (track: methods), 0 when none
+  bool has_velocity = false;            // est_vx and est_vy given
+  double vx = 0, vy = 0;                // est_vx, est_vy [m/s]
 };
 
 // The rows with status ok (or no status column) and a finite estimate, of the methods in

@@ -14,9 +14,11 @@
 // World geometry is placed with the sensor's pose halfway through the spin (the labels give it
 // at the spin's start and end), the compromise for points that were fired all through it.
 
+#include <cmath>
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -26,6 +28,20 @@
 #include "velopose/render/scene.h"
 
 namespace velopose::testbed {
+
+// A sensor's pose in the world (x east, y north [m], yaw [rad]), and the map from the world into
+// its frame.
+struct SensorPose2 {
+  double x = 0, y = 0, yaw = 0;
+};
+struct WorldToSensor {
+  double x, y, c, s;
+  WorldToSensor(double px, double py, double yaw) : x(px), y(py), c(std::cos(yaw)), s(std::sin(yaw)) {}
+  Eigen::Vector2d operator()(const Eigen::Vector2d& p) const {
+    const double dx = p.x() - x, dy = p.y() - y;
+    return {c * dx + s * dy, -s * dx + c * dy};
+  }
+};
 
 struct RunRenderOptions {
   render::RenderParams params;        // view, size, ...
@@ -69,6 +85,12 @@ class RunRenderer {
   };
   std::vector<WorldShape> lanes_, junctions_, buildings_;  // world frame
   std::map<int, std::vector<render::EstimateBox>> estimates_;  // by frame
+  // Trails: a track's centres over the last kTrailFrames frames (2 s at 10 Hz), placed by each
+  // frame's sensor pose halfway through its spin (read from its labels once).
+  static constexpr int kTrailFrames = 20;
+  mutable std::map<int, SensorPose2> poses_;
+  std::optional<SensorPose2> PoseOf(int frame) const;
+  void AddTrails(int frame, const WorldToSensor& to_sensor, std::vector<render::EstimateBox>* estimates) const;
   std::unique_ptr<render::Renderer> renderer_;  // made at the first picture
 };
 
