@@ -214,6 +214,46 @@ TEST(KittiRings, RecoverTheLasersFromTheFilesOrder) {
 
 // The orientation errors told apart: near 0 (< 10 degrees), near 90 (> 80: an axis swap), the
 // rest; and, for estimates with a heading, near 0, 90, 180 of the heading error modulo 2 pi.
+// CLEAR MOT, frames to a good estimate and re-acquisition, counted by hand on three vehicles'
+// histories (frame: track id, "-" missed, "x" a poor estimate; gaps are frames not asked for):
+//   vehicle 1: 0:5 1:5 2:5 3:- 4:- 5:5 6:5            2 misses, 1 fragmentation, good at once
+//   vehicle 2: 0:x6 1:6 (hidden 2-8) 9:6               good after 1 frame, picked up by its track
+//   vehicle 3: 0:x7 (hidden 1-6) 7:x8 8:x8             never good, picked up by another track
+TEST(Metrics, TrackingFiguresMatchHandCountedHistories) {
+  std::vector<EstimateRecord> rs;
+  auto add = [&](std::uint32_t id, int frame, std::uint64_t track, bool ok, double dx) {
+    EstimateRecord r = Record("track:lfm", 10, false, "car", dx, 0, ok ? estimator::Status::kOk : estimator::Status::kError);
+    r.object_id = id;
+    r.frame = frame;
+    r.track_id = ok ? track : 0;
+    rs.push_back(r);
+  };
+  for (int f : {0, 1, 2, 5, 6}) add(1, f, 5, true, 0.1);
+  for (int f : {3, 4}) add(1, f, 5, false, 0);
+  add(2, 0, 6, true, 0.9);
+  add(2, 1, 6, true, 0.1);
+  add(2, 9, 6, true, 0.1);
+  add(3, 0, 7, true, 0.9);
+  add(3, 7, 8, true, 0.9);
+  add(3, 8, 8, true, 0.9);
+  const MethodSummary s = Summarize(rs).at("track:lfm");
+  EXPECT_EQ(s.overall.count, 13u);
+  EXPECT_EQ(s.misses, 2u);
+  EXPECT_EQ(s.id_switches, 1u);  // vehicle 3: track 7, then 8
+  EXPECT_DOUBLE_EQ(s.mota, 1.0 - 3.0 / 13.0);
+  EXPECT_DOUBLE_EQ(s.motp, s.overall.position_error_mean);
+  EXPECT_EQ(s.fragmentations, 1u);
+  EXPECT_EQ(s.vehicles, 3u);
+  EXPECT_EQ(s.never_good, 1u);
+  EXPECT_DOUBLE_EQ(s.frames_to_good_mean, 0.5);  // 0 and 1
+  EXPECT_EQ(s.hidden_gaps, 2u);
+  EXPECT_EQ(s.reacquired_same_track, 1u);
+  EXPECT_DOUBLE_EQ(s.reacquired_share, 0.5);
+  // A per-frame method has no track to pick a vehicle up again.
+  for (EstimateRecord& r : rs) r.track_id = 0;
+  EXPECT_EQ(Summarize(rs).at("track:lfm").reacquired_same_track, 0u);
+}
+
 TEST(Metrics, OrientationErrorsAreToldApart) {
   std::vector<EstimateRecord> rs = {
       Record("box", 5, false, "car", 0, 2 * kDeg),     Record("box", 5, false, "car", 0, 9.9 * kDeg),

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numeric>
 
 namespace velopose::eval {
 namespace {
@@ -136,6 +137,49 @@ MetricSet Compute(const std::vector<const EstimateRecord*>& records) {
   return m;
 }
 
+namespace {
+
+// MethodSummary's CLEAR MOT, time-to-good and re-acquisition figures from one method's records.
+void AddTrackMetrics(const std::vector<const EstimateRecord*>& rs, MethodSummary* s) {
+  std::map<std::uint32_t, std::vector<const EstimateRecord*>> by_vehicle;
+  for (const EstimateRecord* r : rs) by_vehicle[r->object_id].push_back(r);
+  std::vector<double> to_good;
+  for (auto& [id, seen] : by_vehicle) {
+    std::sort(seen.begin(), seen.end(), [](const EstimateRecord* a, const EstimateRecord* b) { return a->frame < b->frame; });
+    ++s->vehicles;
+    bool good = false, was_ok = false, broke = false;
+    for (std::size_t k = 0; k < seen.size(); ++k) {
+      const EstimateRecord& r = *seen[k];
+      const bool ok = r.estimate.ok();
+      s->misses += !ok;
+      if (!good && ok && r.position_error <= 0.5 && r.orientation_error <= 10 * M_PI / 180) {
+        good = true;
+        to_good.push_back(r.frame - seen.front()->frame);
+      }
+      if (ok && broke) ++s->fragmentations;
+      if (ok) broke = false;
+      if (!ok && was_ok) broke = true;
+      if (ok) was_ok = true;
+      if (k > 0 && r.frame - seen[k - 1]->frame > kHiddenFrames) {  // out of view for 0.5 s or more
+        ++s->hidden_gaps;
+        const EstimateRecord& before = *seen[k - 1];
+        s->reacquired_same_track += ok && before.estimate.ok() && r.track_id != 0 && r.track_id == before.track_id;
+      }
+    }
+    s->never_good += !good;
+  }
+  const double asked = static_cast<double>(rs.size());
+  const double none = std::numeric_limits<double>::quiet_NaN();
+  s->mota = rs.empty() ? none : 1.0 - (static_cast<double>(s->misses) + static_cast<double>(s->id_switches)) / asked;
+  s->motp = s->overall.position_error_mean;
+  s->frames_to_good_mean = to_good.empty() ? none : std::accumulate(to_good.begin(), to_good.end(), 0.0) / to_good.size();
+  s->frames_to_good_median = to_good.empty() ? none : Quantile(to_good, 0.5);
+  s->reacquired_share = s->hidden_gaps == 0 ? none
+                                           : static_cast<double>(s->reacquired_same_track) / static_cast<double>(s->hidden_gaps);
+}
+
+}  // namespace
+
 std::map<std::string, MethodSummary> Summarize(const std::vector<EstimateRecord>& records) {
   std::map<std::string, std::vector<const EstimateRecord*>> all;
   std::map<std::string, std::map<std::string, std::vector<const EstimateRecord*>>> range, occlusion, type;
@@ -162,6 +206,7 @@ std::map<std::string, MethodSummary> Summarize(const std::vector<EstimateRecord>
       s.tracked_vehicle_frames += seen.size();
       for (std::size_t k = 1; k < seen.size(); ++k) s.id_switches += seen[k].second != seen[k - 1].second;
     }
+    AddTrackMetrics(rs, &s);
   }
   return out;
 }

@@ -102,6 +102,17 @@ nlohmann::json ToJson(const MethodSummary& s) {
   nlohmann::json j = ToJson(s.overall);
   j["id_switches"] = s.id_switches;
   j["tracked_vehicle_frames"] = s.tracked_vehicle_frames;
+  j["tracking"] = {{"misses", s.misses},
+                   {"mota", Number(s.mota)},
+                   {"motp", Number(s.motp)},
+                   {"fragmentations", s.fragmentations},
+                   {"vehicles", s.vehicles},
+                   {"never_good", s.never_good},
+                   {"frames_to_good_mean", Number(s.frames_to_good_mean)},
+                   {"frames_to_good_median", Number(s.frames_to_good_median)},
+                   {"hidden_gaps", s.hidden_gaps},
+                   {"reacquired_same_track", s.reacquired_same_track},
+                   {"reacquired_share", Number(s.reacquired_share)}};
   for (const auto& [name, buckets] : {std::pair{"by_range", &s.by_range}, std::pair{"by_occlusion", &s.by_occlusion},
                                       std::pair{"by_type", &s.by_type}}) {
     nlohmann::json b = nlohmann::json::object();

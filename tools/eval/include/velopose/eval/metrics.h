@@ -90,10 +90,31 @@ struct MethodSummary {
   // estimated frame (CLEAR MOT's identity switches, over the vehicles with 2+ estimates), and the
   // vehicle-frames with a track; 0 for per-frame methods.
   std::size_t id_switches = 0, tracked_vehicle_frames = 0;
+  // CLEAR MOT over the vehicle-frames asked for (every vehicle with min_points points): misses
+  // (no ok estimate), identity switches, MOTA = 1 - (misses + id_switches) / asked. False
+  // positives are not counted: the evaluation scores a method on the vehicles it asks for, and a
+  // track on no vehicle is never asked, so this MOTA is an upper bound. MOTP is the mean position
+  // error of the ok estimates [m]. Fragmentations: the times a vehicle's run of estimated frames
+  // broke off (a frame asked and missed) and was picked up again later.
+  std::size_t misses = 0, fragmentations = 0;
+  double mota = 0, motp = 0;
+  // Frames from a vehicle's first frame asked for to its first estimate within 0.5 m and 10
+  // degrees (0: at once): mean and median over the vehicles that got one; how many never did.
+  std::size_t vehicles = 0, never_good = 0;
+  double frames_to_good_mean = 0, frames_to_good_median = 0;
+  // Vehicles out of the asked set for kHiddenFrames (0.5 s) or more between two frames asked:
+  // such gaps, and those after which the estimate came from the same track as before (track:
+  // methods; both ends ok). `reacquired_share` is their ratio, NaN without gaps.
+  std::size_t hidden_gaps = 0, reacquired_same_track = 0;
+  double reacquired_share = 0;
   std::map<std::string, MetricSet> by_range;      // "0-10", "10-20", "20-40", "40+"
   std::map<std::string, MetricSet> by_occlusion;  // "xy_occluded", "visible"
   std::map<std::string, MetricSet> by_type;       // the vehicle types
 };
+
+// A gap in a vehicle's frames asked for of this many frames or more is a "hidden" stretch (0.5 s
+// at 10 Hz).
+constexpr int kHiddenFrames = 5;
 
 // The range bucket of Table I's split: [0, 10), [10, 20), [20, 40), [40, inf) metres.
 std::string RangeBucket(double range);
