@@ -9,7 +9,8 @@ vehicle-frames, the track's and the per-frame method's position error means (the
 vehicle-frames), the share of moving vehicles' (> 2 m/s) estimates with the heading within 10
 degrees modulo 2 pi (an estimate whose sign is unknown counts as a miss), the velocity error
 mean and median, and the three vehicles of the largest mean velocity error; over every vehicle-frame, identity switches per 1000 and the xy-occluded vehicles' share
-within 0.5 m and 10 degrees for both methods.
+within 0.5 m and 10 degrees for both methods; then both methods' CLEAR MOT, time-to-good and
+re-acquisition figures from RUN_DIR/summary.json.
 """
 import csv
 import glob
@@ -90,6 +91,15 @@ def main():
     for m, rs in ((track, tr), (per_frame, list(pf.values()))):
         k, v = occluded(rs)
         print("xy-occluded within 0.5 m and 10 deg, %s: %.1f %% (%d of %d)" % (m, 100.0 * k / max(1, v), k, v))
+    # summary.json's CLEAR MOT, time-to-good and re-acquisition figures (docs/usage.md, "tracking").
+    summary = json.load(open(run + "/summary.json"))["methods"]
+    for m in (track, per_frame):
+        t = summary[m]["tracking"]
+        print("%s: MOTA %.3f, MOTP %.3f m, %d misses, %d fragmentations; frames to within 0.5 m and 10 deg mean %.2f, "
+              "median %.0f of %d vehicles (%d never); out of the scored set 0.5 s or more: %d, the same track after "
+              "it %d" % (m, t["mota"], t["motp"], t["misses"], t["fragmentations"], t["frames_to_good_mean"],
+                         t["frames_to_good_median"], t["vehicles"], t["never_good"], t["hidden_gaps"],
+                         t["reacquired_same_track"]))
 
 
 if __name__ == "__main__":

@@ -5,14 +5,16 @@
 // Exit codes (docs/usage.md): 0 success, 1 internal failure, 2 bad input (a missing or
 // malformed file, an invalid parameter), 3 a regression gate failed (evaluate --baseline).
 
-#include <cstdint>
 #include <cstdio>
 #include <functional>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
+#include "velopose/io/errors.h"
+#include "velopose/io/scenario_yaml.h"
 #include "velopose/testbed/run_layout.h"
+#include "velopose/testbed/scenario.h"
 
 namespace velopose::cli {
 
@@ -54,20 +56,22 @@ inline CLI::Validator ThreadCount() {
 
 using testbed::FrameName;  // 000012
 
-// --body: a body the scenarios know, said as scenario.yaml's own check says it.
+// --body: checked by io::SetBodies, scenario.yaml's own check, with its message.
 inline CLI::Validator BodyName() {
   return CLI::Validator(
       [](std::string& text) {
-        for (const char* b : {"shaped", "box", "sedan", "hatchback", "van", "truck", "bus"}) {
-          if (text == b) return std::string();
+        io::ScenarioConfig c;
+        try {
+          io::SetBodies(&c, text, "");
+        } catch (const io::InputError& e) {
+          return std::string(e.what()).substr(2);  // without the empty name's ": "
         }
-        return "expected shaped, box, sedan, hatchback, van, truck or bus, got '" + text + "'";
+        return std::string();
       },
       "BODY");
 }
 
-// --seed of a scenario: SUMO takes an int.
-constexpr std::uint64_t kMaxSeed = 2147483647;
+using testbed::kMaxSeed;  // --seed
 
 void AddEstimateCommand(CLI::App& app, Runner* run);
 void AddSimulateCommand(CLI::App& app, Runner* run);

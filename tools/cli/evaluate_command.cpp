@@ -5,39 +5,25 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
-#include <cctype>
 #include <cstdio>
-#include <functional>
-#include <sstream>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
-#include <tbb/global_control.h>
-
 #include "commands.h"
+#include "evaluation.h"
+#include "velopose/eval/report.h"
+#include "velopose/io/errors.h"
+#include "velopose/sim/sumo_traffic.h"
+#include "velopose/testbed/evaluation.h"
 #ifdef VELOPOSE_HAVE_RENDER
 #include "velopose/testbed/run_renderer.h"
 #endif
-#include "evaluation.h"
-#include "velopose/estimator/virtual_scan.h"
-#include "velopose/eval/kitti_scan.h"
-#include "velopose/eval/report.h"
-#include "velopose/eval/segmentation.h"
-#include "velopose/io/atomic_file.h"
-#include "velopose/io/estimator_params_yaml.h"
-#include "velopose/io/kitti_object.h"
-#include "velopose/io/point_cloud.h"
-#include "velopose/io/scan_io.h"
-#include "velopose/io/scenario_yaml.h"
-#include "velopose/testbed/evaluation.h"
-#include "velopose/testbed/output_folder.h"
 
 namespace velopose::cli {
 namespace {

@@ -328,7 +328,8 @@ py::dict Evaluate(const py::object& scenario_dir, const py::object& methods, con
   c.evaluation.min_points = min_points;
   if (!params.is_none()) c.evaluation.estimator_params = ToParams(params);
   c.segmentation = segmentation;
-  SegmentationOf(segmentation);
+  eval::SegmentationParams seg;
+  seg.mode = SegmentationOf(segmentation);  // a bad name fails here, before SUMO starts
   c.overwrite = overwrite;
   c.timing = timing;
   const testbed::FrameProgress report = [&progress](int k, int n, std::size_t estimates) {
@@ -347,8 +348,6 @@ py::dict Evaluate(const py::object& scenario_dir, const py::object& methods, con
       ep.measure_time = timing;
       eval::Evaluator evaluator(ep);
       const auto s = testbed::Scenario::Open(c.scenario, c.scenario_options);
-      eval::SegmentationParams seg;
-      seg.mode = SegmentationOf(segmentation);
       std::optional<tbb::global_control> limit;
       if (threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, threads);
       const int done = testbed::EvaluateScenario(s.get(), seg, &evaluator, report);

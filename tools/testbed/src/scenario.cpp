@@ -146,7 +146,7 @@ io::ScenarioConfig LoadScenario(const fs::path& dir, const ScenarioOptions& o) {
     throw io::InputError("return_model: expected ideal or calibrated, got '" + o.return_model + "'");
   }
   if (!o.body.empty()) io::SetBodies(&sc, o.body, "body");
-  if (o.seed && *o.seed > 2147483647ull) throw io::InputError("seed: must be in [0, 2147483647] (SUMO's)");
+  if (o.seed && *o.seed > kMaxSeed) throw io::InputError("seed: must be in [0, 2147483647] (SUMO's)");
   if (o.frames < 0) throw io::InputError("frames: must be >= 0 (0: the scenario's), got " + std::to_string(o.frames));
   if (o.threads < 0) throw io::InputError("threads: must be >= 0 (0: every core), got " + std::to_string(o.threads));
   if (o.traci_port < 0 || o.traci_port > 65535) {

@@ -20,6 +20,9 @@
 
 namespace velopose::testbed {
 
+// The largest seed a scenario takes (SUMO's is an int).
+constexpr std::uint64_t kMaxSeed = 2147483647;
+
 // What a run changes of a scenario.yaml. Every field's default keeps the scenario's own value.
 struct ScenarioOptions {
   std::optional<std::uint64_t> seed;  // SUMO's and the sensor noise's seed, 0-2147483647
