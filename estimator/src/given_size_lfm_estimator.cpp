@@ -2,9 +2,29 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace velopose::estimator {
+
+namespace {
+
+// The size class whose footprint is nearest to length x width (the squared logs of the ratios
+// summed): the recognition that gave the size tells the kind of vehicle too.
+const SizeClass& NearestClass(const std::vector<SizeClass>& classes, double length, double width) {
+  std::size_t best = 0;
+  double best_d = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < classes.size(); ++k) {
+    const double dl = std::log(length / classes[k].length), dw = std::log(width / classes[k].width);
+    if (dl * dl + dw * dw < best_d) {
+      best_d = dl * dl + dw * dw;
+      best = k;
+    }
+  }
+  return classes[best];
+}
+
+}  // namespace
 
 GivenSizeLikelihoodFieldEstimator::GivenSizeLikelihoodFieldEstimator(const EstimatorParams& params)
     : params_(params) {
@@ -21,6 +41,7 @@ const LikelihoodFieldEstimator& GivenSizeLikelihoodFieldEstimator::ForSize(doubl
     p.model.length = static_cast<double>(key.first) / 1000.0;
     p.model.width = static_cast<double>(key.second) / 1000.0;
     p.model.visible_band = std::min(p.model.visible_band, p.model.width);
+    p.model.raked_front = NearestClass(params_.size_classes.classes, p.model.length, p.model.width).raked_front;
     it = per_size_.emplace(key, std::make_unique<LikelihoodFieldEstimator>(p)).first;
   }
   return *it->second;

@@ -161,11 +161,55 @@ PoseEstimate LikelihoodFieldEstimator::Finish(const Cluster& cluster, const Scan
     e.checks |= kSeeThroughCheck;
     evaluated += SeeThroughShift(cluster, *scan.range_image, prep.points, ScorerOf(cluster, prep), &r);
   }
+  if (params_.model.raked_front && params_.front_check.enabled && scan.range_image && std::isfinite(cluster.ground_z) &&
+      FrontShift(cluster, *scan.range_image, &r.best)) {
+    e.checks |= kFrontCheck;
+  }
   e.pose = {r.best.x, r.best.y, WrapHalfPi(r.best.yaw)};
   e.score = r.score;
   e.poses_evaluated = evaluated;
   e.status = Status::kOk;
   return e;
+}
+
+bool LikelihoodFieldEstimator::FrontShift(const Cluster& cluster, const RangeImage& image, Pose2* pose) const {
+  const FrontCheckParams& fc = params_.front_check;
+  const double length = params_.model.length, width = params_.model.width;
+  const double ground = cluster.ground_z;
+  const double top = HighestValidZ(cluster, params_.max_abs_coordinate);
+  const double height = top - ground;
+  if (!(height > 0.0)) return false;
+  const Pose2 b = *pose;
+  const double c = std::cos(b.yaw), s = std::sin(b.yaw);
+  // The end the sensor sees: on the sensor's side of the centre along the box.
+  const double sign = c * (image.origin.x() - b.x) + s * (image.origin.y() - b.y) >= 0.0 ? 1.0 : -1.0;
+  const auto valid = [&](const Eigen::Vector3f& p) {
+    return IsValidPoint(p, cluster.sensor_origin, params_.max_abs_coordinate);
+  };
+  const auto along = [&](const Eigen::Vector3f& p) { return sign * (c * (p.x() - b.x) + s * (p.y() - b.y)); };
+  // The frontmost point along the box, and the front each point puts on the raked profile.
+  double seen = -std::numeric_limits<double>::infinity(), front = seen;
+  for (const Eigen::Vector3f& p : cluster.points) {
+    if (!valid(p)) continue;
+    const double a = along(p);
+    seen = std::max(seen, a);
+    front = std::max(front, a + length * fc.SetBack((p.z() - ground) / height));
+  }
+  const double z_low = ground + fc.windscreen_height * height, z_high = top - fc.top_margin;
+  if (!std::isfinite(seen) || !(z_high > z_low)) return false;
+  const double mid = seen - 0.5 * fc.depth;
+  const Pose2 slab{b.x + sign * mid * c, b.y + sign * mid * s, b.yaw};
+  const int through = SeeThroughRays(image, slab, fc.depth, std::max(width - 2.0 * fc.inset, 0.1), z_low, z_high,
+                                     fc.range_tolerance, true);
+  int on = 0;  // the rays the slab stopped: the cluster's own points there
+  for (const Eigen::Vector3f& p : cluster.points) {
+    on += valid(p) && along(p) > seen - fc.depth - fc.range_tolerance && p.z() >= z_low && p.z() <= z_high;
+  }
+  const double shift = front - 0.5 * length;
+  if (through >= fc.min_rays && through >= fc.ratio * (on + 1) && shift >= fc.min_shift) {
+    *pose = {b.x + sign * shift * c, b.y + sign * shift * s, b.yaw};
+  }
+  return true;
 }
 
 std::size_t LikelihoodFieldEstimator::SeeThroughShift(const Cluster& cluster, const RangeImage& image,

@@ -165,6 +165,42 @@ bool SeeThroughParams::Validate(std::string* error) const {
   return true;
 }
 
+double FrontCheckParams::SetBack(double height) const {
+  const double h[] = {face_height, bonnet_height, windscreen_height, roof_height};
+  const double u[] = {0.0, bonnet_from, windscreen_from, roof_from};
+  if (!(height > h[0])) return 0.0;
+  for (int k = 1; k < 4; ++k) {
+    if (height <= h[k]) return u[k - 1] + (height - h[k - 1]) / (h[k] - h[k - 1]) * (u[k] - u[k - 1]);
+  }
+  return u[3];
+}
+
+bool FrontCheckParams::Validate(std::string* error) const {
+  const std::string p = "FrontCheckParams::";
+  if (!CheckField(Finite(depth) && depth >= 0.05 && depth <= 3, p + "depth", "in [0.05, 3]", depth, error)) return false;
+  if (!CheckField(Finite(inset) && inset >= 0 && inset <= 1, p + "inset", "in [0, 1]", inset, error)) return false;
+  if (!CheckField(Finite(top_margin) && top_margin >= 0 && top_margin <= 2, p + "top_margin", "in [0, 2]", top_margin,
+                  error)) return false;
+  if (!CheckField(Finite(range_tolerance) && range_tolerance >= 0 && range_tolerance <= 5, p + "range_tolerance",
+                  "in [0, 5]", range_tolerance, error)) return false;
+  if (!CheckField(min_rays >= 1, p + "min_rays", ">= 1", min_rays, error)) return false;
+  if (!CheckField(Finite(ratio) && ratio >= 0, p + "ratio", ">= 0", ratio, error)) return false;
+  if (!CheckField(Finite(min_shift) && min_shift >= 0, p + "min_shift", ">= 0", min_shift, error)) return false;
+  if (!CheckField(Finite(face_height) && face_height > 0, p + "face_height", "> 0", face_height, error)) return false;
+  if (!CheckField(Finite(bonnet_height) && bonnet_height > face_height, p + "bonnet_height", "> face_height",
+                  bonnet_height, error)) return false;
+  if (!CheckField(Finite(windscreen_height) && windscreen_height > bonnet_height, p + "windscreen_height",
+                  "> bonnet_height", windscreen_height, error)) return false;
+  if (!CheckField(Finite(roof_height) && roof_height > windscreen_height && roof_height <= 1, p + "roof_height",
+                  "in (windscreen_height, 1]", roof_height, error)) return false;
+  if (!CheckField(Finite(bonnet_from) && bonnet_from >= 0, p + "bonnet_from", ">= 0", bonnet_from, error)) return false;
+  if (!CheckField(Finite(windscreen_from) && windscreen_from >= bonnet_from, p + "windscreen_from", ">= bonnet_from",
+                  windscreen_from, error)) return false;
+  if (!CheckField(Finite(roof_from) && roof_from >= windscreen_from && roof_from < 0.5, p + "roof_from",
+                  "in [windscreen_from, 0.5)", roof_from, error)) return false;
+  return true;
+}
+
 bool SizeClassParams::Validate(std::string* error) const {
   const std::string p = "SizeClassParams::";
   if (classes.empty()) {
@@ -203,7 +239,8 @@ bool EstimatorParams::Validate(std::string* error) const {
   if (!petrovskaya.Validate(error) || !lshape.Validate(error) || !size_prior.Validate(error) ||
       !size_classes.Validate(error) ||
       !flip_check.Validate(error) ||
-      !see_through.Validate(error)) return false;
+      !see_through.Validate(error) ||
+      !front_check.Validate(error)) return false;
   const std::string p = "EstimatorParams::";
   if (!CheckField(voxel_size == 0 || (Finite(voxel_size) && voxel_size >= 0.001 && voxel_size <= 10),
              p + "voxel_size", "0 (off) or in [0.001, 10]", voxel_size, error)) return false;

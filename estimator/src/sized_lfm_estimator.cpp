@@ -101,6 +101,7 @@ SizedLikelihoodFieldEstimator::SizedLikelihoodFieldEstimator(const EstimatorPara
     p.model.length = c.length;
     p.model.width = c.width;
     p.model.visible_band = std::min(p.model.visible_band, c.width);
+    p.model.raked_front = c.raked_front;
     per_class_.push_back(std::make_unique<LikelihoodFieldEstimator>(p));
   }
 }

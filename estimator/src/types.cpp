@@ -18,7 +18,8 @@ const char* ToString(Status status) {
 namespace {
 
 constexpr std::pair<Check, const char*> kCheckNames[] = {
-    {kFlipCheck, "flip"}, {kSeeThroughCheck, "see_through"}, {kRayAboveHeight, "ray_above_height"}};
+    {kFlipCheck, "flip"}, {kSeeThroughCheck, "see_through"}, {kRayAboveHeight, "ray_above_height"},
+    {kFrontCheck, "front"}};
 
 }  // namespace
 

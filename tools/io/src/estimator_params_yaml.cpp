@@ -94,7 +94,7 @@ std::vector<std::pair<const char*, double*>> ClassNumbers(estimator::SizePriorCl
 
 // The optional true/false keys of a class (false unless given), in the order they are written.
 std::vector<std::pair<const char*, bool*>> ClassFlags(estimator::SizeClass& c) {
-  return {{"needs_height", &c.needs_height}};
+  return {{"needs_height", &c.needs_height}, {"raked_front", &c.raked_front}};
 }
 std::vector<std::pair<const char*, bool*>> ClassFlags(estimator::SizePriorClass&) { return {}; }
 
@@ -188,6 +188,7 @@ std::vector<Binding> Bindings(EstimatorParams& p) {
   auto& sz = p.size_classes;
   auto& fc = p.flip_check;
   auto& st = p.see_through;
+  auto& fr = p.front_check;
   return {
       Bind("model", "length", &m.length),
       Bind("model", "width", &m.width),
@@ -199,6 +200,7 @@ std::vector<Binding> Bindings(EstimatorParams& p) {
       Bind("model", "c_inside", &m.c_inside),
       Bind("model", "c_outside", &m.c_outside),
       Bind("model", "hidden_edge_gap", &m.hidden_edge_gap),
+      Bind("model", "raked_front", &m.raked_front),
       BindEnum("model", "band_placement", &m.band_placement, kPlacements),
       Bind("model", "alpha", &m.alpha),
       Bind("search", "particles_per_neighbourhood", &s.particles_per_neighbourhood),
@@ -253,6 +255,21 @@ std::vector<Binding> Bindings(EstimatorParams& p) {
       Bind("see_through", "height_margin", &st.height_margin),
       Bind("see_through", "range_tolerance", &st.range_tolerance),
       Bind("see_through", "empty_rays", &st.empty_rays),
+      Bind("front_check", "enabled", &fr.enabled),
+      Bind("front_check", "depth", &fr.depth),
+      Bind("front_check", "inset", &fr.inset),
+      Bind("front_check", "top_margin", &fr.top_margin),
+      Bind("front_check", "range_tolerance", &fr.range_tolerance),
+      Bind("front_check", "min_rays", &fr.min_rays),
+      Bind("front_check", "ratio", &fr.ratio),
+      Bind("front_check", "min_shift", &fr.min_shift),
+      Bind("front_check", "face_height", &fr.face_height),
+      Bind("front_check", "bonnet_height", &fr.bonnet_height),
+      Bind("front_check", "bonnet_from", &fr.bonnet_from),
+      Bind("front_check", "windscreen_height", &fr.windscreen_height),
+      Bind("front_check", "windscreen_from", &fr.windscreen_from),
+      Bind("front_check", "roof_height", &fr.roof_height),
+      Bind("front_check", "roof_from", &fr.roof_from),
   };
 }
 

@@ -44,7 +44,8 @@ class LikelihoodFieldEstimator final : public PoseEstimator {
   bool FlipCheck(const Cluster& cluster, const ScanContext& scan, const PreparedPoints& points, Rng& rng,
                  ScalingSeriesResult* r, bool* turned, std::size_t* evaluated) const;
   // The see-through check on `r` (when the scan has a range image and the cluster its ground),
-  // then the estimate: `evaluated` plus the poses the check scored, `checks` plus its bit.
+  // then, for a model with a raked front, the front check (params.h, FrontCheckParams), then
+  // the estimate: `evaluated` plus the poses the checks scored, `checks` plus their bits.
   PoseEstimate Finish(const Cluster& cluster, const ScanContext& scan, const PreparedPoints& points,
                       ScalingSeriesResult r, std::size_t evaluated, std::uint32_t checks) const;
 
@@ -65,6 +66,8 @@ class LikelihoodFieldEstimator final : public PoseEstimator {
 
  private:
   PoseScorer ScorerOf(const Cluster& cluster, const PreparedPoints& points) const;
+  // The front check (params.h, FrontCheckParams) on `pose`: false when it cannot run.
+  bool FrontShift(const Cluster& cluster, const RangeImage& image, Pose2* pose) const;
   // The see-through check (params.h, SeeThroughParams); returns the poses it scored.
   std::size_t SeeThroughShift(const Cluster& cluster, const RangeImage& image, const PointsXY& points,
                               const PoseScorer& score, ScalingSeriesResult* result) const;

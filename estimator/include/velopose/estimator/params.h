@@ -43,6 +43,11 @@ struct LikelihoodFieldParams {
   // alpha of Eq. 3 multiplies every point's sum of integrals. 0 = the paper's normalisation
   // alpha = 1 / sqrt(sum_k c_k^2 |R_k|), computed for the real (not inflated) model.
   double alpha = 0.0;
+  // The vehicle the model stands for has a raked front (bonnet, windscreen, the roof a quarter
+  // of its length back: a delivery van), so the front check applies (FrontCheckParams).
+  // lfm-sized sets it from each size class's `raked_front`, lfm-given-size from the class
+  // nearest to the given size; `lfm`'s car has it off, as the paper's box.
+  bool raked_front = false;
 
   bool Validate(std::string* error) const;
 };
@@ -222,6 +227,44 @@ struct SeeThroughParams {
   bool Validate(std::string* error) const;
 };
 
+// Beyond the paper: a delivery van seen from the front over the cars ahead shows its roof and
+// upper sides from a quarter of its length back (its bonnet hidden, its raked windscreen glass
+// that returns few rays): the likelihood field puts the box's end at the roof's leading edge,
+// 0.6-1.4 m short of the real front. After the search and the see-through check, for a model
+// with LikelihoodFieldParams::raked_front, when the scan has a range image and the cluster its
+// ground: the rays of the range image that cross the seen end's slab (`depth` deep behind the
+// cluster's frontmost point along the box, the box's width less `inset` on each side) at the
+// windscreen's heights (windscreen_height of the cluster's height above the ground, up to
+// `top_margin` below its highest point) are counted. Where at least `min_rays` of them, and
+// `ratio` times (the cluster's points there + 1), pass through the slab or return nothing
+// (glass), the end is a windscreen, not a wall: the box is moved towards the seen end so that
+// its front is where the cluster's points put it on the raked profile below, the most forward
+// of (point along the box + set_back(point's height)). A wall (a van's rear doors) returns
+// the rays on the slab and the box stays. The profile, as fractions of the cluster's height
+// above the ground and of the length back from the front, is the shaped van's (sim/body.cpp,
+// a Sprinter-class van): the front face up to face_height, the bonnet rising to bonnet_height
+// at bonnet_from, the windscreen from windscreen_height at windscreen_from up to roof_height at
+// roof_from; linear in between, roof_from above. The estimate keeps the search's score.
+struct FrontCheckParams {
+  bool enabled = true;
+  double depth = 0.4;            // [m]
+  double inset = 0.2;            // [m]
+  double top_margin = 0.2;       // [m]
+  double range_tolerance = 0.3;  // [m], a return this close behind the slab counts as on it
+  int min_rays = 3;
+  double ratio = 2.0;
+  double min_shift = 0.1;        // [m], smaller moves are not made
+  double face_height = 0.40;
+  double bonnet_height = 0.44, bonnet_from = 0.03;
+  double windscreen_height = 0.48, windscreen_from = 0.12;
+  double roof_height = 0.95, roof_from = 0.26;
+
+  // How far behind the front [fraction of the length] the raked profile lies at `height`
+  // [fraction of the vehicle's height above the ground].
+  double SetBack(double height) const;
+  bool Validate(std::string* error) const;
+};
+
 // A vehicle size class for method `lfm-sized` (the paper's model and search run once per class).
 struct SizeClass {
   std::string name;
@@ -232,6 +275,8 @@ struct SizeClass {
   // Told from the others by its height alone (a small van has a car's footprint seen end-on):
   // considered only where the scan gives the height (Cluster::ground_z known).
   bool needs_height = false;
+  // Its front is raked (FrontCheckParams): the class's model runs the front check.
+  bool raked_front = false;
 };
 
 // Method `lfm-sized`: the paper keeps L x W fixed (4.8 x 1.8 m) and says it fails on buses
@@ -263,7 +308,7 @@ struct SizeClassParams {
   std::vector<SizeClass> classes{{"small_car", 4.0, 1.7, 1.2, 1.65},
                                  {"car", 4.8, 1.8, 1.2, 1.8},
                                  {"small_van", 4.4, 1.8, 1.6, 2.0, true},
-                                 {"van", 5.5, 2.0, 1.8, 2.8},
+                                 {"van", 5.5, 2.0, 1.8, 2.8, false, true},
                                  {"truck", 10.0, 2.5, 2.5, 4.0},
                                  {"bus", 12.0, 2.55, 2.8, 3.5}};
   double margin = 0.03;  // mean point score (c units: c0 = 1 on a visible side, c3 = -2 outside)
@@ -315,6 +360,7 @@ struct EstimatorParams {
   SizeClassParams size_classes;  // lfm-sized
   FlipCheckParams flip_check;     // lfm, lfm-sized, lfm-given-size
   SeeThroughParams see_through;   // the same
+  FrontCheckParams front_check;   // the same, for a model with LikelihoodFieldParams::raked_front
 
   bool Validate(std::string* error) const;
 };

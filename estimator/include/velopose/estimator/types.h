@@ -69,8 +69,11 @@ enum Check : std::uint32_t {
                                // box tried (SeeThroughParams)
   kRayAboveHeight = 1u << 2,   // lfm-sized: the vehicle's height bounded by the range image's
                                // ring above its top (SizeClassParams)
+  kFrontCheck = 1u << 3,       // a raked front's windscreen looked for in the range image
+                               // (FrontCheckParams)
 };
-// The names of the checks in `checks` ("flip", "see_through", "ray_above_height"), in bit order.
+// The names of the checks in `checks` ("flip", "see_through", "ray_above_height", "front"), in
+// bit order.
 std::vector<std::string> CheckNames(std::uint32_t checks);
 // The bit of the check named `name` (as CheckNames writes it); false for a name it does not write.
 bool CheckOfName(const std::string& name, std::uint32_t* bit);
