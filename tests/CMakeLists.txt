@@ -57,6 +57,7 @@ if(VELOPOSE_BUILD_TOOLS)
   velopose_test(estimator_params_yaml velopose::io)
   velopose_test(hdl64e_scanner velopose::sim velopose::io)
   velopose_test(body velopose::sim velopose::io)
+  velopose_test(front_check velopose::sim velopose::io velopose::estimator)
   # The scanner's lane forms against each other and the return model: sim's private headers.
   velopose_test(lane_forms velopose::sim velopose::io)
   target_include_directories(test_lane_forms PRIVATE ${PROJECT_SOURCE_DIR}/sim/src)
