@@ -98,7 +98,7 @@ void AddEstimateCommand(CLI::App& app, Runner* run) {
       "{file, method, status (ok|error), reason, x, y (box centre, m), yaw (rad, in (-pi/2, pi/2]: a box has no "
       "front), score, length, width (m; methods that estimate the size: lfm-sized, lshape, lshape-corrected, minarea, "
       "pca, lfm-given-size), num_points, num_dropped, num_used, checks (the checks beyond the search that ran: flip, "
-      "see_through, ray_above_height), elapsed_ms}.\n"
+      "see_through, ray_above_height, front), elapsed_ms}.\n"
       "Clusters are in the sensor frame (x forward, y left, z up; sensor at the origin), ground removed.\n"
       "Exit code 0 if every file was estimated, 2 if any file was missing or malformed (the others are still "
       "estimated) or the parameters are invalid.");
