@@ -282,7 +282,7 @@ TEST(EstimatorParamsYaml, TheRivalsSectionsReportWrongTypes) {
   EXPECT_EQ(ErrorOf(path), path + ":1: key 'flip_check.enabled': " + type + "'maybe'");
   path = WriteTemp("t_margin.yaml", "size_classes: {margin: [0.1]}\n");
   EXPECT_EQ(ErrorOf(path), path + ":1: key 'size_classes.margin': " + type + "a list");
-  const std::string shape = "{name, length, width, min_height, max_height, optional needs_height}";
+  const std::string shape = "{name, length, width, min_height, max_height, optional needs_height, optional raked_front}";
   path = WriteTemp("t_no_width.yaml",
                    "size_classes:\n  classes:\n"
                    "    - {name: car, length: 4.8, width: 1.8, min_height: 1.2, max_height: 1.8}\n"
@@ -313,6 +313,8 @@ TEST(EstimatorParamsYaml, TheRivalsSectionsReportWrongTypes) {
 TEST(EstimatorParamsYaml, TheRivalsSectionsReportInvalidValues) {
   std::string path = WriteTemp("v_band.yaml", "petrovskaya: {surface_band: -1}\n");
   EXPECT_EQ(ErrorOf(path), path + ": PetrovskayaParams::surface_band must be in (0, 2] (got -1)");
+  path = WriteTemp("v_front.yaml", "front_check: {roof_from: 0.6}\n");
+  EXPECT_EQ(ErrorOf(path), path + ": FrontCheckParams::roof_from must be in [windscreen_from, 0.5) (got 0.6)");
   path = WriteTemp("v_step.yaml", "lshape: {angle_step_deg: 0}\n");
   EXPECT_EQ(ErrorOf(path), path + ": LShapeParams::angle_step_deg must be in [0.01, 10] (got 0)");
   path = WriteTemp("v_empty.yaml", "size_classes: {classes: []}\n");
