@@ -362,11 +362,9 @@ TEST_F(Evaluate, OpenSquareBeatsThePapersTableI) {
 // Issue 6's second contract, crowded-crossroads: among xy_occluded vehicles with >= 20 points,
 // the paper's method within 0.5 m and 10 degrees for >= 80 %, Petrovskaya's "not visible".
 // "The paper's method" is Algorithm 1, which takes the vehicle's size as input: lfm-given-size
-// (the size from an oracle recognition, as the paper assumes recognition done) meets it, 89.8 %
-// on these 100 frames (docs/results.md). With the size estimated from the points the level
-// reached is guarded: lfm-sized 73 % (buses taken for 10 m trucks when only their front is seen,
-// a truck whose top is above the field of view for a van), lfm with the paper's fixed 4.8 x 1.8 m
-// 54 %.
+// (the size from an oracle recognition, as the paper assumes recognition done) and lfm-sized
+// (the size estimated from the points) both hold it, 89.7 and 89.8 % of 709 on these 100 frames
+// (docs/results.md); lfm with the paper's fixed 4.8 x 1.8 m box, 54.4 %, is guarded.
 TEST_F(Evaluate, CrowdedCrossroadsOccludedVehicles) {
   velopose::testbed::ScenarioOptions so;
   so.frames = 100;
