@@ -219,8 +219,10 @@ TEST(EstimatorParamsYaml, TheAblationFilesStillLoadAndLeaveTheRivalsAtTheirDefau
     if (entry.path().filename() == "1-paper-literal.yaml") {
       EXPECT_FALSE(p.flip_check.enabled);  // the paper has no flip check
       EXPECT_FALSE(p.see_through.enabled);  // nor a see-through check
+      EXPECT_FALSE(p.front_check.enabled);  // nor a front check
       p.flip_check.enabled = true;
       p.see_through.enabled = true;
+      p.front_check.enabled = true;
     }
     ExpectRivalsEqual(p, estimator::EstimatorParams{});
   }

@@ -5,3 +5,4 @@ search: {refine_evaluations: 0}
 voxel_size: 0
 flip_check: {enabled: false}  # beyond the paper: off
 see_through: {enabled: false}  # beyond the paper: off
+front_check: {enabled: false}  # beyond the paper: off
