@@ -315,6 +315,11 @@ TEST(EstimatorParamsYaml, TheRivalsSectionsReportWrongTypes) {
 TEST(EstimatorParamsYaml, TheRivalsSectionsReportInvalidValues) {
   std::string path = WriteTemp("v_band.yaml", "petrovskaya: {surface_band: -1}\n");
   EXPECT_EQ(ErrorOf(path), path + ": PetrovskayaParams::surface_band must be in (0, 2] (got -1)");
+  path = WriteTemp("v_tracker.yaml", "tracker: {max_coast: -1}\n");
+  EXPECT_EQ(ErrorOf(path), path + ": TrackerParams::max_coast must be >= 0 and finite (got -1)");
+  path = WriteTemp("v_tracker_ok.yaml", "tracker: {particles: 200, gate: 1.5}\n");
+  EXPECT_EQ(io::LoadEstimatorParams(path).tracker.particles, 200);
+  EXPECT_EQ(io::LoadEstimatorParams(path).tracker.gate, 1.5);
   path = WriteTemp("v_front.yaml", "front_check: {roof_from: 0.6}\n");
   EXPECT_EQ(ErrorOf(path), path + ": FrontCheckParams::roof_from must be in [windscreen_from, 0.5) (got 0.6)");
   path = WriteTemp("v_step.yaml", "lshape: {angle_step_deg: 0}\n");

@@ -187,6 +187,17 @@ TEST_F(Evaluate, TracksCarryHeadingVelocityAndIdentity) {
   const Result r = Velopose(args + " --out " + a.string() + " --resume");
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find("track:"), std::string::npos) << r.err;
+  // The tracker's parameters come from --params' tracker section: with no cluster large enough
+  // to start a track, no vehicle has one.
+  { std::ofstream(dir_ / "nobirth.yaml") << "tracker: {min_birth_points: 100000}\n"; }
+  const fs::path c = dir_ / "c";
+  ASSERT_EQ(Velopose("evaluate " + Scenario("crowded-crossroads") + " --frames 3 --min-points 20 --methods "
+                     "lfm-sized,track:lfm-sized --no-timing --params " + (dir_ / "nobirth.yaml").string() +
+                     " --out " + c.string()).exit_code, 0);
+  const nlohmann::json none = Summary(c)["methods"];
+  EXPECT_GT(none["lfm-sized"]["ok"].get<int>(), 50);
+  EXPECT_EQ(none["track:lfm-sized"]["count"], none["lfm-sized"]["count"]);
+  EXPECT_EQ(none["track:lfm-sized"]["ok"].get<int>(), 0);
 }
 
 TEST_F(Evaluate, BaselineGatePassesAgainstItselfAndFailsAgainstABetterOne) {

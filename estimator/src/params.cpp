@@ -240,7 +240,8 @@ bool EstimatorParams::Validate(std::string* error) const {
       !size_classes.Validate(error) ||
       !flip_check.Validate(error) ||
       !see_through.Validate(error) ||
-      !front_check.Validate(error)) return false;
+      !front_check.Validate(error) ||
+      !tracker.Validate(error)) return false;
   const std::string p = "EstimatorParams::";
   if (!CheckField(voxel_size == 0 || (Finite(voxel_size) && voxel_size >= 0.001 && voxel_size <= 10),
              p + "voxel_size", "0 (off) or in [0.001, 10]", voxel_size, error)) return false;

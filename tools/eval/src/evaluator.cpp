@@ -35,8 +35,7 @@ bool EvaluatorParams::Validate(std::string* error) const {
     if (error != nullptr) *error = "EvaluatorParams::min_points must be >= 1 (got " + std::to_string(min_points) + ")";
     return false;
   }
-  return estimator.Validate(error) && virtual_scan.Validate(error) && range_image.Validate(error) &&
-         tracker.Validate(error);
+  return estimator.Validate(error) && virtual_scan.Validate(error) && range_image.Validate(error);
 }
 
 Evaluator::Evaluator(const EvaluatorParams& params) : params_(params) {
@@ -44,7 +43,7 @@ Evaluator::Evaluator(const EvaluatorParams& params) : params_(params) {
   if (!params_.Validate(&error)) throw std::invalid_argument(error);
   for (const std::string& m : params_.methods) {
     if (m.rfind("track:", 0) == 0) {
-      estimator::TrackerParams tp = params_.tracker;
+      estimator::TrackerParams tp = params_.estimator.tracker;
       tp.birth_method = m.substr(6);
       if (tp.birth_method.rfind("exec:", 0) == 0 || tp.birth_method.rfind("track:", 0) == 0) {
         throw std::invalid_argument("--methods: " + m + ": a track is born by a built-in or registered method");

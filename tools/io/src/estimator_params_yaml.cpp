@@ -189,6 +189,7 @@ std::vector<Binding> Bindings(EstimatorParams& p) {
   auto& fc = p.flip_check;
   auto& st = p.see_through;
   auto& fr = p.front_check;
+  auto& tr = p.tracker;
   return {
       Bind("model", "length", &m.length),
       Bind("model", "width", &m.width),
@@ -270,6 +271,23 @@ std::vector<Binding> Bindings(EstimatorParams& p) {
       Bind("front_check", "windscreen_from", &fr.windscreen_from),
       Bind("front_check", "roof_height", &fr.roof_height),
       Bind("front_check", "roof_from", &fr.roof_from),
+      Bind("tracker", "particles", &tr.particles),
+      Bind("tracker", "accel_sigma", &tr.accel_sigma),
+      Bind("tracker", "yaw_accel_sigma", &tr.yaw_accel_sigma),
+      Bind("tracker", "position_jitter", &tr.position_jitter),
+      Bind("tracker", "heading_jitter", &tr.heading_jitter),
+      Bind("tracker", "max_speed", &tr.max_speed),
+      Bind("tracker", "max_yaw_rate", &tr.max_yaw_rate),
+      Bind("tracker", "effective_points", &tr.effective_points),
+      Bind("tracker", "gate", &tr.gate),
+      Bind("tracker", "confirm_hits", &tr.confirm_hits),
+      Bind("tracker", "min_birth_points", &tr.min_birth_points),
+      Bind("tracker", "max_coast", &tr.max_coast),
+      Bind("tracker", "sign_share", &tr.sign_share),
+      Bind("tracker", "moving_speed", &tr.moving_speed),
+      Bind("tracker", "local_iterations", &tr.local_iterations),
+      Bind("tracker", "local_radius", &tr.local_radius),
+      Bind("tracker", "resize_every", &tr.resize_every),
   };
 }
 

@@ -324,6 +324,50 @@ struct SizeClassParams {
   bool Validate(std::string* error) const;
 };
 
+// Beyond the paper, its future work: the tracker of tracker.h (methods `track:METHOD`, METHOD
+// its birth method), one particle filter per track.
+struct TrackerParams {
+  std::string birth_method = "lfm-sized";  // the per-frame method that places a new track
+  int particles = 400;                     // per track
+  // The CTRV model's noise per second: speed [m/s^2], yaw rate [rad/s^2]; and the jitter added
+  // to each particle's position [m] and heading [rad] per frame (roughening).
+  double accel_sigma = 3.0;
+  double yaw_accel_sigma = 0.5;
+  double position_jitter = 0.05;
+  double heading_jitter = 0.01;
+  double max_speed = 25.0;      // [m/s], a new track's speeds are drawn in [0, max_speed], and kept in it
+  double max_yaw_rate = 1.0;    // [rad/s], |yaw rate| is clamped to it
+  // A particle's weight is exp(effective_points x its mean point score over the best particle's,
+  // in c units): the field's log-likelihood tempered so that the filter keeps a spread.
+  double effective_points = 20.0;
+  // A cluster is a track's when its centroid lies within `gate` [m] of the track's predicted box
+  // (the nearest pairs first: the distance from the box, a tenth of that from its centre).
+  double gate = 2.0;
+  int confirm_hits = 3;         // hits that confirm a tentative track (a miss ends it)
+  // A cluster with fewer points updates a track but starts none (a far or hidden vehicle's few
+  // points keep its track alive; a track is born from a view the birth method can place); it
+  // must lie within 0.5 m of the track's box (not `gate`).
+  int min_birth_points = 10;
+  double max_coast = 1.0;       // [s], a confirmed track without a cluster for longer ends
+  // The heading's sign is known when this share of the particles' weight lies within 90 degrees
+  // of the best particle's heading and the track's speed has reached `moving_speed` [m/s].
+  double sign_share = 0.95;
+  double moving_speed = 1.0;
+  // The pose a track reports: Algorithm 1's search around the particles' mean (the last
+  // `local_iterations` of its annealing levels, V0 of twice the particles' spread, at least
+  // `local_radius` [m] and at most half the length, and pi/8 in yaw), then the see-through check;
+  // the particles move with the check's shift. 0 iterations = the particles' mean as it is.
+  int local_iterations = 4;
+  double local_radius = 0.3;
+  // The size: the birth method's (its class for lfm-sized), asked again at the track's 3rd and
+  // 6th hit and then every `resize_every` hits (a vehicle seen nearer shows more of itself);
+  // when it answers another size within 20 degrees of the track's axis, the track takes that
+  // size and that pose's centre. 0 = the birth's size for good.
+  int resize_every = 10;
+
+  bool Validate(std::string* error) const;
+};
+
 // Everything the estimators take: the paper's method (`lfm`) first, then the rivals'.
 struct EstimatorParams {
   LikelihoodFieldParams model;
@@ -361,6 +405,7 @@ struct EstimatorParams {
   FlipCheckParams flip_check;     // lfm, lfm-sized, lfm-given-size
   SeeThroughParams see_through;   // the same
   FrontCheckParams front_check;   // the same, for a model with LikelihoodFieldParams::raked_front
+  TrackerParams tracker;          // track: methods (birth_method is the name after "track:")
 
   bool Validate(std::string* error) const;
 };

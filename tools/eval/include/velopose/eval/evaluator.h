@@ -40,7 +40,6 @@ struct EvaluatorParams {
   // The range image of every scan (all its points with their rings), for the LFM's see-through
   // check (params.h, SeeThroughParams).
   estimator::RangeImageParams range_image;
-  estimator::TrackerParams tracker;  // track: methods (birth_method is the name after "track:")
   bool Validate(std::string* error) const;
 };
 
