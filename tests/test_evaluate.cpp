@@ -401,6 +401,40 @@ TEST_F(Evaluate, CrowdedCrossroadsOccludedVehicles) {
   EXPECT_GE(within["lfm"], 0.50 * asked["lfm"]);
 }
 
+// The same contract under the setting whose scores predict real scans: shaped bodies and the
+// calibrated returns (docs/sensor.md, "Why boxes and the ideal model stay the defaults"). The
+// vans seen from the front over the cars ahead need the front check (estimator.md): measured
+// 374 xy-occluded estimates, lfm-sized 89.3 % (68.7 % without the check), lfm-given-size 92.2 %,
+// petrovskaya not visible 99.2 %.
+TEST_F(Evaluate, CrowdedCrossroadsOccludedVehiclesUnderShapedBodiesAndCalibratedReturns) {
+  velopose::testbed::ScenarioOptions so;
+  so.frames = 100;
+  so.body = "shaped";
+  so.return_model = "calibrated";
+  velopose::eval::Evaluator evaluator(InMemoryParams({"lfm-sized", "lfm-given-size", "petrovskaya"}));
+  const auto scenario = velopose::testbed::Scenario::Open(Scenario("crowded-crossroads"), so);
+  ASSERT_EQ(velopose::testbed::EvaluateScenario(scenario.get(), {}, &evaluator), 100);
+  std::map<std::string, int> asked, within, not_visible, front;
+  for (const velopose::eval::EstimateRecord& r : evaluator.records()) {
+    if (!r.xy_occluded || r.num_points < 20) continue;
+    ++asked[r.method];
+    not_visible[r.method] += r.estimate.status == velopose::estimator::Status::kNotVisible;
+    within[r.method] += r.estimate.ok() && r.position_error <= 0.5 && r.orientation_error <= 10 * M_PI / 180;
+    front[r.method] += (r.estimate.checks & velopose::estimator::kFrontCheck) != 0;
+  }
+  ASSERT_GT(asked["lfm-sized"], 300);
+  for (const char* m : {"lfm-sized", "lfm-given-size", "petrovskaya"}) {
+    std::printf("%-15s %d xy-occluded estimates, %.1f %% within 0.5 m and 10 deg, %.1f %% not visible, "
+                "%d ran the front check\n", m, asked[m], 100.0 * within[m] / asked[m],
+                100.0 * not_visible[m] / asked[m], front[m]);
+  }
+  EXPECT_GT(front["lfm-sized"], 100);  // the vans
+  EXPECT_EQ(front["petrovskaya"], 0);
+  EXPECT_GE(not_visible["petrovskaya"], 0.99 * asked["petrovskaya"]);
+  EXPECT_GE(within["lfm-given-size"], 0.80 * asked["lfm-given-size"]);
+  EXPECT_GE(within["lfm-sized"], 0.80 * asked["lfm-sized"]);
+}
+
 // The crossroads main job (200 scans, clusters), the L-shape rivals only: beyond 40 m, where most
 // vehicles are seen end-on along the approach roads, lshape puts the long side along the face it
 // sees (the axis swap the orientation split names); the size prior of lshape-corrected turns
