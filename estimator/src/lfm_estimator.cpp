@@ -197,22 +197,23 @@ bool LikelihoodFieldEstimator::FrontShift(const Cluster& cluster, const RangeIma
   }
   const double z_low = ground + fc.windscreen_height * height, z_high = top - fc.top_margin;
   if (!std::isfinite(seen) || !(z_high > z_low)) return false;
-  // The front face or the bonnet in view at the seen end: the search's end is the vehicle's.
+  // The rays the slab stopped: the cluster's own points in it (or within range_tolerance behind).
+  // A point within `depth` of the seen end below the bonnet's height is the front face or the
+  // bonnet in view: the search's end is the vehicle's.
   const double z_bonnet = ground + fc.bonnet_height * height;
-  for (const Eigen::Vector3f& p : cluster.points) {
-    if (valid(p) && along(p) > seen - fc.depth && p.z() <= z_bonnet) return true;
-  }
   const double half_across = std::max(0.5 * width - fc.inset, 0.05);
+  int on = 0;
+  for (const Eigen::Vector3f& p : cluster.points) {
+    if (!valid(p)) continue;
+    const double a = along(p);
+    if (a > seen - fc.depth && p.z() <= z_bonnet) return true;
+    on += a > seen - fc.depth - fc.range_tolerance && p.z() >= z_low && p.z() <= z_high &&
+          std::abs(-s * (p.x() - b.x) + c * (p.y() - b.y)) <= half_across;
+  }
   const double mid = seen - 0.5 * fc.depth;
   const Pose2 slab{b.x + sign * mid * c, b.y + sign * mid * s, b.yaw};
   const int through = SeeThroughRays(image, slab, fc.depth, 2.0 * half_across, z_low, z_high,
                                      fc.range_tolerance, true);
-  // The rays the slab stopped: the cluster's own points in it (or within range_tolerance behind).
-  int on = 0;
-  for (const Eigen::Vector3f& p : cluster.points) {
-    on += valid(p) && along(p) > seen - fc.depth - fc.range_tolerance && p.z() >= z_low && p.z() <= z_high &&
-          std::abs(-s * (p.x() - b.x) + c * (p.y() - b.y)) <= half_across;
-  }
   const double shift = front - 0.5 * length;
   if (through >= fc.min_rays && through >= fc.ratio * (on + 1) && shift >= fc.min_shift) {
     *pose = {b.x + sign * shift * c, b.y + sign * shift * s, b.yaw};
