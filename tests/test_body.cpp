@@ -340,10 +340,11 @@ TEST_F(BodyScenario, BodyKeyPerTypeAndAnUnknownValueNamesTheKey) {
   EXPECT_EQ(c.BodyOf(bus), BodyShape::kBus);
   EXPECT_EQ(c.BodyOf(van), BodyShape::kTruck);
   write("frames: 1\n");
-  EXPECT_EQ(io::LoadScenario(dir).BodyOf(car), BodyShape::kBox);  // the default
-  EXPECT_EQ(io::LoadScenario(dir).return_model, ReturnModelKind::kIdeal);
-  write("appearance: {default: {body: shaped}}\nframes: 1\n");
-  EXPECT_EQ(io::LoadScenario(dir).BodyOf(car), BodyShape::kSedan);
+  EXPECT_EQ(io::LoadScenario(dir).BodyOf(car), BodyShape::kSedan);  // the default: shaped
+  EXPECT_EQ(io::LoadScenario(dir).BodyOf(bus), BodyShape::kBus);
+  EXPECT_EQ(io::LoadScenario(dir).return_model, ReturnModelKind::kCalibrated);
+  write("appearance: {default: {body: box}}\nframes: 1\n");
+  EXPECT_EQ(io::LoadScenario(dir).BodyOf(car), BodyShape::kBox);
   write("appearance:\n  bus: {body: blob}\n");
   try {
     io::LoadScenario(dir);

@@ -56,7 +56,7 @@ class Evaluate : public velopose::testing::TempDirTest {
 TEST_F(Evaluate, CrossroadsWritesEveryOutput) {
   const fs::path out = dir_ / "x";
   const Result r = Velopose("evaluate " + Scenario("crossroads") + " --out " + out.string() +
-                            " --frames 60 --segmentation clusters --keep-scans");
+                            " --frames 100 --segmentation clusters --keep-scans");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   // The Table-I-style table on stdout, with the paper's rows beside ours.
   EXPECT_NE(r.out.find("| lfm |"), std::string::npos) << r.out;
@@ -249,7 +249,7 @@ TEST_F(Evaluate, ExecPythonExampleGivesTheSameSummaryAsTheBuiltInPca) {
   if (std::system("command -v python3 > /dev/null 2>&1") != 0) GTEST_SKIP() << "no python3 on this machine";
   const fs::path out = dir_ / "x";
   const std::string example = std::string(VELOPOSE_SOURCE_DIR) + "/tools/examples/pca_estimator.py";
-  const Result r = Velopose("evaluate " + Scenario("crossroads") + " --frames 80 --out " + out.string() +
+  const Result r = Velopose("evaluate " + Scenario("crossroads") + " --frames 100 --out " + out.string() +
                             " --methods pca,exec:" + example);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json s = Summary(out)["methods"];
@@ -286,7 +286,7 @@ TEST_F(Evaluate, ExecMethodsGetTheRecognisedSize) {
                       "    print(json.dumps({'status': 'ok', 'x': r['length'], 'y': r['width'], 'yaw': 0}), flush=True)\n";
   fs::permissions(p, fs::perms::owner_all);
   const fs::path out = dir_ / "size";
-  const Result r = Velopose("evaluate " + Scenario("crossroads") + " --frames 60 --min-points 40 --out " + out.string() +
+  const Result r = Velopose("evaluate " + Scenario("crossroads") + " --frames 100 --min-points 40 --out " + out.string() +
                             " --methods exec:" + p.string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   std::istringstream csv(Slurp(out / "objects.csv"));
@@ -317,7 +317,7 @@ TEST_F(Evaluate, ExecProgramsThatCrashHangOrBabbleCannotBreakARun) {
   const std::string garbage = script("garbage.sh", "while read line; do echo 'this is not json'; done\n");
   const std::string half = script("half.sh", "while read line; do echo '{\"status\": \"ok\", \"x\": 1}'; done\n");
   const fs::path out = dir_ / "x";
-  const Result r = Velopose("evaluate " + Scenario("crossroads") + " --frames 60 --min-points 40 --out " + out.string() +
+  const Result r = Velopose("evaluate " + Scenario("crossroads") + " --frames 100 --min-points 40 --out " + out.string() +
                             " --exec-timeout 0.3 --methods lfm,exec:" + crash + ",exec:" + hang + ",exec:" + garbage +
                             ",exec:" + half);
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -374,46 +374,15 @@ TEST_F(Evaluate, OpenSquareBeatsThePapersTableI) {
 // the paper's method within 0.5 m and 10 degrees for >= 80 %, Petrovskaya's "not visible".
 // "The paper's method" is Algorithm 1, which takes the vehicle's size as input: lfm-given-size
 // (the size from an oracle recognition, as the paper assumes recognition done) and lfm-sized
-// (the size estimated from the points) both hold it, 89.7 and 89.8 % of 709 on these 100 frames
-// (docs/results.md); lfm with the paper's fixed 4.8 x 1.8 m box, 54.4 %, is guarded.
-TEST_F(Evaluate, CrowdedCrossroadsOccludedVehicles) {
-  velopose::testbed::ScenarioOptions so;
-  so.frames = 100;
+// (the size estimated from the points) both hold it; lfm with the paper's fixed 4.8 x 1.8 m box
+// is guarded. Measured under the defaults (shaped bodies, calibrated returns), 100 frames, 743
+// xy-occluded estimates: lfm-sized 91.7 %, lfm-given-size 94.2 %, lfm 52.6 %, petrovskaya not
+// visible 99.3 %. The vans seen from the front over the cars ahead need the front check
+// (estimator.md): it ran for 271 of lfm-sized's estimates.
+void CrowdedContract(const velopose::testbed::ScenarioOptions& so, bool guard_fixed_box, int min_front) {
   velopose::eval::Evaluator evaluator(InMemoryParams({"lfm", "lfm-sized", "lfm-given-size", "petrovskaya"}));
   const auto scenario = velopose::testbed::Scenario::Open(Scenario("crowded-crossroads"), so);
-  ASSERT_EQ(velopose::testbed::EvaluateScenario(scenario.get(), {}, &evaluator), 100);
-  std::map<std::string, int> asked, within, not_visible;
-  for (const velopose::eval::EstimateRecord& r : evaluator.records()) {
-    if (!r.xy_occluded || r.num_points < 20) continue;
-    ++asked[r.method];
-    not_visible[r.method] += r.estimate.status == velopose::estimator::Status::kNotVisible;
-    within[r.method] += r.estimate.ok() && r.position_error <= 0.5 && r.orientation_error <= 10 * M_PI / 180;
-  }
-  ASSERT_GT(asked["lfm"], 300);  // the scenario's point: many vehicles seen only over others
-  for (const char* m : {"lfm", "lfm-sized", "lfm-given-size", "petrovskaya"}) {
-    std::printf("%-15s %d xy-occluded estimates, %.1f %% within 0.5 m and 10 deg, %.1f %% not visible\n", m,
-                asked[m], 100.0 * within[m] / asked[m], 100.0 * not_visible[m] / asked[m]);
-  }
-  EXPECT_GE(not_visible["petrovskaya"], 0.99 * asked["petrovskaya"]);
-  // The contract, with the size given (Algorithm 1 takes L) and with it estimated from the scan.
-  EXPECT_GE(within["lfm-given-size"], 0.80 * asked["lfm-given-size"]);
-  EXPECT_GE(within["lfm-sized"], 0.80 * asked["lfm-sized"]);
-  EXPECT_GE(within["lfm"], 0.50 * asked["lfm"]);
-}
-
-// The same contract under the setting whose scores predict real scans: shaped bodies and the
-// calibrated returns (docs/sensor.md, "Why boxes and the ideal model stay the defaults"). The
-// vans seen from the front over the cars ahead need the front check (estimator.md): measured
-// 374 xy-occluded estimates, lfm-sized 89.3 % (68.7 % without the check), lfm-given-size 92.2 %,
-// petrovskaya not visible 99.2 %.
-TEST_F(Evaluate, CrowdedCrossroadsOccludedVehiclesUnderShapedBodiesAndCalibratedReturns) {
-  velopose::testbed::ScenarioOptions so;
-  so.frames = 100;
-  so.body = "shaped";
-  so.return_model = "calibrated";
-  velopose::eval::Evaluator evaluator(InMemoryParams({"lfm-sized", "lfm-given-size", "petrovskaya"}));
-  const auto scenario = velopose::testbed::Scenario::Open(Scenario("crowded-crossroads"), so);
-  ASSERT_EQ(velopose::testbed::EvaluateScenario(scenario.get(), {}, &evaluator), 100);
+  ASSERT_EQ(velopose::testbed::EvaluateScenario(scenario.get(), {}, &evaluator), so.frames);
   std::map<std::string, int> asked, within, not_visible, front;
   for (const velopose::eval::EstimateRecord& r : evaluator.records()) {
     if (!r.xy_occluded || r.num_points < 20) continue;
@@ -422,24 +391,71 @@ TEST_F(Evaluate, CrowdedCrossroadsOccludedVehiclesUnderShapedBodiesAndCalibrated
     within[r.method] += r.estimate.ok() && r.position_error <= 0.5 && r.orientation_error <= 10 * M_PI / 180;
     front[r.method] += (r.estimate.checks & velopose::estimator::kFrontCheck) != 0;
   }
-  ASSERT_GT(asked["lfm-sized"], 300);
-  for (const char* m : {"lfm-sized", "lfm-given-size", "petrovskaya"}) {
+  ASSERT_GT(asked["lfm"], 300);  // the scenario's point: many vehicles seen only over others
+  for (const char* m : {"lfm", "lfm-sized", "lfm-given-size", "petrovskaya"}) {
     std::printf("%-15s %d xy-occluded estimates, %.1f %% within 0.5 m and 10 deg, %.1f %% not visible, "
                 "%d ran the front check\n", m, asked[m], 100.0 * within[m] / asked[m],
                 100.0 * not_visible[m] / asked[m], front[m]);
   }
-  EXPECT_GT(front["lfm-sized"], 100);  // the vans
+  EXPECT_GT(front["lfm-sized"], min_front);  // the vans
+  EXPECT_EQ(front["lfm"], 0);
   EXPECT_EQ(front["petrovskaya"], 0);
   EXPECT_GE(not_visible["petrovskaya"], 0.99 * asked["petrovskaya"]);
+  // The contract, with the size given (Algorithm 1 takes L) and with it estimated from the scan.
   EXPECT_GE(within["lfm-given-size"], 0.80 * asked["lfm-given-size"]);
   EXPECT_GE(within["lfm-sized"], 0.80 * asked["lfm-sized"]);
+  if (guard_fixed_box) EXPECT_GE(within["lfm"], 0.50 * asked["lfm"]);
+}
+
+TEST_F(Evaluate, CrowdedCrossroadsOccludedVehicles) {
+  velopose::testbed::ScenarioOptions so;
+  so.frames = 100;
+  CrowdedContract(so, true, 200);
+}
+
+// The same contract with box bodies and the ideal returns (`--body box --return-model ideal`):
+// measured on 1222 xy-occluded estimates, lfm-sized 92.6 %, lfm-given-size 93.9 %, lfm 63.5 %,
+// petrovskaya not visible 100.0 %; the front check ran for 476 of lfm-sized's.
+TEST_F(Evaluate, CrowdedCrossroadsOccludedVehiclesUnderBoxesAndTheIdealReturns) {
+  velopose::testbed::ScenarioOptions so;
+  so.frames = 100;
+  so.body = "box";
+  so.return_model = "ideal";
+  CrowdedContract(so, true, 50);
+}
+
+// A method's estimates do not depend on the methods run beside it or their order: each draws
+// from a stream keyed by its own name (EstimateSeed, MethodStream).
+TEST_F(Evaluate, AMethodsEstimatesDoNotDependOnTheOtherMethods) {
+  velopose::testbed::ScenarioOptions so;
+  so.frames = 3;
+  auto run = [&](const std::vector<std::string>& methods) {
+    velopose::eval::Evaluator evaluator(InMemoryParams(methods));
+    const auto scenario = velopose::testbed::Scenario::Open(Scenario("crowded-crossroads"), so);
+    velopose::testbed::EvaluateScenario(scenario.get(), {}, &evaluator);
+    std::map<std::pair<int, std::uint32_t>, velopose::estimator::Pose2> poses;
+    for (const velopose::eval::EstimateRecord& r : evaluator.records()) {
+      if (r.method == "lfm-sized" && r.estimate.ok()) poses[{r.frame, r.object_id}] = r.estimate.pose;
+    }
+    return poses;
+  };
+  const auto alone = run({"lfm-sized"}), after = run({"lshape", "lfm", "lfm-sized"});
+  ASSERT_GT(alone.size(), 50u);
+  ASSERT_EQ(alone.size(), after.size());
+  for (const auto& [key, pose] : alone) {
+    const velopose::estimator::Pose2& other = after.at(key);
+    EXPECT_EQ(pose.x, other.x);
+    EXPECT_EQ(pose.y, other.y);
+    EXPECT_EQ(pose.yaw, other.yaw);
+  }
 }
 
 // The crossroads main job (200 scans, clusters), the L-shape rivals only: beyond 40 m, where most
 // vehicles are seen end-on along the approach roads, lshape puts the long side along the face it
 // sees (the axis swap the orientation split names); the size prior of lshape-corrected turns
-// them back (docs/results.md, "crossroads: the main job"). Measured: 40+ m, 723 estimates,
-// lshape 7.9 % under 5 degrees (92.1 % near 90), lshape-corrected 95.9 %.
+// them back (docs/results.md, "crossroads: the main job"). Measured under the defaults (shaped
+// bodies, calibrated returns): 40+ m, 234 estimates, lshape 33.3 % under 5 degrees (60.7 % near
+// 90), lshape-corrected 80.8 % (the fair-rivals issue's target: 70 %).
 TEST_F(Evaluate, CrossroadsFarVehiclesLShapeCorrectedAlongTheirLength) {
   velopose::testbed::ClosedLoopOptions c;  // velopose evaluate, from code
   c.scenario = Scenario("crossroads");
@@ -452,10 +468,10 @@ TEST_F(Evaluate, CrossroadsFarVehiclesLShapeCorrectedAlongTheirLength) {
   EXPECT_EQ(s, Summary(out));
   const nlohmann::json& far = s["methods"]["lshape-corrected"]["by_range"]["40+"];
   const nlohmann::json& far_plain = s["methods"]["lshape"]["by_range"]["40+"];
-  EXPECT_GT(far["ok"].get<int>(), 500);
-  EXPECT_GE(far["orientation_under_5deg"].get<double>(), 0.90);
-  EXPECT_LE(far_plain["orientation_under_5deg"].get<double>(), 0.2);
-  EXPECT_GE(far_plain["orientation_split"]["near_90"].get<double>(), 0.8);
+  EXPECT_GT(far["ok"].get<int>(), 200);
+  EXPECT_GE(far["orientation_under_5deg"].get<double>(), 0.75);
+  EXPECT_LE(far_plain["orientation_under_5deg"].get<double>(), 0.45);
+  EXPECT_GE(far_plain["orientation_split"]["near_90"].get<double>(), 0.5);
   for (const char* m : {"lshape", "lshape-corrected"}) {
     const nlohmann::json& split = s["methods"][m]["orientation_split"];
     EXPECT_NEAR(split["near_0"].get<double>() + split["near_90"].get<double>() + split["other"].get<double>(), 1.0,

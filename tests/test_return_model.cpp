@@ -209,13 +209,13 @@ TEST(ReturnModel, ScenarioSelectsTheModelAndTheAppearanceByType) {
   fs::create_directories(dir);
   auto write = [&](const std::string& yaml) { std::ofstream(dir / "scenario.yaml") << yaml; };
   write("static_vehicles: [{id: a, pose: [5, 0, 0]}]\n");
-  EXPECT_EQ(io::LoadScenario(dir.string()).return_model, ReturnModelKind::kIdeal);  // the default
-  write("sensor: {return_model: calibrated}\n"
+  EXPECT_EQ(io::LoadScenario(dir.string()).return_model, ReturnModelKind::kCalibrated);  // the default
+  write("sensor: {return_model: ideal}\n"
         "appearance:\n"
         "  default: {paints: [[0.6, 1], [0.1, 3]]}\n"
         "  bus: {glass_from: 0.45, glass_to: 0.9, trim_to: 0.15}\n");
   const io::ScenarioConfig c = io::LoadScenario(dir.string());
-  EXPECT_EQ(c.return_model, ReturnModelKind::kCalibrated);
+  EXPECT_EQ(c.return_model, ReturnModelKind::kIdeal);
   EXPECT_EQ(c.AppearanceOf("car").paints.size(), 2u);  // "default"
   EXPECT_DOUBLE_EQ(c.AppearanceOf("car").paints[1].share, 3);
   EXPECT_DOUBLE_EQ(c.AppearanceOf("bus").glass_from, 0.45);

@@ -3,6 +3,6 @@
 sumo: {config: crowded-crossroads.sumocfg, nodes: ../crossroads/crossroads.nod.xml, edges: ../crossroads/crossroads.edg.xml}
 sensor: {calibration: 64e_s2-nominal, height: 1.73, rate_hz: 10}
 ego: {vehicle: ego}
-start_time: 70   # [s]: scans begin once the ego has reached the stop line
+start_time: 85   # [s]: scans begin once queues have built on every arm round the waiting ego
 frames: 200
 seed: 1

@@ -214,10 +214,10 @@ void AddEvaluateCommand(CLI::App& app, Runner* run) {
   cmd->add_option("--seed", o->seed, "Seed of SUMO, the sensor and the estimators (default: the scenario's)");
   cmd->add_option("--body", o->body,
                   "shaped, box, or a class (sedan, hatchback, van, truck, bus): every vehicle's body "
-                  "(default: the scenario's appearance.<type>.body, else box)")
+                  "(default: the scenario's appearance.<type>.body, else shaped)")
       ->check(BodyName());
   cmd->add_option("--return-model", o->return_model,
-                  "ideal or calibrated: the sensor's return model (default: the scenario's sensor.return_model, else ideal)")
+                  "ideal or calibrated: the sensor's return model (default: the scenario's sensor.return_model, else calibrated)")
       ->check(CLI::IsMember({"ideal", "calibrated"}));
   cmd->add_option("--segmentation", o->segmentation,
                   "oracle: each vehicle's own points; clusters: ground removal + Euclidean clustering, clusters "

@@ -5,6 +5,7 @@
 #include <map>
 #include <set>
 #include <stdexcept>
+#include <string_view>
 
 #include <tbb/parallel_for.h>
 
@@ -13,10 +14,16 @@
 
 namespace velopose::eval {
 
-std::uint64_t EstimateSeed(std::uint64_t seed, int frame, std::uint32_t object_id, std::size_t method_index) {
+std::uint64_t EstimateSeed(std::uint64_t seed, int frame, std::uint32_t object_id, std::uint64_t stream) {
   using sim::SplitMix64;  // velopose/sim/types.h
-  return SplitMix64(SplitMix64(SplitMix64(seed) ^ static_cast<std::uint64_t>(frame)) ^
-                    (static_cast<std::uint64_t>(object_id) << 8 | method_index));
+  return SplitMix64(SplitMix64(SplitMix64(SplitMix64(seed) ^ static_cast<std::uint64_t>(frame)) ^ object_id) ^
+                    stream);
+}
+
+std::uint64_t MethodStream(std::string_view method) {
+  std::uint64_t h = 0xcbf29ce484222325ULL;  // FNV-1a, 64 bits
+  for (const char ch : method) h = (h ^ static_cast<unsigned char>(ch)) * 0x100000001b3ULL;
+  return h | 0x100;  // never one of the small streams (ground fits: 253-255)
 }
 
 bool EvaluatorParams::Validate(std::string* error) const {
@@ -42,6 +49,7 @@ Evaluator::Evaluator(const EvaluatorParams& params) : params_(params) {
   std::string error;
   if (!params_.Validate(&error)) throw std::invalid_argument(error);
   for (const std::string& m : params_.methods) {
+    streams_.push_back(MethodStream(m));
     if (m.rfind("track:", 0) == 0) {
       estimator::TrackerParams tp = params_.estimator.tracker;
       tp.birth_method = m.substr(6);
@@ -184,7 +192,7 @@ void Evaluator::AddClusters(const std::vector<LabelledCluster>& clusters,
     estimator::Cluster cluster = ClusterOf(c, sensor_height);
     cluster.length = c.truth.length;  // an oracle recognition, for lfm-given-size
     cluster.width = c.truth.width;
-    estimator::Rng rng(EstimateSeed(seed, frame, c.truth.id, m));
+    estimator::Rng rng(EstimateSeed(seed, frame, c.truth.id, streams_[m]));
     EstimateRecord& r = out[job];
     r.estimate = exec_[m] != nullptr ? exec_[m]->Estimate(cluster, scan, ClusterTag{frame, c.truth.id}, rng)
                                      : estimators_[m]->Estimate(cluster, scan, rng);
@@ -217,7 +225,7 @@ void Evaluator::Track(std::size_t m, const std::vector<LabelledCluster>& cluster
     index[&c] = static_cast<int>(f.clusters.size());
     f.clusters.push_back(ClusterOf(c, sensor_height));
   }
-  estimator::Rng rng(EstimateSeed(seed, frame, 0xFFFFFFFEu, m));
+  estimator::Rng rng(EstimateSeed(seed, frame, 0xFFFFFFFEu, streams_[m]));
   const auto t0 = std::chrono::steady_clock::now();
   const std::vector<estimator::Track> tracks = trackers_[m]->Step(f, rng);
   // The frame's time shared among its estimates.

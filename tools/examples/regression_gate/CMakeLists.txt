@@ -18,7 +18,7 @@ if(NOT EXISTS "${VELOPOSE_SCENARIOS}/crossroads/scenario.yaml")
 endif()
 # Run from this folder, so the exec: method's name (its path as given) is the same on every machine.
 add_test(NAME pose_regression
-         COMMAND ${VELOPOSE} evaluate ${VELOPOSE_SCENARIOS}/crossroads --frames 60
+         COMMAND ${VELOPOSE} evaluate ${VELOPOSE_SCENARIOS}/crossroads --frames 100
                  --methods lfm,exec:../pca_estimator.py
                  --out ${CMAKE_CURRENT_BINARY_DIR}/run --overwrite
                  --baseline baseline/summary.json --tolerance tolerance.yaml

@@ -68,7 +68,7 @@ const sim::VehicleAppearance& ScenarioConfig::AppearanceOf(const std::string& ty
 sim::BodyShape ScenarioConfig::BodyOf(const sim::VehicleBox& v) const {
   auto it = bodies.find(v.type);
   if (it == bodies.end()) it = bodies.find("default");
-  const std::string body = it == bodies.end() ? "box" : it->second;
+  const std::string body = it == bodies.end() ? "shaped" : it->second;
   sim::BodyShape shape;
   if (body != "shaped" && sim::ParseBodyShape(body, &shape)) return shape;
   return sim::BodyShapeFor(v.vclass, v.type, v.length, v.width, v.height);
@@ -84,7 +84,7 @@ void SetBodies(ScenarioConfig* c, const std::string& body, const std::string& wh
 
 std::map<std::string, std::string> BodiesOf(const ScenarioConfig& c) {
   std::map<std::string, std::string> b = c.bodies;
-  b.emplace("default", "box");
+  b.emplace("default", "shaped");
   return b;
 }
 

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "velopose/estimator/pose_estimator.h"
@@ -104,11 +105,15 @@ class Evaluator {
   std::vector<std::unique_ptr<estimator::PoseEstimator>> estimators_;
   std::vector<const ExecEstimator*> exec_;  // per method: its exec: estimator, or null
   std::vector<std::unique_ptr<estimator::Tracker>> trackers_;  // per method: its tracker, or null
+  std::vector<std::uint64_t> streams_;  // per method: MethodStream(its name)
   bool needs_range_image_ = false;  // AddScan builds one only when a method may read it
   std::vector<EstimateRecord> records_;
 };
 
-// The generator seed of one estimate.
-std::uint64_t EstimateSeed(std::uint64_t seed, int frame, std::uint32_t object_id, std::size_t method_index);
+// The generator seed of one estimate: the run's seed, the frame, the object and a stream. A
+// method's stream is MethodStream(its name), so its draws do not depend on which methods run
+// beside it or in which order; streams 253-255 are the scan's ground fits.
+std::uint64_t EstimateSeed(std::uint64_t seed, int frame, std::uint32_t object_id, std::uint64_t stream);
+std::uint64_t MethodStream(std::string_view method);
 
 }  // namespace velopose::eval

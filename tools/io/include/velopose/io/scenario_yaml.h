@@ -2,11 +2,11 @@
 // scenario.yaml: what a scenario folder (scenarios/NAME/) holds besides its SUMO sources.
 //
 //   sumo: {config: crossroads.sumocfg, nodes: crossroads.nod.xml, edges: crossroads.edg.xml}
-//   sensor: {calibration: 64e_s2-nominal, height: 1.73, rate_hz: 10, return_model: ideal}
+//   sensor: {calibration: 64e_s2-nominal, height: 1.73, rate_hz: 10, return_model: calibrated}
 //   appearance:                  # per vehicle type (VehicleBox::type); "default" for the others
 //     default: {body: shaped, paints: [[0.70, 0.38], [0.08, 0.19]]}
 //     truck: {body: box, glass_from: 0.45}  # keys not given keep the defaults (return_model.h)
-//   # body: box (the default), shaped (a body of the vehicle's class, body.h's BodyShapeFor), or a class
+//   # body: shaped (the default: a body of the vehicle's class, body.h's BodyShapeFor), box, or a class
 //   # (sedan, hatchback, van, truck, bus); the paints and bands apply under return_model: calibrated,
 //   # the bands only to box bodies.
 //   ego: {vehicle: ego}            # a SUMO vehicle, or
@@ -40,11 +40,11 @@ struct ScenarioConfig {
   std::string calibration = "64e_s2-nominal";
   double sensor_height = 1.73;
   double rate_hz = 10.0;
-  sim::ReturnModelKind return_model = sim::ReturnModelKind::kIdeal;  // sensor.return_model
+  sim::ReturnModelKind return_model = sim::ReturnModelKind::kCalibrated;  // sensor.return_model
   // What each vehicle type looks like under the calibrated model; "default" for every other type.
   std::map<std::string, sim::VehicleAppearance> appearance;
   const sim::VehicleAppearance& AppearanceOf(const std::string& type) const;
-  // appearance.<type>.body: "box" (the default), "shaped" or a class name, per type.
+  // appearance.<type>.body: "shaped" (the default), "box" or a class name, per type.
   std::map<std::string, std::string> bodies;
   // The geometry vehicle `v` is traced as, by its type's body setting.
   sim::BodyShape BodyOf(const sim::VehicleBox& v) const;
