@@ -151,13 +151,13 @@ TEST_F(Evaluate, TracksCarryHeadingVelocityAndIdentity) {
   EXPECT_GT(t["ok"].get<int>(), 0.99 * t["count"].get<double>());
   EXPECT_EQ(t["velocity"]["estimates"], t["ok"]);
   EXPECT_EQ(t["tracked_vehicle_frames"], t["ok"]);
-  // Measured: 9 switches in 933 vehicle-frames; near 0 for 90 % of the 319 estimates with a
+  // Measured: 10 switches in 830 vehicle-frames; near 0 for 92 % of the 357 estimates with a
   // heading (a sign drawn at random would put half of them near 180).
   EXPECT_LE(t["id_switches"].get<int>(), 20);
   EXPECT_GT(t["heading_split"]["estimates"].get<int>(), 200);
   EXPECT_GT(t["heading_split"]["near_0"].get<double>(), 0.8);
   EXPECT_TRUE(Summary(a)["methods"]["lfm-sized"]["velocity"]["velocity_error_mean"].is_null());
-  // The moving vehicles' velocity error against their speed (measured: 1.42 m/s at 9.5 m/s mean;
+  // The moving vehicles' velocity error against their speed (measured: 1.90 m/s at 10.6 m/s mean;
   // no velocity at all would be off by the whole speed).
   std::istringstream csv(Slurp(a / "objects.csv"));
   std::string line;
@@ -168,14 +168,18 @@ TEST_F(Evaluate, TracksCarryHeadingVelocityAndIdentity) {
     std::string name;
     for (std::istringstream h(line); std::getline(h, name, ',');) col[name] = k++;
   }
-  double speed = 0, error = 0;
-  int moving = 0;
+  double speed = 0, error = 0, standing_error = 0;
+  int moving = 0, standing = 0;
   while (std::getline(csv, line)) {
     std::vector<std::string> f;
     std::string v;
     for (std::istringstream r(line); std::getline(r, v, ',');) f.push_back(v);
     if (f.size() <= col["true_vy"] || f[col["method"]] != "track:lfm-sized" || f[col["est_vx"]].empty()) continue;
     const double tvx = std::stod(f[col["true_vx"]]), tvy = std::stod(f[col["true_vy"]]);
+    if (std::hypot(tvx, tvy) < 0.1) {
+      ++standing;
+      standing_error += std::hypot(std::stod(f[col["est_vx"]]) - tvx, std::stod(f[col["est_vy"]]) - tvy);
+    }
     if (std::hypot(tvx, tvy) < 2.0) continue;
     ++moving;
     speed += std::hypot(tvx, tvy);
@@ -184,6 +188,10 @@ TEST_F(Evaluate, TracksCarryHeadingVelocityAndIdentity) {
   }
   ASSERT_GT(moving, 100);
   EXPECT_LT(error / moving, 0.25 * speed / moving);
+  // The standing vehicles (measured: 1.99 m/s mean over 519 vehicle-frames; 3.40 when the see-
+  // through check's pull on a far truck does not slow its particles, TrackerParams::shift_speed_time).
+  ASSERT_GT(standing, 300);
+  EXPECT_LT(standing_error / standing, 2.5);
   const Result r = Velopose(args + " --out " + a.string() + " --resume");
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find("track:"), std::string::npos) << r.err;

@@ -83,7 +83,8 @@ bool TrackerParams::Validate(std::string* error) const {
          CheckField(local_iterations >= 0 && local_iterations <= 100, "TrackerParams::local_iterations",
                     "in [0, 100]", local_iterations, error) &&
          non_negative(local_radius, "local_radius") &&
-         CheckField(resize_every >= 0, "TrackerParams::resize_every", ">= 0", resize_every, error);
+         CheckField(resize_every >= 0, "TrackerParams::resize_every", ">= 0", resize_every, error) &&
+         non_negative(shift_speed_time, "shift_speed_time");
 }
 
 const char* ToString(TrackState state) {
@@ -242,11 +243,16 @@ void Tracker::Refine(State* s, const PreparedPoints& prep, const Cluster& cluste
   const PoseEstimate checked = model.Finish(cluster, scan, prep, r, 0, 0u);
   const Pose2 w = Compose(sensor, checked.pose);
   const Pose2 ws = Compose(sensor, searched);
-  // A shift the check makes moves the particles with it.
+  // A shift the check makes moves the particles with it; a shift back along a particle's
+  // heading slows it (TrackerParams::shift_speed_time).
   if (checked.pose.x != searched.x || checked.pose.y != searched.y) {
+    const double dx = w.x - ws.x, dy = w.y - ws.y;
+    const double over = std::max(s->particle_time - t.last_hit_time, params_.shift_speed_time);
     for (Particle& p : s->particles) {
-      p.x += w.x - ws.x;
-      p.y += w.y - ws.y;
+      p.x += dx;
+      p.y += dy;
+      const double along = dx * std::cos(p.heading) + dy * std::sin(p.heading);
+      if (params_.shift_speed_time > 0.0 && along < 0.0) p.speed = std::max(0.0, p.speed + along / over);
     }
   }
   // The search's yaw is the box's, modulo pi: the track's heading keeps its side.

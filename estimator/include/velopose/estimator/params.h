@@ -364,6 +364,12 @@ struct TrackerParams {
   // when it answers another size within 20 degrees of the track's axis, the track takes that
   // size and that pose's centre. 0 = the birth's size for good.
   int resize_every = 10;
+  // When the reported pose's see-through or front check moves the box, the particles move with
+  // it; a move back against a particle's heading says the particle ran ahead of the vehicle, and
+  // its speed loses that move over max(the time since the last hit, shift_speed_time) [s] (a
+  // standing truck whose far end the check keeps pulling back otherwise "drives" at max_speed).
+  // 0 moves the positions only.
+  double shift_speed_time = 1.0;
 
   bool Validate(std::string* error) const;
 };
