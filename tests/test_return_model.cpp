@@ -152,6 +152,7 @@ TEST(ReturnModel, TheGlassBandReturnsAtTheDocumentedRate) {
   Hdl64eParams calibrated = Quiet(ReturnModelKind::kCalibrated), ideal = Quiet(ReturnModelKind::kIdeal);
   ideal.detection_threshold = false;
   calibrated.returns.fading_sigma = 0;  // a hard threshold: at 8 m every surface's signal is above it
+  calibrated.returns.cabin_depth = 0;   // the pane's rule alone: every glass return at the pane
   Hdl64eScanner a(Hdl64eModel(cal, calibrated), StaticWorld{}), b(Hdl64eModel(cal, ideal), StaticWorld{});
   const WorldState s = Van();
   const Scan with = a.Spin(s, s, 5), without = b.Spin(s, s, 5);
@@ -173,6 +174,44 @@ TEST(ReturnModel, TheGlassBandReturnsAtTheDocumentedRate) {
   // At 8 m the paint (0.5), the trim and the glass are above the floor: paint and trim always return.
   EXPECT_EQ(paint, paint_all);
   EXPECT_EQ(count(with, 0.0, 0.28), count(without, 0.0, 0.28));
+}
+
+TEST(ReturnModel, GlassReturnsComeFromTheCabinBehindThePane) {
+  // The van's side face at x = 8, its far side at x = 10: a glass return lies behind the pane at
+  // an exponential depth along the beam of mean cabin_depth, cut at the far side (seen from
+  // inside); paint returns stay on the face.
+  const Hdl64eCalibration cal = io::LoadCalibration("64e_s2-nominal");
+  Hdl64eParams p = Quiet(ReturnModelKind::kCalibrated);
+  p.returns.fading_sigma = 0;
+  ASSERT_GT(p.returns.cabin_depth, 0);
+  Hdl64eScanner scanner(Hdl64eModel(cal, p), StaticWorld{});
+  const WorldState s = Van();
+  const Scan scan = scanner.Spin(s, s, 5);
+  double depth = 0;
+  int glass = 0, paint = 0, paint_on_face = 0, cut = 0;
+  for (const ScanPoint& q : scan.points) {
+    if (q.label != 1) continue;
+    const double z = q.z + 1.73;
+    if (z >= 1.25 && z < 2.65) {  // the glass band, 1.2-2.7 m
+      ASSERT_GE(q.x, 8.0f - 1e-3f);
+      ASSERT_LE(q.x, 10.0f + 1e-3f);
+      const double r = std::sqrt(static_cast<double>(q.x) * q.x + static_cast<double>(q.y) * q.y +
+                                 static_cast<double>(q.z) * q.z);
+      depth += r * (1 - 8.0 / q.x);  // along the beam behind the pane (the sensor at the origin)
+      cut += q.x > 10.0f - 1e-3f;
+      ++glass;
+    } else if (z >= 0.35 && z < 1.05 && std::abs(q.y) < 3.9f) {  // the side face's paint (glass returns from the band's foot drop to 1.08 m)
+      ++paint;
+      paint_on_face += std::abs(q.x - 8.0f) < 0.01f;
+    }
+  }
+  ASSERT_GT(glass, 500);
+  const double mean = p.returns.cabin_depth;  // the far side is 2 m or more behind the pane
+  EXPECT_NEAR(depth / glass, mean * (1 - std::exp(-2.0 / mean)), 4 * mean / std::sqrt(glass)) << glass;
+  EXPECT_GT(cut, 0);
+  EXPECT_LT(cut, glass / 10);
+  EXPECT_GT(paint, 1000);
+  EXPECT_EQ(paint_on_face, paint);
 }
 
 bool SameBytes(const Scan& x, const Scan& y) {

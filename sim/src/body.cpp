@@ -404,8 +404,9 @@ void VanShell(double L, double W, double H, LoftSpec* sp, Running* r) {
   s.roof_inset = 0.10 * hw;
   s.corner_front = std::min(0.45, 0.25 * W);
   s.corner_rear = std::min(0.15, 0.1 * W);
+  // The rear doors' windows (glass) from 0.70 to 0.92 of the height, under the roof's rear edge.
   s.stations = {{0.00, 0.40, P}, {0.03, 0.44, P}, {0.12, 0.48, G}, {0.26, 0.95, P}, {0.28, 1.00, P},
-                {0.995, 1.00, P}, {1.00, 0.42, P}};
+                {0.993, 1.00, P}, {0.995, 0.92, G}, {0.997, 0.70, P}, {1.00, 0.42, P}};
   s.side_glass = {{at(0.27), at(0.14)}};
   r->mirror_x = at(0.16);
   r->mirror_z = s.belt + 0.05;

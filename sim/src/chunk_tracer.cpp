@@ -186,6 +186,46 @@ class NextChunkPrefetch {
   int lines_;
 };
 
+// A glass return of the calibrated model comes from behind the pane (ReturnModelParams::
+// cabin_depth): its point moved along the beam by the drawn depth, or to the first surface behind
+// the pane where that is nearer (a second trace, from just past the pane, of lane `lane` of the
+// traced packet). Not a glass hit: the point stays. The same float operations in either lane form.
+void CabinReturn(const SpinContext& ctx, const RTCRayHit16& rh, int lane, const Surface& s, std::uint64_t bits,
+                 const float* ray, LaneReturns* r, int j) {
+  const float nx = rh.hit.Ng_x[lane], ny = rh.hit.Ng_y[lane], nz = rh.hit.Ng_z[lane];
+  const float n2 = nx * nx + ny * ny + nz * nz, norm2 = n2 > 1e-30f ? n2 : 1e-30f;
+  const float normal_z = nz * (1.f / std::sqrt(norm2));
+  const float tfar = rh.ray.tfar[lane];
+  const float hit_z = rh.ray.org_z[lane] + tfar * rh.ray.dir_z[lane];
+  if (!GlassHit(s, rh.hit.primID[lane], normal_z, hit_z)) return;
+  float depth = CabinDepthDraw(bits, ctx.returns.cabin_depth);
+  constexpr float kPast = 1e-3f;  // the second trace starts this far past the pane [m]
+  RTCRayHit q;
+  q.ray.org_x = rh.ray.org_x[lane];
+  q.ray.org_y = rh.ray.org_y[lane];
+  q.ray.org_z = rh.ray.org_z[lane];
+  q.ray.dir_x = rh.ray.dir_x[lane];
+  q.ray.dir_y = rh.ray.dir_y[lane];
+  q.ray.dir_z = rh.ray.dir_z[lane];
+  q.ray.tnear = tfar + kPast;
+  q.ray.tfar = tfar + depth;
+  q.ray.time = rh.ray.time[lane];
+  q.ray.mask = 0xFFFFFFFFu;
+  q.ray.id = 0;
+  q.ray.flags = 0;
+  q.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  q.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  if (q.ray.tfar > q.ray.tnear) {
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    rtcIntersect1(ctx.scene, &context, &q);
+    if (q.hit.geomID != RTC_INVALID_GEOMETRY_ID) depth = q.ray.tfar - tfar;  // the surface behind the pane
+  }
+  r->x[j] += depth * ray[RayTable::kDirectionX];
+  r->y[j] += depth * ray[RayTable::kDirectionY];
+  r->z[j] += depth * ray[RayTable::kDirectionZ];
+}
+
 template <class Lanes>
 void TraceChunkIn(const SpinContext& ctx, int chunk, ChunkReturns* out, std::vector<std::uint64_t>* tally) {
   const FlushDenormals ftz;
@@ -231,6 +271,7 @@ void TraceChunkIn(const SpinContext& ctx, int chunk, ChunkReturns* out, std::vec
         if (!(r.mask & (1 << j))) continue;
         const std::size_t ring = b0 + static_cast<std::size_t>(j);
         const Surface& s = *in.surface[j];
+        if (ctx.returns.cabin_depth > 0.f) CabinReturn(ctx, rh, first + j, s, in.bits[j], in.rays + j, &r, j);
         out->found[k][ring] = {r.x[j], r.y[j], r.z[j], r.intensity[j], static_cast<std::uint16_t>(ring), time, s.label};
         has[k] |= std::uint64_t{1} << ring;
         if (s.vehicle >= 0) {  // points and the sum of their firing columns, per vehicle

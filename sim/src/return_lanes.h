@@ -45,6 +45,7 @@ struct ReturnConstants {
   float gain_lower = 1, gain_upper = 1;
   float glass_probability = 1, glass = 0, trim = 0;
   float exponent_body = 1, exponent_ground = 0;
+  float cabin_depth = 0;  // mean depth behind a pane of a glass return [m]; 0: at the pane
 
   // `fading`: FadingQuantiles(p.returns, 1 << kFadingBits), or nullptr for the ideal model.
   static ReturnConstants Of(const Hdl64eModel& model, const float* fading);
@@ -71,6 +72,7 @@ inline ReturnConstants ReturnConstants::Of(const Hdl64eModel& model, const float
   c.trim = static_cast<float>(rm.materials.trim);
   c.exponent_body = static_cast<float>(rm.incidence_exponent);
   c.exponent_ground = static_cast<float>(rm.ground_incidence_exponent);
+  c.cabin_depth = c.calibrated ? static_cast<float>(rm.cabin_depth) : 0.f;
   return c;
 }
 
@@ -103,6 +105,22 @@ struct LaneReturns {
 
 // cos^e with the usual exponents exact and cheap.
 inline float CosPow(float c, float e) { return e == 1.f ? c : e == 0.5f ? std::sqrt(c) : e == 0.f ? 1.f : std::pow(c, e); }
+
+// Whether the calibrated model takes a hit for glass: a shaped body's glass triangle, or a box
+// vehicle's side face (|normal_z| < 0.5) in its glass band (CalibratedLane's own test).
+inline bool GlassHit(const Surface& s, unsigned primitive, float normal_z, float hit_z) {
+  if (s.materials != nullptr) return s.materials[primitive] == static_cast<std::uint8_t>(BodyMaterial::kGlass);
+  return s.vehicle >= 0 && std::abs(normal_z) < 0.5f && hit_z >= s.glass_z0 && hit_z < s.glass_z1;
+}
+
+// The depth behind the pane of a glass return, before the cut at the surface behind it: an
+// exponential of mean `mean` from a third hash of the ray's bits (the fading and the glass draw
+// use the first two).
+inline float CabinDepthDraw(std::uint64_t bits, float mean) {
+  const std::uint64_t more = SplitMix64(bits ^ 0x165667B19E3779F9ull);
+  const float u = static_cast<float>(more >> 40) * 0x1.0p-24f;  // [0, 1)
+  return -mean * std::log(1.f - u);
+}
 
 // The calibrated model for one ray (return_model.h): the material from the hit (a shaped body's
 // triangle, or a box's side bands by the hit's height), the block's gain, cos^exponent, and the

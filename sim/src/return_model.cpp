@@ -61,6 +61,8 @@ bool ReturnModelParams::Validate(std::string* error) const {
          check(std::isfinite(glass_return_probability) && glass_return_probability >= 0 &&
                    glass_return_probability <= 1,
                "glass_return_probability", "in [0, 1]", glass_return_probability) &&
+         check(std::isfinite(cabin_depth) && cabin_depth >= 0 && cabin_depth <= 10, "cabin_depth", "in [0, 10]",
+               cabin_depth) &&
          check(Unit(materials.asphalt), "materials.asphalt", "in (0, 1]", materials.asphalt) &&
          check(Unit(materials.lane_paint), "materials.lane_paint", "in (0, 1]", materials.lane_paint) &&
          check(Unit(materials.facade), "materials.facade", "in (0, 1]", materials.facade) &&

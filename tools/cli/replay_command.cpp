@@ -98,7 +98,7 @@ void AddReplayKittiCommand(CLI::App& app, Runner* run) {
   cmd->add_option("--set", o->set,
                   "KEY=VALUE on the calibrated model (repeatable): reflectivity_ref, range_ref, fading_sigma,\n"
                   "incidence_exponent, ground_incidence_exponent, upper_block_gain, lower_block_gain,\n"
-                  "glass_return_probability, asphalt, trim, glass, glass_from, glass_to, trim_to");
+                  "glass_return_probability, cabin_depth, asphalt, trim, glass, glass_from, glass_to, trim_to");
   cmd->add_option("--seed", o->seed, "Seed of the scans' random draws and of the estimators")->capture_default_str();
   cmd->add_option("--threads", o->threads, "Threads (0 = all cores)")
       ->check(ThreadCount())

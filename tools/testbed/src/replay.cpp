@@ -56,6 +56,7 @@ void ApplySet(const std::vector<std::string>& set, sim::ReturnModelParams* p, si
                     : key == "upper_block_gain"          ? &p->upper_block_gain
                     : key == "lower_block_gain"          ? &p->lower_block_gain
                     : key == "glass_return_probability"  ? &p->glass_return_probability
+                    : key == "cabin_depth"               ? &p->cabin_depth
                     : key == "asphalt"                   ? &p->materials.asphalt
                     : key == "trim"                      ? &p->materials.trim
                     : key == "glass"                     ? &p->materials.glass

@@ -52,6 +52,11 @@ struct ReturnModelParams {
   // Glass (a vehicle's glasshouse): most of the 905 nm beam passes through; a return from the
   // pane (or from behind it) happens with this probability, if the signal is detectable.
   double glass_return_probability = 0.40;
+  // Where a glass return comes from: behind the pane, the cabin's seats, headrests, occupants and
+  // the far side's panels, at a depth along the beam drawn from an exponential of this mean,
+  // cut at the first surface behind the pane (the body's far side, seen from inside) [m]. 0:
+  // at the pane. Fitted on the KITTI tracking sequence's points inside the cars (docs/sensor.md).
+  double cabin_depth = 0.6;
   MaterialReflectivities materials;
 
   // False with a message naming the field ("ReturnModelParams::fading_sigma must be ...").
