@@ -151,13 +151,13 @@ TEST_F(Evaluate, TracksCarryHeadingVelocityAndIdentity) {
   EXPECT_GT(t["ok"].get<int>(), 0.99 * t["count"].get<double>());
   EXPECT_EQ(t["velocity"]["estimates"], t["ok"]);
   EXPECT_EQ(t["tracked_vehicle_frames"], t["ok"]);
-  // Measured: 10 switches in 830 vehicle-frames; near 0 for 92 % of the 357 estimates with a
+  // Measured: 12 switches in 830 vehicle-frames; near 0 for 91 % of the 359 estimates with a
   // heading (a sign drawn at random would put half of them near 180).
   EXPECT_LE(t["id_switches"].get<int>(), 20);
   EXPECT_GT(t["heading_split"]["estimates"].get<int>(), 200);
   EXPECT_GT(t["heading_split"]["near_0"].get<double>(), 0.8);
   EXPECT_TRUE(Summary(a)["methods"]["lfm-sized"]["velocity"]["velocity_error_mean"].is_null());
-  // The moving vehicles' velocity error against their speed (measured: 1.90 m/s at 10.6 m/s mean;
+  // The moving vehicles' velocity error against their speed (measured: 1.54 m/s at 10.6 m/s mean;
   // no velocity at all would be off by the whole speed).
   std::istringstream csv(Slurp(a / "objects.csv"));
   std::string line;
@@ -188,7 +188,7 @@ TEST_F(Evaluate, TracksCarryHeadingVelocityAndIdentity) {
   }
   ASSERT_GT(moving, 100);
   EXPECT_LT(error / moving, 0.25 * speed / moving);
-  // The standing vehicles (measured: 1.99 m/s mean over 519 vehicle-frames; 3.40 when the see-
+  // The standing vehicles (measured: 2.39 m/s mean over 520 vehicle-frames; 3.38 when the see-
   // through check's pull on a far truck does not slow its particles, TrackerParams::shift_speed_time).
   ASSERT_GT(standing, 300);
   EXPECT_LT(standing_error / standing, 2.5);
@@ -384,7 +384,7 @@ TEST_F(Evaluate, OpenSquareBeatsThePapersTableI) {
 // (the size from an oracle recognition, as the paper assumes recognition done) and lfm-sized
 // (the size estimated from the points) both hold it; lfm with the paper's fixed 4.8 x 1.8 m box
 // is guarded. Measured under the defaults (shaped bodies, calibrated returns), 100 frames, 743
-// xy-occluded estimates: lfm-sized 91.7 %, lfm-given-size 94.2 %, lfm 52.6 %, petrovskaya not
+// xy-occluded estimates: lfm-sized 91.9 %, lfm-given-size 94.3 %, lfm 52.2 %, petrovskaya not
 // visible 99.3 %. The vans seen from the front over the cars ahead need the front check
 // (estimator.md): it ran for 271 of lfm-sized's estimates.
 void CrowdedContract(const velopose::testbed::ScenarioOptions& so, bool guard_fixed_box, int min_front) {
@@ -462,8 +462,8 @@ TEST_F(Evaluate, AMethodsEstimatesDoNotDependOnTheOtherMethods) {
 // vehicles are seen end-on along the approach roads, lshape puts the long side along the face it
 // sees (the axis swap the orientation split names); the size prior of lshape-corrected turns
 // them back (docs/results.md, "crossroads: the main job"). Measured under the defaults (shaped
-// bodies, calibrated returns): 40+ m, 234 estimates, lshape 33.3 % under 5 degrees (60.7 % near
-// 90), lshape-corrected 80.8 % (the fair-rivals issue's target: 70 %).
+// bodies, calibrated returns): 40+ m, 233 estimates, lshape 33.9 % under 5 degrees (61.8 % near
+// 90), lshape-corrected 81.5 % (the fair-rivals issue's target: 70 %).
 TEST_F(Evaluate, CrossroadsFarVehiclesLShapeCorrectedAlongTheirLength) {
   velopose::testbed::ClosedLoopOptions c;  // velopose evaluate, from code
   c.scenario = Scenario("crossroads");
