@@ -387,7 +387,7 @@ TEST_F(Evaluate, OpenSquareBeatsThePapersTableI) {
 // xy-occluded estimates: lfm-sized 91.9 %, lfm-given-size 94.3 %, lfm 52.2 %, petrovskaya not
 // visible 99.3 %. The vans seen from the front over the cars ahead need the front check
 // (estimator.md): it ran for 271 of lfm-sized's estimates.
-void CrowdedContract(const velopose::testbed::ScenarioOptions& so, bool guard_fixed_box, int min_front) {
+void CrowdedContract(const velopose::testbed::ScenarioOptions& so, int min_front) {
   velopose::eval::Evaluator evaluator(InMemoryParams({"lfm", "lfm-sized", "lfm-given-size", "petrovskaya"}));
   const auto scenario = velopose::testbed::Scenario::Open(Scenario("crowded-crossroads"), so);
   ASSERT_EQ(velopose::testbed::EvaluateScenario(scenario.get(), {}, &evaluator), so.frames);
@@ -412,13 +412,13 @@ void CrowdedContract(const velopose::testbed::ScenarioOptions& so, bool guard_fi
   // The contract, with the size given (Algorithm 1 takes L) and with it estimated from the scan.
   EXPECT_GE(within["lfm-given-size"], 0.80 * asked["lfm-given-size"]);
   EXPECT_GE(within["lfm-sized"], 0.80 * asked["lfm-sized"]);
-  if (guard_fixed_box) EXPECT_GE(within["lfm"], 0.50 * asked["lfm"]);
+  EXPECT_GE(within["lfm"], 0.50 * asked["lfm"]);
 }
 
 TEST_F(Evaluate, CrowdedCrossroadsOccludedVehicles) {
   velopose::testbed::ScenarioOptions so;
   so.frames = 100;
-  CrowdedContract(so, true, 200);
+  CrowdedContract(so, 200);
 }
 
 // The same contract with box bodies and the ideal returns (`--body box --return-model ideal`):
@@ -429,7 +429,7 @@ TEST_F(Evaluate, CrowdedCrossroadsOccludedVehiclesUnderBoxesAndTheIdealReturns) 
   so.frames = 100;
   so.body = "box";
   so.return_model = "ideal";
-  CrowdedContract(so, true, 50);
+  CrowdedContract(so, 50);
 }
 
 // A method's estimates do not depend on the methods run beside it or their order: each draws

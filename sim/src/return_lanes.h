@@ -107,7 +107,8 @@ struct LaneReturns {
 inline float CosPow(float c, float e) { return e == 1.f ? c : e == 0.5f ? std::sqrt(c) : e == 0.f ? 1.f : std::pow(c, e); }
 
 // Whether the calibrated model takes a hit for glass: a shaped body's glass triangle, or a box
-// vehicle's side face (|normal_z| < 0.5) in its glass band (CalibratedLane's own test).
+// vehicle's side face (|normal_z| < 0.5) in its glass band (CalibratedLane and the cabin's
+// returns, chunk_tracer.cpp).
 inline bool GlassHit(const Surface& s, unsigned primitive, float normal_z, float hit_z) {
   if (s.materials != nullptr) return s.materials[primitive] == static_cast<std::uint8_t>(BodyMaterial::kGlass);
   return s.vehicle >= 0 && std::abs(normal_z) < 0.5f && hit_z >= s.glass_z0 && hit_z < s.glass_z1;
@@ -130,23 +131,14 @@ VELOPOSE_LANES_INLINE bool CalibratedLane(const ReturnConstants& c, const Surfac
                                           float cos_incidence, float normal_z, float hit_z, float range2, int ring,
                                           std::uint64_t bits, float* signal) {
   float rho = reflectivity, e = c.exponent_body, prob = 1.f;
-  if (s.materials != nullptr) {  // a shaped body: the triangle's own material
-    const std::uint8_t m = s.materials[primitive];
-    if (m == static_cast<std::uint8_t>(BodyMaterial::kGlass)) {
-      rho = c.glass;
-      prob = c.glass_probability;
-    } else if (m == static_cast<std::uint8_t>(BodyMaterial::kTrim)) {
-      rho = c.trim;
-    }
+  if (GlassHit(s, primitive, normal_z, hit_z)) {
+    rho = c.glass;
+    prob = c.glass_probability;
+  } else if (s.materials != nullptr) {  // a shaped body: the triangle's own material
+    if (s.materials[primitive] == static_cast<std::uint8_t>(BodyMaterial::kTrim)) rho = c.trim;
   } else if (s.vehicle >= 0) {
-    if (std::abs(normal_z) < 0.5f) {  // a side face; the roof and the floor are paint
-      if (hit_z >= s.glass_z0 && hit_z < s.glass_z1) {
-        rho = c.glass;
-        prob = c.glass_probability;
-      } else if (hit_z < s.trim_z) {
-        rho = c.trim;
-      }
-    }
+    // A box's side face below its glass band is trim up to trim_z; the roof and the floor are paint.
+    if (std::abs(normal_z) < 0.5f && hit_z < s.trim_z) rho = c.trim;
   } else if (primitive < 2) {
     e = c.exponent_ground;  // the ground's two triangles come first in the static mesh
   }
