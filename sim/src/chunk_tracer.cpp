@@ -186,45 +186,67 @@ class NextChunkPrefetch {
   int lines_;
 };
 
-// A glass return of the calibrated model comes from behind the pane (ReturnModelParams::
-// cabin_depth): its point moved along the beam by the drawn depth, or to the first surface behind
-// the pane where that is nearer (a second trace, from just past the pane, of lane `lane` of the
-// traced packet). Not a glass hit: the point stays. The same float operations in either lane form.
-void CabinReturn(const SpinContext& ctx, const RTCRayHit16& rh, int lane, const Surface& s, std::uint64_t bits,
-                 const float* ray, LaneReturns* r, int j) {
-  const float nx = rh.hit.Ng_x[lane], ny = rh.hit.Ng_y[lane], nz = rh.hit.Ng_z[lane];
-  const float n2 = nx * nx + ny * ny + nz * nz, norm2 = n2 > 1e-30f ? n2 : 1e-30f;
-  const float normal_z = nz * (1.f / std::sqrt(norm2));
-  const float tfar = rh.ray.tfar[lane];
-  const float hit_z = rh.ray.org_z[lane] + tfar * rh.ray.dir_z[lane];
-  if (!GlassHit(s, rh.hit.primID[lane], normal_z, hit_z)) return;
-  float depth = CabinDepthDraw(bits, ctx.returns.cabin_depth);
-  constexpr float kPast = 1e-3f;  // the second trace starts this far past the pane [m]
-  RTCRayHit q;
-  q.ray.org_x = rh.ray.org_x[lane];
-  q.ray.org_y = rh.ray.org_y[lane];
-  q.ray.org_z = rh.ray.org_z[lane];
-  q.ray.dir_x = rh.ray.dir_x[lane];
-  q.ray.dir_y = rh.ray.dir_y[lane];
-  q.ray.dir_z = rh.ray.dir_z[lane];
-  q.ray.tnear = tfar + kPast;
-  q.ray.tfar = tfar + depth;
-  q.ray.time = rh.ray.time[lane];
-  q.ray.mask = 0xFFFFFFFFu;
-  q.ray.id = 0;
-  q.ray.flags = 0;
-  q.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-  q.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-  if (q.ray.tfar > q.ray.tnear) {
+// The glass returns of one packet (ReturnModelParams::cabin_depth): each point moves along its
+// beam by a drawn depth behind the pane, or to the first surface behind the pane where that is
+// nearer, found by a second trace of the packet's glass lanes from just past the pane.
+class CabinReturns {
+ public:
+  // Lane `lane` of packet `rh`, whose point is out->found[k][ring], was glass.
+  void Add(const SpinContext& ctx, const RTCRayHit16& rh, int lane, std::uint64_t bits, const float* ray, int k,
+           std::size_t ring) {
+    const float depth = CabinDepthDraw(bits, ctx.returns.cabin_depth);
+    constexpr float kPast = 1e-3f;  // the second trace starts this far past the pane [m]
+    const float tfar = rh.ray.tfar[lane];
+    const int n = count_++;
+    q_.ray.org_x[n] = rh.ray.org_x[lane];
+    q_.ray.org_y[n] = rh.ray.org_y[lane];
+    q_.ray.org_z[n] = rh.ray.org_z[lane];
+    q_.ray.dir_x[n] = rh.ray.dir_x[lane];
+    q_.ray.dir_y[n] = rh.ray.dir_y[lane];
+    q_.ray.dir_z[n] = rh.ray.dir_z[lane];
+    q_.ray.tnear[n] = tfar + kPast;
+    q_.ray.tfar[n] = tfar + depth;
+    q_.ray.time[n] = rh.ray.time[lane];
+    q_.ray.mask[n] = 0xFFFFFFFFu;
+    q_.ray.id[n] = 0;
+    q_.ray.flags[n] = 0;
+    q_.hit.geomID[n] = RTC_INVALID_GEOMETRY_ID;
+    q_.hit.instID[0][n] = RTC_INVALID_GEOMETRY_ID;
+    valid_[n] = q_.ray.tfar[n] > q_.ray.tnear[n] ? -1 : 0;
+    pane_[n] = tfar;
+    depth_[n] = depth;
+    ray_[n] = ray;
+    k_[n] = k;
+    ring_[n] = ring;
+  }
+
+  // The second trace of the lanes added, one packet; the points moved; the batch emptied.
+  void Apply(const SpinContext& ctx, ChunkReturns* out) {
+    if (count_ == 0) return;
+    for (int n = count_; n < 16; ++n) valid_[n] = 0;
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
-    rtcIntersect1(ctx.scene, &context, &q);
-    if (q.hit.geomID != RTC_INVALID_GEOMETRY_ID) depth = q.ray.tfar - tfar;  // the surface behind the pane
+    rtcIntersect16(valid_, ctx.scene, &context, &q_);
+    for (int n = 0; n < count_; ++n) {
+      float depth = depth_[n];
+      if (valid_[n] != 0 && q_.hit.geomID[n] != RTC_INVALID_GEOMETRY_ID) depth = q_.ray.tfar[n] - pane_[n];
+      ScanPoint& p = out->found[k_[n]][ring_[n]];
+      p.x += depth * ray_[n][RayTable::kDirectionX];
+      p.y += depth * ray_[n][RayTable::kDirectionY];
+      p.z += depth * ray_[n][RayTable::kDirectionZ];
+    }
+    count_ = 0;
   }
-  r->x[j] += depth * ray[RayTable::kDirectionX];
-  r->y[j] += depth * ray[RayTable::kDirectionY];
-  r->z[j] += depth * ray[RayTable::kDirectionZ];
-}
+
+ private:
+  alignas(64) RTCRayHit16 q_;
+  alignas(64) int valid_[16];
+  float pane_[16], depth_[16];
+  const float* ray_[16];
+  int k_[16];
+  std::size_t ring_[16];
+  int count_ = 0;
+};
 
 template <class Lanes>
 void TraceChunkIn(const SpinContext& ctx, int chunk, ChunkReturns* out, std::vector<std::uint64_t>* tally) {
@@ -234,6 +256,7 @@ void TraceChunkIn(const SpinContext& ctx, int chunk, ChunkReturns* out, std::vec
   const NextChunkPrefetch prefetch(*ctx.rays, c0);
   const ColumnPoses poses = PosesOf(ctx, c0);
   std::uint64_t has[kColumnsPerChunk] = {0, 0, 0, 0};  // bit r: ring r returned
+  CabinReturns cabin;
   for (std::size_t b0 = 0; b0 < RayTable::kBeams; b0 += 4) {
     prefetch.Packet(b0);
     alignas(64) RTCRayHit16 rh;
@@ -271,8 +294,8 @@ void TraceChunkIn(const SpinContext& ctx, int chunk, ChunkReturns* out, std::vec
         if (!(r.mask & (1 << j))) continue;
         const std::size_t ring = b0 + static_cast<std::size_t>(j);
         const Surface& s = *in.surface[j];
-        if (ctx.returns.cabin_depth > 0.f) CabinReturn(ctx, rh, first + j, s, in.bits[j], in.rays + j, &r, j);
         out->found[k][ring] = {r.x[j], r.y[j], r.z[j], r.intensity[j], static_cast<std::uint16_t>(ring), time, s.label};
+        if ((r.glass & (1 << j)) && ctx.returns.cabin_depth > 0.f) cabin.Add(ctx, rh, first + j, in.bits[j], in.rays + j, k, ring);
         has[k] |= std::uint64_t{1} << ring;
         if (s.vehicle >= 0) {  // points and the sum of their firing columns, per vehicle
           ++(*tally)[2 * static_cast<std::size_t>(s.vehicle)];
@@ -280,6 +303,7 @@ void TraceChunkIn(const SpinContext& ctx, int chunk, ChunkReturns* out, std::vec
         }
       }
     }
+    cabin.Apply(ctx, out);
   }
   for (int k = 0; k < kColumnsPerChunk; ++k) out->has[k] = has[k];
 }

@@ -100,6 +100,7 @@ struct LaneInputs {
 // intensity (rounded) are then x[j], y[j], z[j], intensity[j].
 struct LaneReturns {
   int mask;
+  int glass = 0;  // bit j: lane j is in `mask` and the calibrated model took its hit for glass
   alignas(16) float x[4], y[4], z[4], intensity[4];
 };
 
@@ -125,13 +126,14 @@ inline float CabinDepthDraw(std::uint64_t bits, float mean) {
 
 // The calibrated model for one ray (return_model.h): the material from the hit (a shaped body's
 // triangle, or a box's side bands by the hit's height), the block's gain, cos^exponent, and the
-// ray's fading and glass draws. *signal = gain * reflectivity * cos^exponent; returns whether
-// the ray is detected.
+// ray's fading and glass draws. *signal = gain * reflectivity * cos^exponent, *glass whether the
+// hit is glass; returns whether the ray is detected.
 VELOPOSE_LANES_INLINE bool CalibratedLane(const ReturnConstants& c, const Surface& s, unsigned primitive, float reflectivity,
                                           float cos_incidence, float normal_z, float hit_z, float range2, int ring,
-                                          std::uint64_t bits, float* signal) {
+                                          std::uint64_t bits, float* signal, bool* glass) {
   float rho = reflectivity, e = c.exponent_body, prob = 1.f;
-  if (GlassHit(s, primitive, normal_z, hit_z)) {
+  *glass = GlassHit(s, primitive, normal_z, hit_z);
+  if (*glass) {
     rho = c.glass;
     prob = c.glass_probability;
   } else if (s.materials != nullptr) {  // a shaped body: the triangle's own material
@@ -178,16 +180,19 @@ VELOPOSE_LANES_INLINE void IncidenceScalar(const HitLanes& h, const LaneInputs& 
 VELOPOSE_LANES_INLINE void ReturnLanesScalar(const ReturnConstants& c, const HitLanes& h, const LaneInputs& in,
                                              const float* normal, LaneReturns* out) {
   out->mask = 0;
+  out->glass = 0;
   for (int j = 0; j < 4; ++j) {
     const Surface& s = *in.surface[j];
     float cos_incidence, wz;
     IncidenceScalar(h, in, j, &cos_incidence, &wz);
     const float refl = in.reflectivity[j], tfar = h.range[j], r2 = tfar * tfar;
     float signal = refl * cos_incidence;
-    bool ok = refl > 0.f && tfar >= c.min_range;
+    bool ok = refl > 0.f && tfar >= c.min_range, glass = false;
     if (c.calibrated) {
       const float hit_z = h.origin_z[j] + tfar * h.dir_z[j];
-      ok = CalibratedLane(c, s, h.primitive[j], refl, cos_incidence, wz, hit_z, r2, in.ring0 + j, in.bits[j], &signal) && ok;
+      ok = CalibratedLane(c, s, h.primitive[j], refl, cos_incidence, wz, hit_z, r2, in.ring0 + j, in.bits[j], &signal,
+                          &glass) &&
+           ok;
     } else if (c.detection_threshold) {
       ok = ok && signal >= c.floor * r2;
     }
@@ -205,6 +210,7 @@ VELOPOSE_LANES_INLINE void ReturnLanesScalar(const ReturnConstants& c, const Hit
     out->z[j] = t[RayTable::kOriginZ] + measured * t[RayTable::kDirectionZ];
     out->intensity[j] = static_cast<float>(static_cast<std::int32_t>(intensity + 0.5f));
     out->mask |= 1 << j;
+    if (glass) out->glass |= 1 << j;
   }
 }
 
@@ -257,15 +263,19 @@ VELOPOSE_LANES_INLINE void ReturnLanesSse(const ReturnConstants& c, const HitLan
   __m128 ok = _mm_and_ps(_mm_cmpgt_ps(vrefl, _mm_setzero_ps()), _mm_cmpge_ps(tfar, vmin));
   if (c.calibrated) {
     alignas(16) float ci[4], hz[4], nzw[4], rr[4], sig[4], pass[4];
+    int glass = 0;
     _mm_store_ps(ci, cos_incidence);
     _mm_store_ps(nzw, wz);
     _mm_store_ps(rr, r2);
     _mm_store_ps(hz, _mm_add_ps(_mm_loadu_ps(h.origin_z), _mm_mul_ps(tfar, _mm_loadu_ps(h.dir_z))));
     for (int j = 0; j < 4; ++j) {
+      bool glass_j;
       const bool pass_j = CalibratedLane(c, *in.surface[j], h.primitive[j], in.reflectivity[j], ci[j], nzw[j], hz[j], rr[j],
-                                         in.ring0 + j, in.bits[j], &sig[j]);
+                                         in.ring0 + j, in.bits[j], &sig[j], &glass_j);
       pass[j] = pass_j ? -1.f : 0.f;
+      glass |= glass_j ? 1 << j : 0;
     }
+    out->glass = glass;
     signal = _mm_load_ps(sig);
     ok = _mm_and_ps(ok, _mm_cmpneq_ps(_mm_load_ps(pass), _mm_setzero_ps()));
   } else if (c.detection_threshold) {
@@ -275,6 +285,7 @@ VELOPOSE_LANES_INLINE void ReturnLanesSse(const ReturnConstants& c, const HitLan
   const __m128 measured = _mm_add_ps(tfar, _mm_mul_ps(_mm_set1_ps(c.noise_sigma), normal));
   ok = _mm_and_ps(ok, _mm_and_ps(_mm_cmpge_ps(measured, vmin), _mm_cmple_ps(measured, _mm_set1_ps(c.max_range))));
   out->mask = _mm_movemask_ps(ok);
+  out->glass &= out->mask;
   if (out->mask == 0) return;
   // Intensity: the received power of a 100 % target at normal incidence at 10 m is 255.
   const __m128 intensity = _mm_min_ps(
