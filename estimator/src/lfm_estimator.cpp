@@ -56,7 +56,7 @@ LikelihoodFieldEstimator::LikelihoodFieldEstimator(const EstimatorParams& params
     models_.emplace_back(params_.model, inflations[level]);
     const bool real = level + 1 == inflations.size();
     if (params_.use_precomputed_field) {
-      fields_.emplace_back(models_.back(), real ? params_.field_resolution : 2 * params_.field_resolution);
+      fields_.emplace_back(models_.back(), real ? params_.field_resolution : params_.relaxed_field_resolution);
     }
   }
 }

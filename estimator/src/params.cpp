@@ -250,13 +250,18 @@ bool EstimatorParams::Validate(std::string* error) const {
   if (!CheckField(Finite(field_resolution) && field_resolution >= 0.002 && field_resolution <= 0.25 * model.sigma,
              p + "field_resolution", "in [0.002, sigma / 4]", field_resolution, error))
     return false;
+  if (!CheckField(Finite(relaxed_field_resolution) && relaxed_field_resolution >= field_resolution &&
+                      relaxed_field_resolution <= model.sigma,
+                  p + "relaxed_field_resolution", "in [field_resolution, sigma]", relaxed_field_resolution, error))
+    return false;
   if (use_precomputed_field) {
     // The fields' memory: (iterations + 1) levels x 4 visibility cases of floats over the box
-    // plus the outside band plus 5 sigma, the relaxed levels at twice the resolution.
+    // plus the outside band plus 5 sigma, the relaxed levels at relaxed_field_resolution.
     const double ex = model.length + 2 * (model.outside_band + 5 * model.sigma);
     const double ey = model.width + 2 * (model.outside_band + 5 * model.sigma);
     const double real = (ex / field_resolution + 3) * (ey / field_resolution + 3);
-    const double mb = 16.0 * (real + search.iterations * real / 4) / 1e6;
+    const double relaxed = (ex / relaxed_field_resolution + 3) * (ey / relaxed_field_resolution + 3);
+    const double mb = 16.0 * (real + search.iterations * relaxed) / 1e6;
     if (!CheckField(mb <= 512, p + "field_resolution", "coarse enough for the fields to fit in 512 MB (they would take, in MB,)",
                mb, error)) return false;
   }

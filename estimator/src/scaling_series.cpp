@@ -88,47 +88,56 @@ std::vector<double> ScalingSeries::Inflations() const {
   return w;
 }
 
-ScalingSeriesResult ScalingSeries::Estimate(const Pose2& initial, double initial_radius_xy, const PoseScorer& score,
-                                            Rng& rng) const {
-  const ScalingSeriesParams& p = params_;
-  ScalingSeriesResult result;
+ScalingSeriesRun::ScalingSeriesRun(const ScalingSeriesParams& params, const Pose2& initial, double initial_radius_xy)
+    : params_(params), radius_xy_(params.initial_inflation), radius_yaw_(params.initial_yaw_radius) {
   // Algorithm 1, line 2: w = 1.0, theta = pi/2, zoom = 1/sqrt(2), V0 = (C_mb, theta_mb; L/2, theta).
-  double radius_xy = p.initial_inflation;
-  double radius_yaw = p.initial_yaw_radius;
-  std::vector<Neighbourhood> v{{{initial.x, initial.y, WrapHalfPi(initial.yaw)}, initial_radius_xy, radius_yaw}};
-  std::vector<double> log_w;
-  // Line 3: for n = 1 : N.
-  for (int n = 0; n < p.iterations; ++n) {
-    // Line 4: chi_n = Rejection_Sampling(V_{n-1}, M).
-    const std::vector<Pose2> chi = RejectionSample(v, p.particles_per_neighbourhood, p.max_draw_attempts, rng);
-    result.particles_per_iteration.push_back(chi.size());
-    if (chi.empty()) break;
-    // Line 5: weights under the relaxed model with visible bands 2w + Delta (level n).
-    log_w.resize(chi.size());
-    for (std::size_t i = 0; i < chi.size(); ++i) log_w[i] = score(chi[i], n);
-    result.poses_evaluated += chi.size();
-    // Line 6: Prune. Normalised weight w_i / w_max = exp(log_w_i - max); keep those above
-    // prune_ratio, at most max_neighbourhoods of them, best first (ties keep draw order).
-    const double max_log_w = *std::max_element(log_w.begin(), log_w.end());
-    const double threshold = max_log_w + std::log(std::max(p.prune_ratio, 1e-300));
-    std::vector<std::size_t> order(chi.size());
-    std::iota(order.begin(), order.end(), 0);
-    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return log_w[a] > log_w[b]; });
-    // Line 7: V_n = union of delta-neighbourhoods of radii (w, theta) around the survivors.
-    v.clear();
-    for (std::size_t k = 0; k < order.size() && static_cast<int>(v.size()) < p.max_neighbourhoods; ++k) {
-      if (log_w[order[k]] < threshold) break;
-      v.push_back({chi[order[k]], radius_xy, radius_yaw});
-    }
-    // Line 8: w = w * zoom, theta = theta * zoom.
-    radius_xy *= p.zoom;
-    radius_yaw *= p.zoom;
+  v_.push_back({{initial.x, initial.y, WrapHalfPi(initial.yaw)}, initial_radius_xy, radius_yaw_});
+  done_ = params_.iterations <= 0;
+}
+
+double ScalingSeriesRun::Step(const PoseScorer& score, Rng& rng) {
+  const ScalingSeriesParams& p = params_;
+  if (done_) return -INFINITY;
+  const int n = n_++;  // line 3: for n = 1 : N
+  done_ = n_ >= p.iterations;
+  // Line 4: chi_n = Rejection_Sampling(V_{n-1}, M).
+  const std::vector<Pose2> chi = RejectionSample(v_, p.particles_per_neighbourhood, p.max_draw_attempts, rng);
+  result_.particles_per_iteration.push_back(chi.size());
+  if (chi.empty()) {
+    done_ = true;
+    return -INFINITY;
   }
+  // Line 5: weights under the relaxed model with visible bands 2w + Delta (level n).
+  std::vector<double> log_w(chi.size());
+  for (std::size_t i = 0; i < chi.size(); ++i) log_w[i] = score(chi[i], n);
+  result_.poses_evaluated += chi.size();
+  // Line 6: Prune. Normalised weight w_i / w_max = exp(log_w_i - max); keep those above
+  // prune_ratio, at most max_neighbourhoods of them, best first (ties keep draw order).
+  const double max_log_w = *std::max_element(log_w.begin(), log_w.end());
+  const double threshold = max_log_w + std::log(std::max(p.prune_ratio, 1e-300));
+  std::vector<std::size_t> order(chi.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return log_w[a] > log_w[b]; });
+  // Line 7: V_n = union of delta-neighbourhoods of radii (w, theta) around the survivors.
+  v_.clear();
+  for (std::size_t k = 0; k < order.size() && static_cast<int>(v_.size()) < p.max_neighbourhoods; ++k) {
+    if (log_w[order[k]] < threshold) break;
+    v_.push_back({chi[order[k]], radius_xy_, radius_yaw_});
+  }
+  // Line 8: w = w * zoom, theta = theta * zoom.
+  radius_xy_ *= p.zoom;
+  radius_yaw_ *= p.zoom;
+  return max_log_w;
+}
+
+ScalingSeriesResult ScalingSeriesRun::Finish(const PoseScorer& score, Rng& rng) {
+  const ScalingSeriesParams& p = params_;
+  ScalingSeriesResult result = std::move(result_);
   // Lines 10-12: a last sampling of V_N scored with the real model; the best particle is X*.
   const int real = p.iterations;
-  std::vector<Pose2> chi = RejectionSample(v, p.particles_per_neighbourhood, p.max_draw_attempts, rng);
+  std::vector<Pose2> chi = RejectionSample(v_, p.particles_per_neighbourhood, p.max_draw_attempts, rng);
   // The centres of V_N were the best particles of the last relaxed level: score them as well.
-  for (const Neighbourhood& n : v) chi.push_back(n.centre);
+  for (const Neighbourhood& n : v_) chi.push_back(n.centre);
   result.particles_per_iteration.push_back(chi.size());
   double best = -INFINITY;
   for (const Pose2& x : chi) {
@@ -144,6 +153,13 @@ ScalingSeriesResult ScalingSeries::Estimate(const Pose2& initial, double initial
   }
   result.score = best;
   return result;
+}
+
+ScalingSeriesResult ScalingSeries::Estimate(const Pose2& initial, double initial_radius_xy, const PoseScorer& score,
+                                            Rng& rng) const {
+  ScalingSeriesRun run(params_, initial, initial_radius_xy);
+  while (!run.relaxed_done()) run.Step(score, rng);
+  return run.Finish(score, rng);
 }
 
 }  // namespace velopose::estimator

@@ -219,6 +219,7 @@ std::vector<Binding> Bindings(EstimatorParams& p) {
       Bind("", "voxel_weight_exponent", &p.voxel_weight_exponent),
       Bind("", "use_precomputed_field", &p.use_precomputed_field),
       Bind("", "field_resolution", &p.field_resolution),
+      Bind("", "relaxed_field_resolution", &p.relaxed_field_resolution),
       Bind("", "min_points", &p.min_points),
       Bind("", "max_abs_coordinate", &p.max_abs_coordinate),
       Bind("", "max_points", &p.max_points),

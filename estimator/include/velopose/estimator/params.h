@@ -389,9 +389,12 @@ struct EstimatorParams {
   // model (Eq. 4). The two agree within 1 cm and 0.2 degrees (tests/test_lfm_estimator.cpp).
   bool use_precomputed_field = true;
   // [m], cell size of the precomputed field of the real model (Algorithm 1, lines 10-12); the
-  // relaxed levels use twice it: they only rank particles. 0.01 m: 5.6 MB for the real model,
-  // 11 MB for the 8 relaxed levels; 0.02 m misses the exact model's optimum by up to 1.3 cm.
+  // relaxed levels use relaxed_field_resolution. 0.01 m: 5.6 MB for the real model; 0.02 m
+  // misses the exact model's optimum by up to 1.3 cm.
   double field_resolution = 0.01;
+  // [m], cell size of the relaxed levels' fields (Algorithm 1, line 5), which only rank the
+  // particles of the annealing; in [field_resolution, sigma].
+  double relaxed_field_resolution = 0.02;
   int min_points = 3;              // fewer valid points give Status::kTooFewPoints
   // Points farther than this from the sensor origin in x or y [m] are dropped as invalid
   // (at most 1e5: keeps voxel indices within 32 bits).

@@ -55,6 +55,30 @@ struct ScalingSeriesResult {
   std::vector<std::size_t> particles_per_iteration;  // |chi_n| for n = 1..N, then the final set
 };
 
+// Algorithm 1 one iteration at a time: ScalingSeries::Estimate is a run's N Steps and its
+// Finish. Searches run side by side (one per size class, sized_lfm_estimator.h) compare their
+// iterations' best weights between steps.
+class ScalingSeriesRun {
+ public:
+  // V0 of radii (initial_radius_xy, params.initial_yaw_radius) around `initial` (line 2).
+  ScalingSeriesRun(const ScalingSeriesParams& params, const Pose2& initial, double initial_radius_xy);
+  // Whether the N relaxed iterations are over (or the sampler came back empty).
+  bool relaxed_done() const { return done_; }
+  // Lines 4-8 of the next iteration; returns its particles' highest log weight, or -inf (and
+  // relaxed_done()) when the sampler found none.
+  double Step(const PoseScorer& score, Rng& rng);
+  // Lines 10-12 (and the refinement) after the relaxed iterations, run or not.
+  ScalingSeriesResult Finish(const PoseScorer& score, Rng& rng);
+
+ private:
+  ScalingSeriesParams params_;
+  ScalingSeriesResult result_;
+  std::vector<Neighbourhood> v_;
+  double radius_xy_, radius_yaw_;
+  int n_ = 0;
+  bool done_ = false;
+};
+
 class ScalingSeries {
  public:
   explicit ScalingSeries(const ScalingSeriesParams& params) : params_(params) {}
