@@ -566,6 +566,67 @@ TEST_F(Evaluate, KittiTrackingFramesAreEstimated) {
   EXPECT_NE(bad.err.find("no frame '000099'"), std::string::npos) << bad.err;
 }
 
+// The tracker on the real tracking sequence with the sensor's motion registered from the scans
+// (evaluate-kitti --ego-motion, eval/ego_motion.h): the parked cars stand still for it, so its
+// tracks keep their vehicles and lie as close as per-frame lfm-sized's boxes; with the sensor
+// standing at the origin every parked car "drives" at 3.6-7.4 m/s and the tracks fall behind.
+// Measured (40+ points, 300 sightings): 0.211 m and no identity switch, against 0.783 m and 38.
+TEST_F(Evaluate, KittiTrackingWithTheEgoMotionFromTheScans) {
+  const fs::path shared = fs::path(VELOPOSE_SOURCE_DIR) / ".." / "shared" / "data";
+  const fs::path tracking = shared / "kitti-tracking" / "training", object = shared / "kitti" / "training";
+  if (!fs::exists(tracking)) GTEST_SKIP() << tracking << ": the KITTI tracking sequence is not on this machine";
+  std::map<std::string, double> mean;
+  std::map<std::string, int> switches;
+  for (const std::string ego : {"icp", "none"}) {
+    const fs::path out = dir_ / ("ego-" + ego);
+    const Result r = Velopose("evaluate-kitti " + tracking.string() + " --types Car,Van --min-points 40 --methods "
+                              "track:lfm-sized --ego-motion " + ego + " --out " + out.string());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const nlohmann::json s = Summary(out);
+    EXPECT_EQ(s["run"]["ego_motion"], ego);
+    if (ego == "icp") {
+      ASSERT_EQ(s["run"]["ego_poses"].size(), 54u);
+      EXPECT_EQ(s["run"]["ego_poses"][0]["x"].get<double>(), 0.0);
+      // The ego drives about 30 m through the 5.3 s.
+      const nlohmann::json& last = s["run"]["ego_poses"].back();
+      EXPECT_GT(std::hypot(last["x"].get<double>(), last["y"].get<double>()), 25.0);
+    }
+    const nlohmann::json& m = s["methods"]["track:lfm-sized"];
+    EXPECT_EQ(m["ok"].get<int>(), 300);
+    mean[ego] = m["position_error_mean"].get<double>();
+    // Identity switches: a vehicle's track id changing from one of its frames to the next.
+    std::ifstream in(out / "objects.csv");
+    std::string line;
+    std::getline(in, line);
+    std::map<int, std::map<int, std::string>> ids;  // vehicle -> frame -> track
+    while (std::getline(in, line)) {
+      std::vector<std::string> f;
+      std::stringstream row(line);
+      for (std::string cell; std::getline(row, cell, ',');) f.push_back(cell);
+      ASSERT_GE(f.size(), 26u) << line;
+      ids[std::stoi(f[1])][std::stoi(f[0])] = f[25];
+    }
+    for (const auto& [vehicle, frames] : ids) {
+      const std::string* last = nullptr;
+      for (const auto& [frame, track] : frames) {
+        switches[ego] += last != nullptr && *last != track;
+        last = &track;
+      }
+    }
+  }
+  std::printf("KITTI tracking, track:lfm-sized: %.3f m and %d identity switches with the ego's motion, %.3f m and %d "
+              "without\n", mean["icp"], switches["icp"], mean["none"], switches["none"]);
+  EXPECT_LT(mean["icp"], 0.25);
+  EXPECT_LE(switches["icp"], 2);
+  EXPECT_GT(mean["none"], 2 * mean["icp"]);
+  // The object layout's frames are no sequence: asked for, the registration is refused.
+  if (fs::exists(object)) {
+    const Result bad = Velopose("evaluate-kitti " + object.string() + " --ego-motion icp --out " + (dir_ / "bad").string());
+    EXPECT_EQ(bad.exit_code, 2);
+    EXPECT_NE(bad.err.find("--ego-motion icp needs the tracking layout"), std::string::npos) << bad.err;
+  }
+}
+
 // The paper's estimator with size classes on real cars, held to its targets: every Car and Van with
 // 40+ points of the two object frames and the tracking sequence, scored by evaluate-kitti: the
 // position error mean under 0.25 m, the orientation error mean under 3 degrees, at least 95 %

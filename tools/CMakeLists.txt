@@ -53,6 +53,7 @@ target_link_libraries(velopose PRIVATE velopose::estimator velopose::sim velopos
 # gnuplot plots).
 add_library(velopose_eval
   eval/src/baseline.cpp
+  eval/src/ego_motion.cpp
   eval/src/estimate_json.cpp
   eval/src/evaluator.cpp
   eval/src/exec_estimator.cpp

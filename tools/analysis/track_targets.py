@@ -37,7 +37,7 @@ def main():
     for r in sorted(tr, key=lambda r: int(r["frame"])):
         if r["status"] == "ok":
             first.setdefault(r["track_id"], int(r["frame"]))
-    n = pos_t = pos_p = vel = 0.0
+    n = pos_t = pos_p = vel = n_vel = 0.0
     vel_of = {}  # per vehicle: its velocity errors
     moving = heading_ok = 0
     for r in tr:
@@ -49,9 +49,12 @@ def main():
         n += 1
         pos_t += float(r["position_error"])
         pos_p += float(p["position_error"])
+        if r["true_vx"] == "" or r["true_vy"] == "":
+            continue  # the truth has no velocity (KITTI's labels)
         tvx, tvy = float(r["true_vx"]), float(r["true_vy"])
         ve = math.hypot(float(r["est_vx"]) - tvx, float(r["est_vy"]) - tvy)
         vel += ve
+        n_vel += 1
         vel_of.setdefault((r["object_id"], r["type"]), []).append(ve)
         if math.hypot(tvx, tvy) > 2.0:
             moving += 1
@@ -81,10 +84,13 @@ def main():
     print("  moving faster than 2 m/s: %d, heading within 10 deg modulo 2 pi: %.1f %%"
           % (moving, 100.0 * heading_ok / max(1, moving)))
     everything = sorted(e for v in vel_of.values() for e in v)
-    print("  velocity error mean: %.2f m/s, median %.2f m/s" % (vel / n, everything[len(everything) // 2]))
+    if not everything:
+        print("  velocity error: the truth has no velocity")
+    else:
+        print("  velocity error mean: %.2f m/s, median %.2f m/s" % (vel / n_vel, everything[len(everything) // 2]))
     worst = sorted(((sum(v) / len(v), len(v), k) for k, v in vel_of.items()), reverse=True)[:3]
     for mean, count, (obj, kind) in worst:
-        rest = (vel - mean * count) / max(1, n - count)
+        rest = (vel - mean * count) / max(1, n_vel - count)
         print("    vehicle %s (%s): %.2f m/s mean over %d vehicle-frames; the mean without it %.2f m/s"
               % (obj, kind, mean, count, rest))
     print("identity switches: %d in %d vehicle-frames (%.1f per 1000)" % (switches, frames, 1000.0 * switches / frames))

@@ -196,6 +196,12 @@ void AddEvaluateKittiCommand(CLI::App& app, Runner* run) {
                 "Recover each point's ring from the file's order (each laser's points in azimuth order) and build "
                 "the scan's range image: the see-through check and lfm-sized's height bound then run (off by "
                 "default: on the shared real scans they cost accuracy, docs/results.md)");
+  cmd->add_option("--ego-motion", o->ego_motion,
+                  "The sensor's motion given to the track: methods: icp (each scan's obstacles registered onto the "
+                  "previous scan's, 2D; the tracking layout only), none (standing at the origin), auto (icp in the "
+                  "tracking layout, none in the object layout)")
+      ->check(CLI::IsMember({"auto", "icp", "none"}))
+      ->capture_default_str();
   cmd->callback([o, run]() { *run = [o]() { return RunEvaluateKitti(*o); }; });
 }
 

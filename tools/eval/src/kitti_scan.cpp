@@ -58,6 +58,8 @@ sim::ObjectTruth KittiTruth(const io::KittiCarCluster& car, const io::KittiFrame
   t.pose = {car.box.x, car.box.y, car.box.yaw};
   t.range = std::hypot(car.box.x, car.box.y);
   t.num_points = car.points.size();
+  // KITTI's labels carry no velocity: unknown, so no velocity error is scored against them.
+  t.vx_world = t.vy_world = t.yaw_rate = std::nan("");
   return t;
 }
 

@@ -15,6 +15,7 @@
 #include "velopose/io/input_file.h"
 #include "velopose/io/kitti_object.h"
 #include "velopose/io/point_cloud.h"
+#include "velopose/eval/ego_motion.h"
 #include "velopose/eval/kitti_scan.h"
 #include "velopose/io/scan_io.h"
 #include "velopose/io/scenario_yaml.h"
@@ -330,6 +331,14 @@ KittiEvaluationResult RunKittiEvaluation(const KittiEvaluationOptions& o, const 
     root.Labels(f);
     root.Calib(f);
   }
+  if (o.ego_motion != "auto" && o.ego_motion != "icp" && o.ego_motion != "none") {
+    throw std::invalid_argument("--ego-motion must be auto, icp or none, got '" + o.ego_motion + "'");
+  }
+  const bool tracking = root.layout() == io::KittiLayout::kTracking;
+  if (o.ego_motion == "icp" && !tracking) {
+    throw std::invalid_argument("--ego-motion icp needs the tracking layout: the object layout's frames are no sequence");
+  }
+  const bool ego = tracking && o.ego_motion != "none";
   const OutputFolder folder{out.dir(), "evaluate-kitti", RunLayout::EvaluateKittiEntries()};
   ClaimOutputFolder(folder, CheckOutputFolder(folder, o.overwrite, "pass --overwrite to replace it"));
   std::vector<std::string> names;
@@ -345,7 +354,10 @@ KittiEvaluationResult RunKittiEvaluation(const KittiEvaluationOptions& o, const 
     std::optional<tbb::global_control> limit;
     if (o.threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, o.threads);
     nlohmann::json per_frame = nlohmann::json::array();
+    nlohmann::json ego_poses = nlohmann::json::array();
     std::size_t with_rings = 0;
+    std::optional<eval::EgoMotion> ego_motion;
+    const io::KittiFrame* before = nullptr;
     for (std::size_t k = 0; k < frames.size(); ++k) {
       const io::KittiFrame& f = frames[k];
       const int record_frame = eval::KittiRecordFrame(f, k);
@@ -364,12 +376,36 @@ KittiEvaluationResult RunKittiEvaluation(const KittiEvaluationOptions& o, const 
       const std::shared_ptr<const estimator::RangeImage> image =
           o.rings ? evaluator.RangeImageOf(cloud.xyz, eval::KittiRings(cloud.xyz)) : nullptr;
       with_rings += image != nullptr;
-      evaluator.AddClusters(clusters, ground.obstacles, ground.sensor_height, o.seed, record_frame, image);
+      if (ego) {
+        // A new sequence, or a gap in it, starts the chain again at the origin.
+        if (!ego_motion || before->sequence != f.sequence || f.number != before->number + 1) {
+          ego_motion.emplace(eval::EgoMotionParams{});
+        }
+        before = &f;
+        eval::FrameTiming timing;
+        timing.time_start = 0.1 * record_frame;
+        timing.sensor_start = timing.sensor_end = ego_motion->Add(ground.obstacles);
+        nlohmann::json pose = {{"frame", f.name},         {"x", timing.sensor_start.x},
+                               {"y", timing.sensor_start.y}, {"yaw", timing.sensor_start.yaw}};
+        if (!ego_motion->registrations().empty() && ego_motion->poses().size() > 1) {
+          const eval::Registration& r = ego_motion->registrations().back();
+          pose["inliers"] = r.inliers;
+          pose["rms"] = r.rms;
+          pose["converged"] = r.converged;
+        }
+        ego_poses.push_back(pose);
+        evaluator.AddClusters(clusters, ground.obstacles, ground.sensor_height, o.seed, record_frame, image, &timing);
+      } else {
+        evaluator.AddClusters(clusters, ground.obstacles, ground.sensor_height, o.seed, record_frame, image);
+      }
       if (progress) progress(k, frames.size());
     }
     run["frames"] = frames.size();
     // Frames whose rings were recovered from the file's order: the range image's checks ran there.
     run["frames_with_range_image"] = with_rings;
+    // The sensor's poses the tracker was given (the first scan of a sequence at the origin).
+    run["ego_motion"] = ego ? "icp" : "none";
+    if (ego) run["ego_poses"] = ego_poses;
     run["clusters"] = per_frame;
     run["status"] = "complete";
     run["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();

@@ -128,6 +128,10 @@ struct KittiEvaluationOptions {
   int threads = 0;            // 0 = every core
   bool overwrite = false;
   bool rings = false;  // recover each point's ring from the file's order and build the range image
+  // The sensor's motion for the tracker (eval/ego_motion.h): "auto" (ICP in the tracking layout,
+  // none in the object layout, whose frames are not a sequence), "icp" (the tracking layout
+  // only), "none" (the sensor standing at the origin).
+  std::string ego_motion = "auto";
 };
 
 struct KittiEvaluationResult {
