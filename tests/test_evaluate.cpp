@@ -20,6 +20,7 @@
 #include "support/temp_dir_test.h"
 #include "velopose/testbed/evaluation.h"
 #include "velopose/testbed/scenario.h"
+#include "velopose/io/kitti_object.h"
 
 namespace {
 
@@ -625,6 +626,76 @@ TEST_F(Evaluate, KittiTrackingWithTheEgoMotionFromTheScans) {
     EXPECT_EQ(bad.exit_code, 2);
     EXPECT_NE(bad.err.find("--ego-motion icp needs the tracking layout"), std::string::npos) << bad.err;
   }
+}
+
+// velopose track on real scans alone: the first 20 scans of the tracking sequence in a folder
+// (links, no copy), the ground removed, the obstacles clustered, the sensor's motion registered,
+// no label read. Against the labels afterwards: the labelled vehicles with 40+ points should lie
+// within 1 m of a confirmed track, from the fourth scan on (a track is confirmed on its third
+// hit): measured 40 of 50 here, 0.18 m off on average (all 54 scans: 89 % of the 300, 0.23 m). The same scans give the same bytes; bad inputs are exit 2 naming what is wrong.
+TEST_F(Evaluate, TrackFindsTheRealCarsOfAScanFolder) {
+  const fs::path root = fs::path(VELOPOSE_SOURCE_DIR) / ".." / "shared" / "data" / "kitti-tracking" / "training";
+  if (!fs::exists(root)) GTEST_SKIP() << root << ": the KITTI tracking sequence is not on this machine";
+  const fs::path scans = dir_ / "scans";
+  fs::create_directories(scans);
+  const velopose::io::KittiRoot kitti(root.string());
+  std::vector<velopose::io::KittiFrame> frames(kitti.frames().begin(), kitti.frames().begin() + 20);
+  for (const velopose::io::KittiFrame& f : frames) {
+    fs::create_symlink(fs::absolute(kitti.VelodynePath(f)), scans / (std::to_string(f.number) + ".bin"));
+  }
+  const fs::path out = dir_ / "tracks.jsonl", again = dir_ / "again.jsonl";
+  Result r = Velopose("track " + scans.string() + " --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("20 frames (scans, the sensor's motion registered)"), std::string::npos) << r.err;
+  ASSERT_EQ(Velopose("track " + scans.string() + " --out " + again.string()).exit_code, 0);
+  const auto bytes = [](const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  EXPECT_EQ(bytes(out), bytes(again));
+  std::map<std::string, std::vector<nlohmann::json>> by_frame;
+  std::ifstream in(out);
+  for (std::string line; std::getline(in, line);) {
+    const nlohmann::json t = nlohmann::json::parse(line);
+    if (t["state"] != "tentative") by_frame[t["frame"].get<std::string>()].push_back(t);
+  }
+  int n = 0, near = 0;
+  double off = 0;
+  for (std::size_t k = 3; k < frames.size(); ++k) {  // a track is confirmed on its third hit
+    const velopose::io::KittiFrame& f = frames[k];
+    for (const velopose::io::KittiCarCluster& c : velopose::io::KittiFrameCars(kitti, f, {"Car", "Van"})) {
+      if (c.points.size() < 40) continue;
+      ++n;
+      double best = 1.0;
+      for (const nlohmann::json& t : by_frame[std::to_string(f.number)]) {
+        best = std::min(best, std::hypot(t["x"].get<double>() - c.box.x, t["y"].get<double>() - c.box.y));
+      }
+      if (best < 1.0) {
+        ++near;
+        off += best;
+      }
+    }
+  }
+  std::printf("velopose track, 20 real scans: %d of %d labelled vehicles with 40+ points within 1 m of a confirmed "
+              "track, %.3f m on average\n", near, n, near > 0 ? off / near : 0.0);
+  EXPECT_GE(n, 45);  // 50 here
+  EXPECT_GE(near, 0.75 * n);  // 40 of the 50
+  EXPECT_LT(off / std::max(1, near), 0.3);
+  // Bad inputs.
+  std::ofstream(dir_ / "times.txt") << "0\n0.1\n";
+  r = Velopose("track " + scans.string() + " --times " + (dir_ / "times.txt").string() + " --out " +
+               (dir_ / "x").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("2 times for 20 frames"), std::string::npos) << r.err;
+  r = Velopose("track " + scans.string() + " --poses " + (dir_ / "times.txt").string() + " --ego-motion icp --out " +
+               (dir_ / "x").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--poses and --ego-motion icp"), std::string::npos) << r.err;
+  fs::create_directories(dir_ / "empty");
+  r = Velopose("track " + (dir_ / "empty").string() + " --out " + (dir_ / "x").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("no .pcd or .bin scans"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "x"));
 }
 
 // The paper's estimator with size classes on real cars, held to its targets: every Car and Van with

@@ -40,7 +40,8 @@ add_executable(velopose
   cli/evaluate_command.cpp
   cli/evaluation.cpp
   cli/render_command.cpp
-  cli/replay_command.cpp)
+  cli/replay_command.cpp
+  cli/track_command.cpp)
 # Plugins (velopose --plugin LIB) resolve velopose's symbols, its estimator registry among them,
 # against the executable itself.
 set_target_properties(velopose PROPERTIES ENABLE_EXPORTS ON)
@@ -59,6 +60,7 @@ add_library(velopose_eval
   eval/src/exec_estimator.cpp
   eval/src/kitti_scan.cpp
   eval/src/metrics.cpp
+  eval/src/scan_tracking.cpp
   eval/src/report.cpp
   eval/src/segmentation.cpp
   eval/src/twin.cpp)

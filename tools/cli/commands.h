@@ -79,5 +79,6 @@ void AddEvaluateCommand(CLI::App& app, Runner* run);
 void AddEvaluateKittiCommand(CLI::App& app, Runner* run);
 void AddRenderCommand(CLI::App& app, Runner* run);
 void AddReplayKittiCommand(CLI::App& app, Runner* run);
+void AddTrackCommand(CLI::App& app, Runner* run);
 
 }  // namespace velopose::cli

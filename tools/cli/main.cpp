@@ -123,6 +123,7 @@ int main(int argc, char** argv) {
   velopose::cli::AddEvaluateKittiCommand(app, &run);
   velopose::cli::AddRenderCommand(app, &run);
   velopose::cli::AddReplayKittiCommand(app, &run);
+  velopose::cli::AddTrackCommand(app, &run);
   app.set_version_flag("--version", Versions, "Print velopose's version and the Embree, SUMO and OSMesa versions found");
   if (const std::string unknown = UnknownSubcommand(app, argc, argv); !unknown.empty()) {
     std::cerr << unknown << "\n";
