@@ -698,6 +698,47 @@ TEST_F(Evaluate, TrackFindsTheRealCarsOfAScanFolder) {
   EXPECT_FALSE(fs::exists(dir_ / "x"));
 }
 
+// velopose track on clusters the user cut: five frames, each a folder holding the four bundled
+// example clusters (tools/examples/clusters, standing cars): four tracks, confirmed from the
+// third frame, each on its car (the clusters' truth.json), the sensor standing.
+TEST_F(Evaluate, TrackTakesFrameFoldersOfClusters) {
+  const fs::path examples = fs::path(VELOPOSE_SOURCE_DIR) / "tools" / "examples" / "clusters";
+  const nlohmann::json truth = nlohmann::json::parse(std::ifstream(examples / "truth.json"));
+  const fs::path in = dir_ / "frames";
+  for (int k = 0; k < 5; ++k) {
+    const fs::path frame = in / ("f" + std::to_string(k));
+    fs::create_directories(frame);
+    for (const nlohmann::json& t : truth) {
+      const std::string file = t["file"].get<std::string>();
+      fs::create_symlink(examples / file, frame / file);
+    }
+  }
+  const fs::path out = dir_ / "tracks.jsonl";
+  const Result r = Velopose("track " + in.string() + " --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("5 frames (clusters, the sensor standing), 4 tracks born"), std::string::npos) << r.err;
+  std::ifstream lines(out);
+  int last_frame_confirmed = 0;
+  for (std::string line; std::getline(lines, line);) {
+    const nlohmann::json t = nlohmann::json::parse(line);
+    if (t["frame"] != "f4") continue;
+    EXPECT_EQ(t["state"], "confirmed") << line;
+    double best = 1e9;
+    for (const nlohmann::json& c : truth) {
+      best = std::min(best, std::hypot(t["x"].get<double>() - c["x"].get<double>(),
+                                       t["y"].get<double>() - c["y"].get<double>()));
+    }
+    EXPECT_LT(best, 0.1) << line;
+    EXPECT_EQ(t["sensor_world"]["x"].get<double>(), 0.0);
+    ++last_frame_confirmed;
+  }
+  EXPECT_EQ(last_frame_confirmed, 4);
+  // Clusters have no scan to register: asked for, exit 2.
+  const Result bad = Velopose("track " + in.string() + " --ego-motion icp --out " + (dir_ / "x").string());
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("--ego-motion icp needs full scans"), std::string::npos) << bad.err;
+}
+
 // The paper's estimator with size classes on real cars, held to its targets: every Car and Van with
 // 40+ points of the two object frames and the tracking sequence, scored by evaluate-kitti: the
 // position error mean under 0.25 m, the orientation error mean under 3 degrees, at least 95 %
