@@ -622,6 +622,87 @@ TEST(LShapeCorrected, FarEndOnCarsComeOutAlongTheLineOfSight) {
   EXPECT_GE(corrected_under5, plain_under5 + views / 4);
 }
 
+// A car's two near faces seen from the origin: a 4.4 x 1.85 m box (the car class's default
+// size) at (20, 3), yaw 0: its rear at x = 17.8 and its right side at y = 2.075, a point every
+// 5 cm on the rear and 10 cm on the side.
+PointsXY NearFacesOfACar() {
+  PointsXY p;
+  auto add = [&](double x, double y) {
+    p.x.push_back(static_cast<float>(x));
+    p.y.push_back(static_cast<float>(y));
+    p.weight.push_back(1.0f);
+  };
+  for (int i = 0; i <= 37; ++i) add(17.8, 2.075 + 0.05 * i);
+  for (int i = 1; i <= 44; ++i) add(17.8 + 0.1 * i, 2.075);
+  return p;
+}
+
+// The size prior's box with its yaw `off_deg` off the car's.
+SizeCorrection CorrectedBox(double off_deg) {
+  SizeCorrection c;
+  c.corrected = true;
+  c.vehicle_class = 0;
+  c.pose = {20.0, 3.0, off_deg * kDeg};
+  c.length = 4.4;
+  c.width = 1.85;
+  return c;
+}
+
+// The face fit turns a heading the L-shape got 8 or 14 degrees wrong onto the faces, and the box
+// grows from them to the class's size: the car's own pose.
+TEST(LShapeCorrected, FaceFitTurnsTheHeadingOntoTheVisibleFaces) {
+  const PointsXY p = NearFacesOfACar();
+  for (double off : {-14.0, 8.0}) {
+    std::size_t headings = 0;
+    const SizeCorrection r = FitVisibleFaces(p, p, Eigen::Vector2d::Zero(), CorrectedBox(off), SizePriorParams{},
+                                             FaceFitParams{}, &headings);
+    EXPECT_NEAR(r.pose.yaw, 0.0, 0.01 * kDeg) << off;
+    EXPECT_NEAR(r.pose.x, 20.0, 1e-3) << off;
+    EXPECT_NEAR(r.pose.y, 3.0, 1e-3) << off;
+    EXPECT_NEAR(r.length, 4.4, 1e-3);
+    EXPECT_NEAR(r.width, 1.85, 1e-3);
+    EXPECT_GT(headings, 121u);  // the 121 of the sweep, then the golden section's
+  }
+  // Beyond yaw_span_deg the sweep does not reach it.
+  FaceFitParams narrow;
+  narrow.yaw_span_deg = 5;
+  const SizeCorrection r =
+      FitVisibleFaces(p, p, Eigen::Vector2d::Zero(), CorrectedBox(8.0), SizePriorParams{}, narrow);
+  EXPECT_GT(std::abs(r.pose.yaw), 2.5 * kDeg);
+}
+
+// A mirror's few returns 15 cm in front of the side: the face moves back into the side's points,
+// and the heading stays within a few tenths of a degree (measured 0.28; the mirror's points, within
+// face_band of the face, still pull it); a face kept at the nearest point, at the mirror, tilts
+// by 2.4 degrees.
+TEST(LShapeCorrected, FaceFitLeavesStrayReturnsInFrontOfAFace) {
+  PointsXY p = NearFacesOfACar();
+  for (double x : {19.0, 19.05, 19.1}) {
+    p.x.push_back(static_cast<float>(x));
+    p.y.push_back(1.925f);
+    p.weight.push_back(1.0f);
+  }
+  const SizeCorrection r = FitVisibleFaces(p, p, Eigen::Vector2d::Zero(), CorrectedBox(6.0), SizePriorParams{},
+                                           FaceFitParams{});
+  EXPECT_LT(std::abs(r.pose.yaw), 0.4 * kDeg);
+  // The faces kept at the nearest points (face_iterations 0).
+  FaceFitParams fixed;
+  fixed.face_iterations = 0;
+  const SizeCorrection t = FitVisibleFaces(p, p, Eigen::Vector2d::Zero(), CorrectedBox(6.0), SizePriorParams{}, fixed);
+  EXPECT_GT(std::abs(t.pose.yaw), 1.5 * kDeg);
+}
+
+// Nothing to refit: a box the prior did not correct, no points.
+TEST(LShapeCorrected, FaceFitKeepsAnUncorrectedBox) {
+  const PointsXY p = NearFacesOfACar();
+  SizeCorrection c = CorrectedBox(8.0);
+  c.corrected = false;
+  SizeCorrection r = FitVisibleFaces(p, p, Eigen::Vector2d::Zero(), c, SizePriorParams{}, FaceFitParams{});
+  EXPECT_EQ(r.pose.yaw, c.pose.yaw);
+  r = FitVisibleFaces(PointsXY{}, p, Eigen::Vector2d::Zero(), CorrectedBox(8.0), SizePriorParams{}, FaceFitParams{});
+  EXPECT_EQ(r.pose.yaw, 8.0 * kDeg);
+}
+
 TEST(LShapeEstimator, FactoryAndParameters) {
   std::string error;
   const std::unique_ptr<PoseEstimator> l = CreateEstimator("lshape", EstimatorParams{}, &error);
@@ -650,6 +731,18 @@ TEST(LShapeEstimator, FactoryAndParameters) {
   EXPECT_EQ(error, "SizePriorParams::classes[0].min_length must be above max_width (got 3)");
   p.size_prior.classes.clear();
   EXPECT_THROW(CorrectedLShapeEstimator{p}, std::invalid_argument);
+  p = {};
+  p.face_fit.yaw_step_deg = 20;
+  EXPECT_EQ(CreateEstimator("lshape-corrected", p, &error), nullptr);
+  EXPECT_EQ(error, "FaceFitParams::yaw_step_deg must be in [0.01, yaw_span_deg] (got 20)");
+  p = {};
+  p.face_fit.face_band = 0;
+  EXPECT_EQ(CreateEstimator("lshape-corrected", p, &error), nullptr);
+  EXPECT_EQ(error, "FaceFitParams::face_band must be in [0.01, 2] (got 0)");
+  p = {};
+  p.face_fit.min_points = 2;
+  EXPECT_EQ(CreateEstimator("lshape-corrected", p, &error), nullptr);
+  EXPECT_EQ(error, "FaceFitParams::min_points must be in [3, 1e6] (got 2)");
   p = {};
   p.min_points = 0;
   EXPECT_THROW(MinAreaEstimator{p}, std::invalid_argument);

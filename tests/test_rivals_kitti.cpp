@@ -176,12 +176,16 @@ TEST(RivalsOnRealCars, LShapeAndCorrectedMeetTheTargets) {
   per_axis.lshape.edges = LShapeParams::Edges::kPerAxis;
   std::printf("per-axis edges: ");
   Measure("lshape", per_axis);
-  // Measured: lshape 83.3 % (184 of 221), lshape-corrected 82.8 % with one car turned across
-  // (a 2.5-3.0 m partial side taken for a truck's end). The L-shape's misses here are 5-30
-  // degrees off, on cars seen nearly end-on, not axis swaps: nothing a size prior can undo, so the
-  // issue's 85 % for lshape-corrected is not reached; this holds the level reached.
+  EstimatorParams prior_alone;
+  prior_alone.face_fit.enabled = false;
+  std::printf("size prior alone (no face fit): ");
+  Measure("lshape-corrected", prior_alone);
+  // Measured: lshape 83.3 % (184 of 221); lshape-corrected 92.3 % (204), the size prior alone
+  // 82.8 %: the L-shape's misses here are 5-30 degrees off on cars seen nearly end-on, which
+  // the face fit turns onto the faces; one car stays turned across (a 2.5-3.0 m partial side
+  // taken for a truck's end).
   EXPECT_GE(Share(l.under5, l), 0.80);
-  EXPECT_GE(Share(lc.under5, lc), 0.82);
+  EXPECT_GE(Share(lc.under5, lc), 0.85);
   EXPECT_EQ(l.near90, 0u);
   EXPECT_LE(lc.near90, 1u);
   EXPECT_GT(RealCars().size(), 200u);
@@ -189,3 +193,4 @@ TEST(RivalsOnRealCars, LShapeAndCorrectedMeetTheTargets) {
 
 }  // namespace
 }  // namespace velopose::estimator
+

@@ -353,16 +353,44 @@ PointsXY OutlinePoints(const PointsXY& points, const Eigen::Vector2d& sensor, do
   return out;
 }
 
+namespace {
+
+// The outline when LShapeParams asks for it and it is long enough (*outline = true), else the
+// points themselves (*outline = false).
+PointsXY HeadingPoints(const PointsXY& points, const Eigen::Vector2d& sensor, const LShapeParams& params,
+                       bool* outline) {
+  *outline = false;
+  if (!(params.outline_bin_deg > 0)) return points;
+  PointsXY out = OutlinePoints(points, sensor, params.outline_bin_deg);
+  if (out.size() < static_cast<std::size_t>(params.outline_min_points)) return points;
+  *outline = true;
+  return out;
+}
+
+// FitLShape on `heading` (HeadingPoints of `points`); with the outline, the rectangle at its
+// heading then holds every point.
+LShapeFit FitHeadingThenRectangle(const PointsXY& points, const PointsXY& heading, bool outline,
+                                  const LShapeParams& params) {
+  LShapeFit fit = FitLShape(heading, params);
+  if (outline) {
+    const Eigen::Vector2d mean = Centroid(points);
+    RectangleAlong(points, mean.x(), mean.y(), fit.theta, &fit.pose, &fit.length, &fit.width);
+  }
+  return fit;
+}
+
+}  // namespace
+
+PointsXY LShapeHeadingPoints(const PointsXY& points, const Eigen::Vector2d& sensor, const LShapeParams& params) {
+  bool outline = false;
+  return HeadingPoints(points, sensor, params, &outline);
+}
+
 LShapeFit FitLShapeSeenFrom(const PointsXY& points, const Eigen::Vector2d& sensor, const LShapeParams& params) {
   if (points.size() == 0) throw std::invalid_argument("FitLShapeSeenFrom needs at least one point");
-  if (!(params.outline_bin_deg > 0)) return FitLShape(points, params);
-  const PointsXY outline = OutlinePoints(points, sensor, params.outline_bin_deg);
-  if (outline.size() < static_cast<std::size_t>(params.outline_min_points)) return FitLShape(points, params);
-  LShapeFit fit = FitLShape(outline, params);
-  // The heading is the outline's; the rectangle holds every point.
-  const Eigen::Vector2d mean = Centroid(points);
-  RectangleAlong(points, mean.x(), mean.y(), fit.theta, &fit.pose, &fit.length, &fit.width);
-  return fit;
+  bool outline = false;
+  const PointsXY heading = HeadingPoints(points, sensor, params, &outline);
+  return FitHeadingThenRectangle(points, heading, outline, params);
 }
 
 LShapeEstimator::LShapeEstimator(const EstimatorParams& params) : params_(params) { ValidateOrThrow(params_); }
@@ -438,15 +466,154 @@ CorrectedLShapeEstimator::CorrectedLShapeEstimator(const EstimatorParams& params
   ValidateOrThrow(params_);
 }
 
+namespace {
+
+// The face fit's score at one heading (FaceFitParams): px, py the points relative to the
+// sensor, (mx, my) their mean; *du, *dv the signs of the axes that point away from the sensor.
+double FaceScore(const std::vector<double>& px, const std::vector<double>& py, double mx, double my, double theta,
+                 const FaceFitParams& params, std::vector<double>* a, std::vector<double>* b, double* du,
+                 double* dv) {
+  const std::size_t n = px.size();
+  const double c = std::cos(theta), s = std::sin(theta), band = params.face_band;
+  // Each axis's face seen is the one nearer the sensor: depths a (along the heading) and b
+  // (across) grow away from it, and the nearest point is at min a (min b).
+  *du = mx * c + my * s >= 0 ? 1.0 : -1.0;
+  *dv = my * c - mx * s >= 0 ? 1.0 : -1.0;
+  double fa = std::numeric_limits<double>::infinity(), fb = fa;
+  for (std::size_t i = 0; i < n; ++i) {
+    (*a)[i] = *du * (c * px[i] + s * py[i]);
+    (*b)[i] = *dv * (c * py[i] - s * px[i]);
+    fa = std::min(fa, (*a)[i]);
+    fb = std::min(fb, (*b)[i]);
+  }
+  // Each face moves to the mean depth of the points within the band that are nearer it than
+  // the other face: for these assignments the mean maximises the score, and reassigning can only
+  // raise it, so the score climbs to a local maximum from the nearest points.
+  for (int it = 0; it < params.face_iterations; ++it) {
+    double sa = 0, na = 0, sb = 0, nb = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double da = std::abs((*a)[i] - fa), db = std::abs((*b)[i] - fb);
+      if (std::min(da, db) >= band) continue;
+      if (da <= db) {
+        sa += (*a)[i];
+        na += 1;
+      } else {
+        sb += (*b)[i];
+        nb += 1;
+      }
+    }
+    const double new_fa = na > 0 ? sa / na : fa, new_fb = nb > 0 ? sb / nb : fb;
+    const bool still = std::abs(new_fa - fa) < 1e-6 && std::abs(new_fb - fb) < 1e-6;
+    fa = new_fa;
+    fb = new_fb;
+    if (still) break;
+  }
+  double q = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double t = std::min(std::abs((*a)[i] - fa), std::abs((*b)[i] - fb)) / band;
+    if (t < 1.0) q += 1.0 - t * t;
+  }
+  return q;
+}
+
+}  // namespace
+
+SizeCorrection FitVisibleFaces(const PointsXY& face_points, const PointsXY& points, const Eigen::Vector2d& sensor,
+                               const SizeCorrection& corrected, const SizePriorParams& prior,
+                               const FaceFitParams& params, std::size_t* headings) {
+  SizeCorrection r = corrected;
+  if (headings != nullptr) *headings = 0;
+  const std::size_t n = face_points.size();
+  if (!corrected.corrected || corrected.vehicle_class < 0 || n == 0 || points.size() == 0) return r;
+  const SizePriorClass& cls = prior.classes[static_cast<std::size_t>(corrected.vehicle_class)];
+  std::vector<double> px(n), py(n), a(n), b(n);
+  double mx = 0, my = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    px[i] = face_points.x[i] - sensor.x();
+    py[i] = face_points.y[i] - sensor.y();
+    mx += px[i];
+    my += py[i];
+  }
+  mx /= static_cast<double>(n);
+  my /= static_cast<double>(n);
+  double best = -1.0, best_theta = corrected.pose.yaw, best_du = 1.0, best_dv = 1.0;
+  std::size_t count = 0;
+  auto score = [&](double theta) {
+    double du = 1.0, dv = 1.0;
+    const double q = FaceScore(px, py, mx, my, theta, params, &a, &b, &du, &dv);
+    ++count;
+    if (q > best) {
+      best = q;
+      best_theta = theta;
+      best_du = du;
+      best_dv = dv;
+    }
+    return q;
+  };
+  // The sweep, in the order 0, -1, +1, -2, ... steps from the corrected yaw: the first of equal
+  // scores is the nearest to it.
+  const int steps = static_cast<int>(std::floor(params.yaw_span_deg / params.yaw_step_deg + 1e-9));
+  const double step = params.yaw_step_deg * M_PI / 180.0;
+  for (int j = 0; j <= 2 * steps; ++j) score(corrected.pose.yaw + ((j + 1) / 2) * (j % 2 == 1 ? -1 : 1) * step);
+  // A golden-section search between the sweep's neighbours of the best heading, down to
+  // refine_tolerance_deg; the best heading scored anywhere is kept.
+  const double tol = params.refine_tolerance_deg * M_PI / 180.0;
+  constexpr double kInvPhi = 0.6180339887498949;
+  double lo = best_theta - step, hi = best_theta + step;
+  double c1 = hi - kInvPhi * (hi - lo), c2 = lo + kInvPhi * (hi - lo);
+  double q1 = score(c1), q2 = score(c2);
+  while (hi - lo > tol) {
+    if (q1 >= q2) {
+      hi = c2;
+      c2 = c1;
+      q2 = q1;
+      c1 = hi - kInvPhi * (hi - lo);
+      q1 = score(c1);
+    } else {
+      lo = c1;
+      c1 = c2;
+      q1 = q2;
+      c2 = lo + kInvPhi * (hi - lo);
+      q2 = score(c2);
+    }
+  }
+  if (headings != nullptr) *headings = count;
+  // The box: the rectangle at the new heading that holds every point, grown from its visible
+  // faces away from the sensor to the class's default size where it is smaller.
+  const double c = std::cos(best_theta), s = std::sin(best_theta);
+  double near_a = std::numeric_limits<double>::infinity(), near_b = near_a, far_a = -near_a, far_b = -near_a;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const double x = points.x[i] - sensor.x(), y = points.y[i] - sensor.y();
+    const double pa = best_du * (c * x + s * y), pb = best_dv * (c * y - s * x);
+    near_a = std::min(near_a, pa);
+    far_a = std::max(far_a, pa);
+    near_b = std::min(near_b, pb);
+    far_b = std::max(far_b, pb);
+  }
+  r.length = std::max(cls.default_length, far_a - near_a);
+  r.width = std::max(cls.default_width, far_b - near_b);
+  const double ca = best_du * (near_a + 0.5 * r.length), cb = best_dv * (near_b + 0.5 * r.width);
+  r.pose = {sensor.x() + c * ca - s * cb, sensor.y() + s * ca + c * cb, WrapHalfPi(best_theta)};
+  return r;
+}
+
 PoseEstimate CorrectedLShapeEstimator::EstimateFromPoints(const Cluster& cluster, const ScanContext& /*scan*/,
                                                           const PreparedPoints& prep, Rng& /*rng: deterministic*/) const {
   PoseEstimate e;
-  const LShapeFit fit = FitLShapeSeenFrom(prep.points, cluster.sensor_origin, params_.lshape);
-  const SizeCorrection c = CorrectSize(fit.pose, fit.length, fit.width, cluster.sensor_origin, params_.size_prior);
+  bool outline = false;
+  const PointsXY heading = HeadingPoints(prep.points, cluster.sensor_origin, params_.lshape, &outline);
+  const LShapeFit fit = FitHeadingThenRectangle(prep.points, heading, outline, params_.lshape);
+  SizeCorrection c = CorrectSize(fit.pose, fit.length, fit.width, cluster.sensor_origin, params_.size_prior);
+  e.poses_evaluated = fit.angles;
+  if (params_.face_fit.enabled && prep.points.size() >= static_cast<std::size_t>(params_.face_fit.min_points)) {
+    std::size_t headings = 0;
+    c = FitVisibleFaces(heading, prep.points, cluster.sensor_origin, c, params_.size_prior, params_.face_fit,
+                        &headings);
+    e.poses_evaluated += headings;
+  }
   e.status = Status::kOk;
   e.pose = c.pose;
   e.score = fit.score;
-  e.poses_evaluated = fit.angles;
   e.has_size = true;
   e.length = c.length;
   e.width = c.width;

@@ -146,6 +146,23 @@ bool SizePriorParams::Validate(std::string* error) const {
   return true;
 }
 
+bool FaceFitParams::Validate(std::string* error) const {
+  const std::string p = "FaceFitParams::";
+  if (!CheckField(Finite(yaw_span_deg) && yaw_span_deg > 0 && yaw_span_deg <= 45, p + "yaw_span_deg", "in (0, 45]",
+                  yaw_span_deg, error)) return false;
+  if (!CheckField(Finite(yaw_step_deg) && yaw_step_deg >= 0.01 && yaw_step_deg <= yaw_span_deg, p + "yaw_step_deg",
+                  "in [0.01, yaw_span_deg]", yaw_step_deg, error)) return false;
+  if (!CheckField(Finite(face_band) && face_band >= 0.01 && face_band <= 2, p + "face_band", "in [0.01, 2]", face_band,
+                  error)) return false;
+  if (!CheckField(Finite(refine_tolerance_deg) && refine_tolerance_deg >= 1e-4 && refine_tolerance_deg <= yaw_step_deg,
+                  p + "refine_tolerance_deg", "in [1e-4, yaw_step_deg]", refine_tolerance_deg, error)) return false;
+  if (!CheckField(face_iterations >= 0 && face_iterations <= 100, p + "face_iterations", "in [0, 100]",
+                  face_iterations, error)) return false;
+  if (!CheckField(min_points >= 3 && min_points <= 1000000, p + "min_points", "in [3, 1e6]", min_points, error))
+    return false;
+  return true;
+}
+
 bool FlipCheckParams::Validate(std::string* error) const {
   const std::string p = "FlipCheckParams::";
   if (!CheckField(Finite(margin) && margin >= 0 && margin <= 3, p + "margin", "in [0, 3]", margin, error)) return false;
@@ -237,6 +254,7 @@ bool SizeClassParams::Validate(std::string* error) const {
 bool EstimatorParams::Validate(std::string* error) const {
   if (!model.Validate(error) || !search.Validate(error)) return false;
   if (!petrovskaya.Validate(error) || !lshape.Validate(error) || !size_prior.Validate(error) ||
+      !face_fit.Validate(error) ||
       !size_classes.Validate(error) ||
       !flip_check.Validate(error) ||
       !see_through.Validate(error) ||

@@ -56,6 +56,18 @@ struct SizeCorrection {
 SizeCorrection CorrectSize(const Pose2& pose, double length, double width, const Eigen::Vector2d& sensor,
                            const SizePriorParams& params);
 
+// The points FitLShapeSeenFrom fits the heading to: the outline (LShapeParams::outline_bin_deg)
+// unless it is off or holds fewer than outline_min_points, then every point.
+PointsXY LShapeHeadingPoints(const PointsXY& points, const Eigen::Vector2d& sensor, const LShapeParams& params);
+
+// The face fit of `lshape-corrected` (FaceFitParams says the rule) of a size-corrected box:
+// `face_points` are the points scored (LShapeHeadingPoints), `points` every point (the box's
+// extent). Returns the correction with the new heading, centre and size (unchanged when it was
+// not corrected or `face_points` is empty); `headings`, when given, the number scored.
+SizeCorrection FitVisibleFaces(const PointsXY& face_points, const PointsXY& points, const Eigen::Vector2d& sensor,
+                               const SizeCorrection& corrected, const SizePriorParams& prior,
+                               const FaceFitParams& params, std::size_t* headings = nullptr);
+
 // The points the rectangle fits (lshape, lshape-corrected, minarea, pca) take: the valid
 // points, not voxelised, at least max(min_points, 3) of them.
 PointRule RectangleFitPointRule(const EstimatorParams& params);
@@ -82,7 +94,8 @@ class LShapeEstimator final : public PoseEstimator {
 };
 
 // Method `lshape-corrected`: FitLShape as `lshape`, then CorrectSize from the cluster's sensor
-// origin. Deterministic; the generator is not used.
+// origin, then FitVisibleFaces on the points the heading was fitted to (for clusters of
+// FaceFitParams::min_points or more). Deterministic; the generator is not used.
 class CorrectedLShapeEstimator final : public PoseEstimator {
  public:
   // Throws std::invalid_argument with Validate()'s message for invalid params.

@@ -188,6 +188,34 @@ struct SizePriorParams {
   bool Validate(std::string* error) const;
 };
 
+// Method `lshape-corrected`, after the size prior (beyond Autoware's corrector, which keeps the
+// fit's heading): the heading refitted to the two faces the sensor sees, on the points the
+// L-shape fit took (the outline, or every point where the outline is short). The variance
+// criterion weighs the spread of each edge's distances, which a rounded rear, a grazing glimpse
+// of a side or a few returns from inside the vehicle tilt by 5-30 degrees on real cars; this
+// counts the points on the faces. At each heading within yaw_span_deg of the corrected yaw (in
+// yaw_step_deg steps, then a golden-section search between the best one's neighbours down to
+// refine_tolerance_deg), the face of each axis that faces the sensor starts at the nearest point
+// along it and moves, face_iterations times at most, to the mean depth of the points within
+// face_band of it and nearer it than the other face (a mirror or a stray return in front of a
+// face is left behind); the score is sum_i max(0, 1 - (d_i / face_band)^2), d_i the distance of
+// point i to the nearer face. The best heading wins (of equal scores the first, from the
+// corrected yaw outwards); the box is then the rectangle at that heading that holds every point,
+// grown from its visible faces away from the sensor to the class's default size where smaller.
+struct FaceFitParams {
+  bool enabled = true;                // false: the size prior's box as it comes
+  double yaw_span_deg = 15.0;         // [deg], in (0, 45]
+  double yaw_step_deg = 0.25;         // [deg], in [0.01, yaw_span_deg]
+  double refine_tolerance_deg = 0.01; // [deg], in [1e-4, yaw_step_deg]
+  double face_band = 0.2;             // [m], in [0.01, 2]: the kernel's half-width
+  int face_iterations = 10;           // in [0, 100]; 0 keeps each face at its nearest point
+  // A cluster of fewer points keeps the size prior's box: on the crossroads' far cars of 10-29
+  // points the fit moved as many headings out of 5 degrees as into them. In [3, 1e6].
+  int min_points = 30;
+
+  bool Validate(std::string* error) const;
+};
+
 // Beyond the paper: the likelihood field scores only the points there are, so a car seen end-on
 // (one face, a line of points) fits as well turned 90 degrees, its long side along the face
 // (measured: 13 of 864 synthetic views; the mean orientation error of the open-square run
@@ -407,6 +435,7 @@ struct EstimatorParams {
   PetrovskayaParams petrovskaya;
   LShapeParams lshape;
   SizePriorParams size_prior;    // lshape-corrected
+  FaceFitParams face_fit;        // lshape-corrected
   SizeClassParams size_classes;  // lfm-sized
   FlipCheckParams flip_check;     // lfm, lfm-sized, lfm-given-size
   SeeThroughParams see_through;   // the same
