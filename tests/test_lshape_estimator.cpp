@@ -566,6 +566,16 @@ TEST(LShapeCorrected, SizePriorCases) {
   EXPECT_FALSE(c.corrected);
   EXPECT_DOUBLE_EQ(c.pose.yaw, 0.7);
   EXPECT_DOUBLE_EQ(c.length, 2.8);
+  // A car's corner with a partial side: 2.71 m (between the car's bands) beside its 1.79 m end,
+  // the side 52 degrees off the line of sight. Two faces each at least a car's minimum width: the
+  // longer is part of the car's length (the truck class would take it for an end and turn the box).
+  const double along = std::atan2(10.0, 10.0) + 52.0 * kDeg;
+  c = CorrectSize({10.0, 10.0, along}, 2.71, 1.79, sensor, prior);
+  EXPECT_EQ(c.vehicle_class, 0);
+  EXPECT_TRUE(c.corrected);
+  EXPECT_FALSE(c.turned);
+  EXPECT_LT(OrientationError(c.pose.yaw, along), 1e-9);
+  EXPECT_DOUBLE_EQ(c.length, 4.4);
   // With every class, the next class that tells decides: a bus's 2.55 m rear, square to the line
   // of sight at 50 m, is no car's width but a truck's, whose length lies along the line of sight.
   c = CorrectSize({50.0, 0.0, M_PI_2}, 2.55, 0.2, sensor, prior);

@@ -180,14 +180,13 @@ TEST(RivalsOnRealCars, LShapeAndCorrectedMeetTheTargets) {
   prior_alone.face_fit.enabled = false;
   std::printf("size prior alone (no face fit): ");
   Measure("lshape-corrected", prior_alone);
-  // Measured: lshape 83.3 % (184 of 221); lshape-corrected 92.3 % (204), the size prior alone
-  // 82.8 %: the L-shape's misses here are 5-30 degrees off on cars seen nearly end-on, which
-  // the face fit turns onto the faces; one car stays turned across (a 2.5-3.0 m partial side
-  // taken for a truck's end).
+  // Measured: lshape 83.3 % (184 of 221); lshape-corrected 92.8 % (205), the size prior alone
+  // 83.3 %: the L-shape's misses here are 5-30 degrees off on cars seen nearly end-on, which the
+  // face fit turns onto the faces; no car is turned across (the size prior's corner rule).
   EXPECT_GE(Share(l.under5, l), 0.80);
   EXPECT_GE(Share(lc.under5, lc), 0.85);
   EXPECT_EQ(l.near90, 0u);
-  EXPECT_LE(lc.near90, 1u);
+  EXPECT_EQ(lc.near90, 0u);
   EXPECT_GT(RealCars().size(), 200u);
 }
 

@@ -434,6 +434,11 @@ SizeCorrection CorrectSize(const Pose2& pose, double length, double width, const
       length_axis = 0;
     } else if (in_length(width) && length <= c.max_width) {
       length_axis = 1;
+    } else if (longer > c.max_width && shorter >= c.min_width) {
+      // A side longer than any width of the class beside a face at least its narrowest width: two
+      // faces seen, the vehicle's corner, and the longer one part of its length (occluded or
+      // beyond the cut): an end is never longer than the width limit.
+      length_axis = length >= width ? 0 : 1;
     } else if (length <= c.max_width && width <= c.max_width) {
       // No side is as long as the class's length: the vehicle is seen by its end (or from far,
       // by a corner), and its length lies along the line of sight, behind the face seen.

@@ -170,10 +170,12 @@ struct SizePriorClass {
 //  1. the classes are tried in order, each that admits the fitted box (longer side within its
 //     max_length, shorter within its max_width), until one tells the axes apart:
 //  2. a side within the class's length band, the other within its width maximum, is the length;
-//     with both sides within the width maximum (no side as long as a length: the vehicle seen
-//     by its end, or by a corner from far) the length is the axis more along the line of sight,
-//     behind the face seen; a side between the bands leaves it to the next class (a bus's
-//     2.55 m rear is no car's width, but a truck's); when no class tells, the fit stands;
+//     a side between the bands beside a face at least the class's minimum width (two faces seen,
+//     a corner) is part of the length, cut short by an occluder or the cluster's edge; with both
+//     sides within the width maximum (no side as long as a length: the vehicle seen by its end,
+//     or by a corner from far) the length is the axis more along the line of sight, behind the
+//     face seen; a side between the bands with little depth beside it leaves it to the next class
+//     (a bus's 2.55 m rear is no car's width, but a truck's); when no class tells, the fit stands;
 //  3. a side shorter than its role's default grows to the default, away from the sensor (the
 //     side with the points stays where it is), and the yaw is along the length.
 // Bands are inclusive; each class needs 0 < min <= default <= max and its width maximum below
@@ -210,7 +212,7 @@ struct FaceFitParams {
   double face_band = 0.2;             // [m], in [0.01, 2]: the kernel's half-width
   int face_iterations = 10;           // in [0, 100]; 0 keeps each face at its nearest point
   // A cluster of fewer points keeps the size prior's box: on the crossroads' far cars of 10-29
-  // points the fit moved as many headings out of 5 degrees as into them. In [3, 1e6].
+  // points the fit moved more headings out of 5 degrees than into them (21 against 12). In [3, 1e6].
   int min_points = 30;
 
   bool Validate(std::string* error) const;
