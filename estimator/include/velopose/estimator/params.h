@@ -170,10 +170,12 @@ struct SizePriorClass {
 //  1. the classes are tried in order, each that admits the fitted box (longer side within its
 //     max_length, shorter within its max_width), until one tells the axes apart:
 //  2. a side within the class's length band, the other within its width maximum, is the length;
-//     with both sides within the width maximum (no side as long as a length: the vehicle seen
-//     by its end, or by a corner from far) the length is the axis more along the line of sight,
-//     behind the face seen; a side between the bands leaves it to the next class (a bus's
-//     2.55 m rear is no car's width, but a truck's); when no class tells, the fit stands;
+//     a side between the bands beside a face at least the class's minimum width (two faces seen,
+//     a corner) is part of the length, cut short by an occluder or the cluster's edge; with both
+//     sides within the width maximum (no side as long as a length: the vehicle seen by its end,
+//     or by a corner from far) the length is the axis more along the line of sight, behind the
+//     face seen; a side between the bands with little depth beside it leaves it to the next class
+//     (a bus's 2.55 m rear is no car's width, but a truck's); when no class tells, the fit stands;
 //  3. a side shorter than its role's default grows to the default, away from the sensor (the
 //     side with the points stays where it is), and the yaw is along the length.
 // Bands are inclusive; each class needs 0 < min <= default <= max and its width maximum below
@@ -184,6 +186,34 @@ struct SizePriorParams {
   std::vector<SizePriorClass> classes{{"car", 3.0, 5.8, 4.4, 1.2, 2.5, 1.85},
                                       {"truck", 4.0, 7.9, 5.95, 1.5, 3.2, 2.35},
                                       {"bus", 5.0, 17.0, 7.0, 2.0, 3.2, 2.6}};
+
+  bool Validate(std::string* error) const;
+};
+
+// Method `lshape-corrected`, after the size prior (beyond Autoware's corrector, which keeps the
+// fit's heading): the heading refitted to the two faces the sensor sees, on the points the
+// L-shape fit took (the outline, or every point where the outline is short). The variance
+// criterion weighs the spread of each edge's distances, which a rounded rear, a grazing glimpse
+// of a side or a few returns from inside the vehicle tilt by 5-30 degrees on real cars; this
+// counts the points on the faces. At each heading within yaw_span_deg of the corrected yaw (in
+// yaw_step_deg steps, then a golden-section search between the best one's neighbours down to
+// refine_tolerance_deg), the face of each axis that faces the sensor starts at the nearest point
+// along it and moves, face_iterations times at most, to the mean depth of the points within
+// face_band of it and nearer it than the other face (a mirror or a stray return in front of a
+// face is left behind); the score is sum_i max(0, 1 - (d_i / face_band)^2), d_i the distance of
+// point i to the nearer face. The best heading wins (of equal scores the first, from the
+// corrected yaw outwards); the box is then the rectangle at that heading that holds every point,
+// grown from its visible faces away from the sensor to the class's default size where smaller.
+struct FaceFitParams {
+  bool enabled = true;                // false: the size prior's box as it comes
+  double yaw_span_deg = 15.0;         // [deg], in (0, 45]
+  double yaw_step_deg = 0.25;         // [deg], in [0.01, yaw_span_deg]
+  double refine_tolerance_deg = 0.01; // [deg], in [1e-4, yaw_step_deg]
+  double face_band = 0.2;             // [m], in [0.01, 2]: the kernel's half-width
+  int face_iterations = 10;           // in [0, 100]; 0 keeps each face at its nearest point
+  // A cluster of fewer points keeps the size prior's box: on the crossroads' far cars of 10-29
+  // points the fit moved more headings out of 5 degrees than into them (21 against 12). In [3, 1e6].
+  int min_points = 30;
 
   bool Validate(std::string* error) const;
 };
@@ -410,6 +440,7 @@ struct EstimatorParams {
   PetrovskayaParams petrovskaya;
   LShapeParams lshape;
   SizePriorParams size_prior;    // lshape-corrected
+  FaceFitParams face_fit;        // lshape-corrected
   SizeClassParams size_classes;  // lfm-sized
   FlipCheckParams flip_check;     // lfm, lfm-sized, lfm-given-size
   SeeThroughParams see_through;   // the same
