@@ -695,7 +695,15 @@ TEST_F(Evaluate, TrackFindsTheRealCarsOfAScanFolder) {
   r = Velopose("track " + (dir_ / "empty").string() + " --out " + (dir_ / "x").string());
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("no .pcd or .bin scans"), std::string::npos) << r.err;
+  // A malformed scan after the good ones: exit 2 naming it, no FILE and no temporary left.
+  std::ofstream(scans / "999.bin") << "12345";
+  r = Velopose("track " + scans.string() + " --out " + (dir_ / "x").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("999.bin"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir_ / "x"));
+  for (const fs::directory_entry& e : fs::directory_iterator(dir_)) {
+    EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();
+  }
 }
 
 // velopose track on clusters the user cut: five frames, each a folder holding the four bundled

@@ -131,6 +131,11 @@ nlohmann::ordered_json TrackLine(const std::string& frame, double time, const es
 
 int RunTrack(const TrackOptions& o) {
   const std::string me = "velopose track: ";
+  std::string temporary;  // the output's temporary name while it is written
+  const auto discard = [&] {
+    std::error_code ignored;
+    if (!temporary.empty()) fs::remove(temporary, ignored);
+  };
   try {
     estimator::EstimatorParams params;
     if (!o.params_file.empty()) params = io::LoadEstimatorParams(o.params_file);
@@ -162,7 +167,15 @@ int RunTrack(const TrackOptions& o) {
     sp.ego_motion = !clusters && poses.empty() && o.ego_motion != "none";
     eval::ScanTracker tracker(sp, params.tracker, params);
     estimator::Rng rng(o.seed);
-    std::ostringstream lines;
+    // The lines go to a temporary file renamed into place at the end: no partial FILE after an
+    // error or a kill, and a long sequence is not held in memory.
+    temporary = o.out == "-" ? std::string() : io::TemporaryName(o.out);
+    std::ofstream file;
+    if (!temporary.empty()) {
+      file.open(temporary, std::ios::binary | std::ios::trunc);
+      if (!file) throw io::InputError(o.out + ": cannot write (" + temporary + ")");
+    }
+    std::ostream& lines = temporary.empty() ? std::cout : file;
     std::uint64_t last_id = 0;
     for (std::size_t k = 0; k < frames; ++k) {
       const double time = times.empty() ? 0.1 * static_cast<double>(k) : times[k];
@@ -188,10 +201,10 @@ int RunTrack(const TrackOptions& o) {
       }
     }
     std::cerr << "\n";
-    if (o.out == "-") {
-      std::cout << lines.str();
-    } else {
-      io::WriteFileAtomically(o.out, lines.str());
+    if (!temporary.empty()) {
+      file.close();
+      if (!file) throw io::InputError(o.out + ": writing failed (" + temporary + ")");
+      fs::rename(temporary, o.out);
     }
     std::cerr << me << frames << " frames (" << (clusters ? "clusters" : "scans")
               << (sp.ego_motion       ? ", the sensor's motion registered"
@@ -201,11 +214,16 @@ int RunTrack(const TrackOptions& o) {
               << " tracks born" << (o.out == "-" ? "" : " -> " + o.out) << "\n";
     return kExitOk;
   } catch (const io::InputError& e) {
+    discard();
     std::cerr << "\n" << me << e.what() << "\n";
     return kExitBadInput;
   } catch (const std::invalid_argument& e) {
+    discard();
     std::cerr << "\n" << me << e.what() << "\n";
     return kExitBadInput;
+  } catch (...) {
+    discard();
+    throw;
   }
 }
 
