@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdint>
 #include <stdexcept>
+
+#include "velopose/estimator/check_field.h"
 #include <unordered_map>
 
 #include <Eigen/Dense>
@@ -12,10 +14,6 @@ namespace velopose::eval {
 
 namespace {
 
-bool Check(bool ok, const char* field, const char* rule, double value, std::string* error) {
-  if (!ok && error != nullptr) *error = std::string("EgoMotionParams::") + field + " must be " + rule + ", got " + std::to_string(value);
-  return ok;
-}
 
 std::uint64_t CellKey(std::int64_t cx, std::int64_t cy) {
   return (static_cast<std::uint64_t>(cx + (1 << 30)) << 32) | static_cast<std::uint64_t>(cy + (1 << 30));
@@ -106,17 +104,20 @@ class NearestGrid {
 }  // namespace
 
 bool EgoMotionParams::Validate(std::string* error) const {
-  return Check(std::isfinite(voxel) && voxel >= 0.01 && voxel <= 5, "voxel", "in [0.01, 5]", voxel, error) &&
-         Check(std::isfinite(max_range) && max_range > 0 && max_range <= 1000, "max_range", "in (0, 1000]", max_range,
-               error) &&
-         Check(std::isfinite(min_z) && std::abs(min_z) <= 100, "min_z", "in [-100, 100]", min_z, error) &&
-         Check(std::isfinite(max_z) && max_z > min_z && max_z <= 100, "max_z", "in (min_z, 100]", max_z, error) &&
-         Check(std::isfinite(max_distance) && max_distance > 0 && max_distance <= 20, "max_distance", "in (0, 20]",
-               max_distance, error) &&
-         Check(std::isfinite(final_distance) && final_distance > 0 && final_distance <= max_distance, "final_distance",
-               "in (0, max_distance]", final_distance, error) &&
-         Check(iterations >= 1 && iterations <= 1000, "iterations", "in [1, 1000]", iterations, error) &&
-         Check(min_inliers >= 3, "min_inliers", ">= 3", min_inliers, error);
+  using estimator::CheckField;
+  const std::string p = "EgoMotionParams::";
+  return CheckField(std::isfinite(voxel) && voxel >= 0.01 && voxel <= 5, p + "voxel", "in [0.01, 5]", voxel, error) &&
+         CheckField(std::isfinite(max_range) && max_range > 0 && max_range <= 1000, p + "max_range", "in (0, 1000]",
+                    max_range, error) &&
+         CheckField(std::isfinite(min_z) && std::abs(min_z) <= 100, p + "min_z", "in [-100, 100]", min_z, error) &&
+         CheckField(std::isfinite(max_z) && max_z > min_z && max_z <= 100, p + "max_z", "in (min_z, 100]", max_z,
+                    error) &&
+         CheckField(std::isfinite(max_distance) && max_distance > 0 && max_distance <= 20, p + "max_distance",
+                    "in (0, 20]", max_distance, error) &&
+         CheckField(std::isfinite(final_distance) && final_distance > 0 && final_distance <= max_distance,
+                    p + "final_distance", "in (0, max_distance]", final_distance, error) &&
+         CheckField(iterations >= 1 && iterations <= 1000, p + "iterations", "in [1, 1000]", iterations, error) &&
+         CheckField(min_inliers >= 3, p + "min_inliers", ">= 3", min_inliers, error);
 }
 
 namespace {

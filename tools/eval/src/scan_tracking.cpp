@@ -6,34 +6,28 @@
 #include <memory>
 #include <stdexcept>
 
+#include "velopose/estimator/check_field.h"
+
 #include "velopose/estimator/lfm_estimator.h"
 #include "velopose/estimator/virtual_scan.h"
+#include "velopose/eval/evaluator.h"
 #include "velopose/eval/kitti_scan.h"
 
 namespace velopose::eval {
 
-namespace {
-
-bool Check(bool ok, const char* field, const char* rule, double value, std::string* error) {
-  if (!ok && error != nullptr) {
-    *error = std::string("ScanTrackingParams::") + field + " must be " + rule + ", got " + std::to_string(value);
-  }
-  return ok;
-}
-
-}  // namespace
-
 bool ScanTrackingParams::Validate(std::string* error) const {
+  using estimator::CheckField;
+  const std::string p = "ScanTrackingParams::";
   return clustering.Validate(error) && ego.Validate(error) &&
-         Check(std::isfinite(max_length) && max_length > 0 && max_length <= 100, "max_length", "in (0, 100]",
-               max_length, error) &&
-         Check(std::isfinite(max_width) && max_width > 0 && max_width <= max_length, "max_width",
-               "in (0, max_length]", max_width, error) &&
-         Check(std::isfinite(min_height) && min_height >= 0 && min_height <= 10, "min_height", "in [0, 10]",
-               min_height, error) &&
-         Check(std::isfinite(max_height) && max_height > min_height && max_height <= 20, "max_height",
-               "in (min_height, 20]", max_height, error) &&
-         Check(min_points >= 3, "min_points", ">= 3", min_points, error);
+         CheckField(std::isfinite(max_length) && max_length > 0 && max_length <= 100, p + "max_length",
+                    "in (0, 100]", max_length, error) &&
+         CheckField(std::isfinite(max_width) && max_width > 0 && max_width <= max_length, p + "max_width",
+                    "in (0, max_length]", max_width, error) &&
+         CheckField(std::isfinite(min_height) && min_height >= 0 && min_height <= 10, p + "min_height", "in [0, 10]",
+                    min_height, error) &&
+         CheckField(std::isfinite(max_height) && max_height > min_height && max_height <= 20, p + "max_height",
+                    "in (min_height, 20]", max_height, error) &&
+         CheckField(min_points >= 3, p + "min_points", ">= 3", min_points, error);
 }
 
 ScanTracker::ScanTracker(const ScanTrackingParams& params, const estimator::TrackerParams& tracker,
@@ -122,7 +116,7 @@ ScanTrackingFrame ScanTracker::Step(std::vector<estimator::Cluster> clusters,
   f.clusters = std::move(clusters);
   // The virtual scan of the obstacles, as evaluate builds it (from 0.25 m above the ground), for
   // the births' flip check.
-  estimator::VirtualScanParams vp{0.5, 1.0, 0.25, 0.5};
+  estimator::VirtualScanParams vp = EvaluatorParams{}.virtual_scan;
   vp.z_min += ground_z;
   f.scan.virtual_scan = std::make_shared<const estimator::VirtualScan>(estimator::BuildVirtualScan(obstacles, {0, 0}, vp));
   ScanTrackingFrame out;

@@ -387,7 +387,7 @@ KittiEvaluationResult RunKittiEvaluation(const KittiEvaluationOptions& o, const 
         timing.sensor_start = timing.sensor_end = ego_motion->Add(ground.obstacles);
         nlohmann::json pose = {{"frame", f.name},         {"x", timing.sensor_start.x},
                                {"y", timing.sensor_start.y}, {"yaw", timing.sensor_start.yaw}};
-        if (!ego_motion->registrations().empty() && ego_motion->poses().size() > 1) {
+        if (!ego_motion->registrations().empty()) {
           const eval::Registration& r = ego_motion->registrations().back();
           pose["inliers"] = r.inliers;
           pose["rms"] = r.rms;
