@@ -200,6 +200,39 @@ TEST(PrecomputedField, MatchesTheExactModel) {
   EXPECT_NEAR(model.PointScore({50, -30}, kBothSides), 0.0, 1e-12);
 }
 
+// FieldLookup::kNearest (the relaxed levels' default): each point reads the grid node nearest to
+// it, four points per SSE step and the rest one by one, summed with the points' weights.
+TEST(PrecomputedField, NearestReadsTheNodeNearestEachPoint) {
+  const LikelihoodFieldParams p;
+  const double h = 0.02;
+  for (double w : {0.25, 1.0}) {
+    const LikelihoodFieldModel model(p, w);
+    const PrecomputedField field(model, h, FieldLookup::kNearest);
+    const Eigen::Vector2d half = model.support_half_extent();
+    const double x0 = -half.x() - h, y0 = -half.y() - h;  // the grid's first node
+    Rng rng(2);
+    for (int i = 0; i < 3000; ++i) {
+      const auto vis = static_cast<Visibility>(i % 4);
+      float xs[7], ys[7], ws[7];
+      double expected = 0;
+      for (int k = 0; k < 7;) {
+        const double x = half.x() * (2 * UniformUnit(rng) - 1), y = half.y() * (2 * UniformUnit(rng) - 1);
+        const double gx = (x - x0) / h, gy = (y - y0) / h;
+        // Points within float rounding of the midpoint between two nodes are skipped.
+        if (std::abs(gx - std::floor(gx) - 0.5) < 0.01 || std::abs(gy - std::floor(gy) - 0.5) < 0.01) continue;
+        const Eigen::Vector2d node(x0 + std::round(gx) * h, y0 + std::round(gy) * h);
+        xs[k] = static_cast<float>(x);
+        ys[k] = static_cast<float>(y);
+        ws[k] = 0.5f + 0.25f * static_cast<float>(k);
+        expected += ws[k] * model.PointScore(node, vis);
+        ++k;
+      }
+      ASSERT_NEAR(field.WeightedSum(xs, ys, ws, 7, 1.f, 0.f, 0.f, 1.f, 0.f, 0.f, vis), expected, 1e-4)
+          << "w " << w << ", visibility " << vis;
+    }
+  }
+}
+
 TEST(PaperAlpha, IsOneOverTheWeightFieldsNorm) {
   // alpha = 1 / sqrt(sum_k integral of c_k^2 over R_k) (Eq. 3), checked by integrating c(p)^2.
   const LikelihoodFieldParams p;

@@ -56,7 +56,8 @@ LikelihoodFieldEstimator::LikelihoodFieldEstimator(const EstimatorParams& params
     models_.emplace_back(params_.model, inflations[level]);
     const bool real = level + 1 == inflations.size();
     if (params_.use_precomputed_field) {
-      fields_.emplace_back(models_.back(), real ? params_.field_resolution : params_.relaxed_field_resolution);
+      fields_.emplace_back(models_.back(), real ? params_.field_resolution : params_.relaxed_field_resolution,
+                           real ? FieldLookup::kBilinear : params_.relaxed_field_lookup);
     }
   }
 }
@@ -119,13 +120,20 @@ PoseScorer LikelihoodFieldEstimator::ScorerOf(const Cluster& cluster, const Prep
   };
 }
 
-ScalingSeriesResult LikelihoodFieldEstimator::Search(const Cluster& cluster, const PreparedPoints& prep,
-                                                     Rng& rng) const {
+ScalingSeriesRun LikelihoodFieldEstimator::StartSearch(const PreparedPoints& prep) const {
   // Algorithm 1, line 1: C_mb, theta_mb = minAreaRect(Z).
   Pose2 initial;
   MinAreaRectPose(prep.points, &initial, nullptr, nullptr);
-  // Lines 2-12, V0 of radius L/2 in position.
-  return search_.Estimate(initial, 0.5 * params_.model.length, ScorerOf(cluster, prep), rng);
+  // Line 2, V0 of radius L/2 in position.
+  return ScalingSeriesRun(params_.search, initial, 0.5 * params_.model.length);
+}
+
+ScalingSeriesResult LikelihoodFieldEstimator::Search(const Cluster& cluster, const PreparedPoints& prep,
+                                                     Rng& rng) const {
+  ScalingSeriesRun run = StartSearch(prep);
+  const PoseScorer score = ScorerOf(cluster, prep);
+  while (!run.relaxed_done()) run.Step(score, rng);  // lines 3-9
+  return run.Finish(score, rng);                     // lines 10-12
 }
 
 bool LikelihoodFieldEstimator::FlipCheck(const Cluster& cluster, const ScanContext& scan, const PreparedPoints& prep,

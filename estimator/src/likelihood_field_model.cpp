@@ -200,7 +200,8 @@ double PaperAlpha(const LikelihoodFieldParams& params) {
   return 1.0 / std::sqrt(sum);
 }
 
-PrecomputedField::PrecomputedField(const LikelihoodFieldModel& model, double resolution) {
+PrecomputedField::PrecomputedField(const LikelihoodFieldModel& model, double resolution, FieldLookup lookup)
+    : nearest_(lookup == FieldLookup::kNearest) {
   const Eigen::Vector2d half = model.support_half_extent();
   nx_ = static_cast<int>(std::ceil(2 * half.x() / resolution)) + 3;
   ny_ = static_cast<int>(std::ceil(2 * half.y() / resolution)) + 3;
@@ -243,8 +244,57 @@ PrecomputedField::PrecomputedField(const LikelihoodFieldModel& model, double res
   }
 }
 
+double PrecomputedField::WeightedSumNearest(const float* xs, const float* ys, const float* ws, std::size_t n, float a00,
+                                            float a01, float a10, float a11, float tx, float ty, Visibility vis) const {
+  // Nodes at x0 + i * resolution: the nearest is the truncation of the grid coordinate taken from
+  // half a cell lower; the clamp keeps it within the zero border as in Lookup.
+  const float* grid = grids_[vis].data();
+  const float x0 = x0_ - 0.5f / inv_resolution_, y0 = y0_ - 0.5f / inv_resolution_;
+  std::size_t i = 0;
+  float partial[4] = {0.f, 0.f, 0.f, 0.f};
+#if defined(__SSE2__)
+  // The same float operations as the scalar loop below, lane by lane.
+  const __m128 m00 = _mm_set1_ps(a00), m01 = _mm_set1_ps(a01), m10 = _mm_set1_ps(a10), m11 = _mm_set1_ps(a11);
+  const __m128 vtx = _mm_set1_ps(tx), vty = _mm_set1_ps(ty);
+  const __m128 vx0 = _mm_set1_ps(x0), vy0 = _mm_set1_ps(y0), vinv = _mm_set1_ps(inv_resolution_);
+  const __m128 vmaxx = _mm_set1_ps(max_gx_), vmaxy = _mm_set1_ps(max_gy_), zero = _mm_setzero_ps();
+  const __m128i vnx = _mm_set1_epi32(nx_);
+  __m128 acc = _mm_setzero_ps();
+  alignas(16) std::int32_t idx[4];
+  for (; i + 4 <= n; i += 4) {
+    const __m128 dx = _mm_sub_ps(_mm_loadu_ps(xs + i), vtx);
+    const __m128 dy = _mm_sub_ps(_mm_loadu_ps(ys + i), vty);
+    const __m128 qx = _mm_add_ps(_mm_mul_ps(m00, dx), _mm_mul_ps(m01, dy));
+    const __m128 qy = _mm_add_ps(_mm_mul_ps(m10, dx), _mm_mul_ps(m11, dy));
+    const __m128 gx = _mm_min_ps(_mm_max_ps(_mm_mul_ps(_mm_sub_ps(qx, vx0), vinv), zero), vmaxx);
+    const __m128 gy = _mm_min_ps(_mm_max_ps(_mm_mul_ps(_mm_sub_ps(qy, vy0), vinv), zero), vmaxy);
+    const __m128i jx = _mm_cvttps_epi32(gx), jy = _mm_cvttps_epi32(gy);
+    // iy * nx + ix in 32 bits (a grid holds far fewer than 2^31 nodes); SSE2 multiplies the
+    // even lanes, so the odd ones are shifted down and multiplied apart.
+    const __m128i even = _mm_mul_epu32(jy, vnx);
+    const __m128i odd = _mm_mul_epu32(_mm_srli_si128(jy, 4), vnx);
+    const __m128i rows = _mm_unpacklo_epi32(_mm_shuffle_epi32(even, _MM_SHUFFLE(0, 0, 2, 0)),
+                                            _mm_shuffle_epi32(odd, _MM_SHUFFLE(0, 0, 2, 0)));
+    _mm_store_si128(reinterpret_cast<__m128i*>(idx), _mm_add_epi32(rows, jx));
+    const __m128 v = _mm_setr_ps(grid[idx[0]], grid[idx[1]], grid[idx[2]], grid[idx[3]]);
+    acc = _mm_add_ps(acc, _mm_mul_ps(_mm_loadu_ps(ws + i), v));
+  }
+  _mm_storeu_ps(partial, acc);
+#endif
+  for (; i < n; ++i) {
+    const float dx = xs[i] - tx, dy = ys[i] - ty;
+    float gx = ((a00 * dx + a01 * dy) - x0) * inv_resolution_;
+    float gy = ((a10 * dx + a11 * dy) - y0) * inv_resolution_;
+    gx = gx < 0.f ? 0.f : (gx > max_gx_ ? max_gx_ : gx);
+    gy = gy < 0.f ? 0.f : (gy > max_gy_ ? max_gy_ : gy);
+    partial[i & 3] += ws[i] * grid[static_cast<std::size_t>(static_cast<int>(gy)) * nx_ + static_cast<int>(gx)];
+  }
+  return (static_cast<double>(partial[0]) + partial[1]) + (static_cast<double>(partial[2]) + partial[3]);
+}
+
 double PrecomputedField::WeightedSum(const float* xs, const float* ys, const float* ws, std::size_t n, float a00,
                                      float a01, float a10, float a11, float tx, float ty, Visibility vis) const {
+  if (nearest_) return WeightedSumNearest(xs, ys, ws, n, a00, a01, a10, a11, tx, ty, vis);
   std::size_t i = 0;
   float partial[4] = {0.f, 0.f, 0.f, 0.f};
 #if defined(__SSE2__)

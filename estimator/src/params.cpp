@@ -240,6 +240,8 @@ bool SizeClassParams::Validate(std::string* error) const {
                "in [min_height, 10]", c.max_height, error)) return false;
   }
   if (!CheckField(Finite(margin) && margin >= 0 && margin <= 1, p + "margin", "in [0, 1]", margin, error)) return false;
+  if (!CheckField(shared_iterations >= 0 && shared_iterations <= 100, p + "shared_iterations", "in [0, 100]",
+                  shared_iterations, error)) return false;
   if (!CheckField(Finite(height_tolerance) && height_tolerance >= 0 && height_tolerance <= 2, p + "height_tolerance",
              "in [0, 2]", height_tolerance, error)) return false;
   if (!CheckField(Finite(max_elevation_deg) && max_elevation_deg > -90 && max_elevation_deg < 90, p + "max_elevation_deg",

@@ -130,6 +130,13 @@ double ScalingSeriesRun::Step(const PoseScorer& score, Rng& rng) {
   return max_log_w;
 }
 
+void ScalingSeriesRun::MoveCentres(const std::function<Pose2(const Pose2&)>& move) {
+  for (Neighbourhood& n : v_) {
+    n.centre = move(n.centre);
+    n.centre.yaw = WrapHalfPi(n.centre.yaw);
+  }
+}
+
 ScalingSeriesResult ScalingSeriesRun::Finish(const PoseScorer& score, Rng& rng) {
   const ScalingSeriesParams& p = params_;
   ScalingSeriesResult result = std::move(result_);

@@ -45,17 +45,50 @@ struct ClassSearch {
   std::size_t evaluated = 0;                                // poses scored by all the searches
 };
 
+// The pose of a box of size (length, width) whose visible sides (Section III-A's rule, seen from
+// `origin`) lie where those of `pose`'s box of size (length0, width0) lie.
+Pose2 KeepVisibleSides(const Pose2& pose, const Eigen::Vector2d& origin, double length0, double width0, double length,
+                       double width) {
+  const Eigen::Vector2d o = SensorInVehicleFrame(pose, origin);
+  const Visibility vis = VisibleSides(o, length0, width0);
+  const double dx = (vis & kWidthSide) != 0 ? (o.x() >= 0 ? 0.5 : -0.5) * (length0 - length) : 0.0;
+  const double dy = (vis & kLengthSide) != 0 ? (o.y() >= 0 ? 0.5 : -0.5) * (width0 - width) : 0.0;
+  const double c = std::cos(pose.yaw), s = std::sin(pose.yaw);
+  return {pose.x + c * dx - s * dy, pose.y + s * dx + c * dy, pose.yaw};
+}
+
 // Every class searches from the same generator state `start`: the choice does not depend on
-// the order.
-ClassSearch SearchClasses(const std::vector<std::unique_ptr<LikelihoodFieldEstimator>>& per_class,
+// the order. With `shared` > 0 the first `shared` relaxed iterations run once, with the model
+// of the middle candidate (by area), and each class goes on from their neighbourhoods, moved so
+// that the visible sides stay where they are.
+ClassSearch SearchClasses(const std::vector<SizeClass>& classes,
+                          const std::vector<std::unique_ptr<LikelihoodFieldEstimator>>& per_class,
                           const std::vector<std::size_t>& candidates, const Cluster& cluster,
-                          const ScanContext& scan, const PreparedPoints& points, const Rng& start) {
+                          const ScanContext& scan, const PreparedPoints& points, const Rng& start, int shared) {
   ClassSearch s;
+  const std::size_t mid = candidates[(candidates.size() - 1) / 2];
+  ScalingSeriesRun common = per_class[mid]->StartSearch(points);
+  Rng common_rng = start;
+  if (shared > 0) {
+    const PoseScorer score = per_class[mid]->ScorerOf(cluster, points);
+    for (int i = 0; i < shared && !common.relaxed_done(); ++i) common.Step(score, common_rng);
+  }
+  const std::size_t common_poses = common.poses_evaluated();
+  s.evaluated = common_poses;
   for (const std::size_t k : candidates) {
     const LikelihoodFieldEstimator& est = *per_class[k];
-    Rng r = start;
-    ScalingSeriesResult first = est.Search(cluster, points, r);
-    PoseEstimate e = est.Finish(cluster, scan, points, first, first.poses_evaluated, 0u);
+    Rng r = common_rng;
+    ScalingSeriesRun run = shared > 0 ? common : est.StartSearch(points);
+    if (shared > 0 && k != mid) {
+      const SizeClass &from = classes[mid], &to = classes[k];
+      run.MoveCentres([&](const Pose2& p) {
+        return KeepVisibleSides(p, cluster.sensor_origin, from.length, from.width, to.length, to.width);
+      });
+    }
+    const PoseScorer score = est.ScorerOf(cluster, points);
+    while (!run.relaxed_done()) run.Step(score, r);
+    ScalingSeriesResult first = run.Finish(score, r);
+    PoseEstimate e = est.Finish(cluster, scan, points, first, first.poses_evaluated - common_poses, 0u);
     s.evaluated += e.poses_evaluated;
     s.searches.push_back(std::move(first));
     s.after.push_back(r);
@@ -113,7 +146,8 @@ PoseEstimate SizedLikelihoodFieldEstimator::EstimateFromPoints(const Cluster& cl
   const Rng start = rng;
   const HeightEvidence height = HeightEvidenceOf(cluster, scan.range_image.get(), params_.size_classes, params_.max_abs_coordinate);
   const std::vector<std::size_t> candidates = CandidateClasses(classes_, height);
-  const ClassSearch search = SearchClasses(per_class_, candidates, cluster, scan, points, start);
+  const ClassSearch search = SearchClasses(classes_, per_class_, candidates, cluster, scan, points, start,
+                                           params_.size_classes.shared_iterations);
   rng = start;
   rng.discard(1);  // the caller's generator moves on, as with any other method
   const std::size_t k = ChooseClass(classes_, search, height, params_.size_classes.margin);

@@ -5,6 +5,8 @@
 //   velopose simulate scenarios/crowded-crossroads --frames 10 --out out/crowded-frames
 //   velopose-bench-estimator --frame=out/crowded-frames/scans/000009.pcd --benchmark_filter=CrowdedFrame
 // (its labels are read from ../labels/000009.json). Without --frame these benchmarks are skipped.
+// --params=FILE times the methods under an estimator parameter file (velopose estimate
+// --print-params) instead of the defaults.
 // track:lfm-sized sees the same scan again in every iteration (the same instant: its tracks are
 // updated, none moves), so after the first its cost is that of updating a frame's tracks.
 #include "bench_frame.h"
@@ -21,6 +23,7 @@
 #include <oneapi/tbb/task_arena.h>
 
 #include "velopose/eval/evaluator.h"
+#include "velopose/io/estimator_params_yaml.h"
 #include "velopose/io/point_cloud.h"
 #include "velopose/io/scan_io.h"
 
@@ -35,6 +38,16 @@ struct Frame {
 Frame& TheFrame() {
   static Frame f;
   return f;
+}
+
+estimator::EstimatorParams& TheParams() {
+  static estimator::EstimatorParams p;
+  return p;
+}
+
+std::string& TheParamsError() {  // why --params=FILE could not be read
+  static std::string e;
+  return e;
 }
 
 Frame LoadFrame(const std::string& pcd) {
@@ -52,6 +65,10 @@ Frame LoadFrame(const std::string& pcd) {
 
 void BM_CrowdedFrame(benchmark::State& state, const std::string& method) {
   const Frame& f = TheFrame();
+  if (!TheParamsError().empty()) {
+    state.SkipWithError(TheParamsError().c_str());
+    return;
+  }
   if (f.scan.points.empty()) {
     state.SkipWithError((f.error.empty() ? std::string("no --frame=SCAN.pcd given") : f.error).c_str());
     return;
@@ -63,6 +80,7 @@ void BM_CrowdedFrame(benchmark::State& state, const std::string& method) {
   if (!slot) {
     EvaluatorParams params;
     params.methods = {method};
+    params.estimator = TheParams();
     slot = std::make_unique<Evaluator>(params);
   }
   Evaluator& evaluator = *slot;
@@ -83,13 +101,23 @@ void BM_CrowdedFrame(benchmark::State& state, const std::string& method) {
 }  // namespace
 
 void RegisterFrameBenchmarks(int* argc, char** argv) {
-  for (int i = 1; i < *argc; ++i) {
-    if (std::strncmp(argv[i], "--frame=", 8) == 0) {
-      TheFrame() = LoadFrame(argv[i] + 8);
-      for (int j = i; j + 1 < *argc; ++j) argv[j] = argv[j + 1];
-      --*argc;
-      break;
+  for (int i = 1; i < *argc;) {
+    const bool frame = std::strncmp(argv[i], "--frame=", 8) == 0;
+    const bool params = std::strncmp(argv[i], "--params=", 9) == 0;
+    if (!frame && !params) {
+      ++i;
+      continue;
     }
+    if (frame) TheFrame() = LoadFrame(argv[i] + 8);
+    if (params) {
+      try {
+        TheParams() = io::LoadEstimatorParams(argv[i] + 9);
+      } catch (const std::exception& e) {
+        TheParamsError() = e.what();
+      }
+    }
+    for (int j = i; j + 1 < *argc; ++j) argv[j] = argv[j + 1];
+    --*argc;
   }
   for (const char* m : {"lshape", "lfm", "lfm-sized", "lfm-given-size", "track:lfm-sized"}) {
     benchmark::RegisterBenchmark((std::string("BM_CrowdedFrame/") + m).c_str(), BM_CrowdedFrame, std::string(m))

@@ -75,6 +75,10 @@ using Placement = estimator::LikelihoodFieldParams::BandPlacement;
 const std::pair<const char*, Placement> kPlacements[] = {
     {"outside", Placement::kOutside}, {"balanced", Placement::kBalanced}, {"straddle", Placement::kStraddle}};
 
+using FieldLookup = estimator::FieldLookup;
+const std::pair<const char*, FieldLookup> kLookups[] = {{"nearest", FieldLookup::kNearest},
+                                                         {"bilinear", FieldLookup::kBilinear}};
+
 using Criterion = estimator::LShapeParams::Criterion;
 const std::pair<const char*, Criterion> kCriteria[] = {
     {"variance", Criterion::kVariance}, {"area", Criterion::kArea}, {"closeness", Criterion::kCloseness}};
@@ -220,6 +224,7 @@ std::vector<Binding> Bindings(EstimatorParams& p) {
       Bind("", "use_precomputed_field", &p.use_precomputed_field),
       Bind("", "field_resolution", &p.field_resolution),
       Bind("", "relaxed_field_resolution", &p.relaxed_field_resolution),
+      BindEnum("", "relaxed_field_lookup", &p.relaxed_field_lookup, kLookups),
       Bind("", "min_points", &p.min_points),
       Bind("", "max_abs_coordinate", &p.max_abs_coordinate),
       Bind("", "max_points", &p.max_points),
@@ -251,6 +256,7 @@ std::vector<Binding> Bindings(EstimatorParams& p) {
       Bind("face_fit", "min_points", &p.face_fit.min_points),
       BindClasses("size_classes", &sz.classes),
       Bind("size_classes", "margin", &sz.margin),
+      Bind("size_classes", "shared_iterations", &sz.shared_iterations),
       Bind("size_classes", "height_tolerance", &sz.height_tolerance),
       Bind("size_classes", "max_elevation_deg", &sz.max_elevation_deg),
       Bind("size_classes", "elevation_margin_deg", &sz.elevation_margin_deg),

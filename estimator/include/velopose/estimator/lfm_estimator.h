@@ -38,6 +38,11 @@ class LikelihoodFieldEstimator final : public PoseEstimator {
   // EstimateWith's steps, in order (lfm-sized searches each class, then checks only the one it
   // keeps). Search: Algorithm 1 from the min-area rectangle (lines 1-12), no check.
   ScalingSeriesResult Search(const Cluster& cluster, const PreparedPoints& points, Rng& rng) const;
+  // Search's run before its first iteration (Algorithm 1, lines 1-2), to be stepped with
+  // ScorerOf; Search is StartSearch stepped to its end.
+  ScalingSeriesRun StartSearch(const PreparedPoints& points) const;
+  // Eq. 2 of `points` at a pose and annealing level, as the searches score them.
+  PoseScorer ScorerOf(const Cluster& cluster, const PreparedPoints& points) const;
   // The flip check (params.h, FlipCheckParams) on a search's answer `r`, drawing from `rng` as the
   // search left it: false when it cannot run (no virtual scan in `scan`); `turned` says whether
   // it replaced `r`. Adds the poses it scored to `evaluated`.
@@ -65,7 +70,6 @@ class LikelihoodFieldEstimator final : public PoseEstimator {
                                   Rng& rng) const override;
 
  private:
-  PoseScorer ScorerOf(const Cluster& cluster, const PreparedPoints& points) const;
   // The front check (params.h, FrontCheckParams) on `pose`: false when it cannot run.
   bool FrontShift(const Cluster& cluster, const RangeImage& image, Pose2* pose) const;
   // The see-through check (params.h, SeeThroughParams); returns the poses it scored.

@@ -97,7 +97,8 @@ double PaperAlpha(const LikelihoodFieldParams& params);
 // bilinearly: 2-4 ns per point instead of ~100 ns for the exact erf sums.
 class PrecomputedField {
  public:
-  PrecomputedField(const LikelihoodFieldModel& model, double resolution);
+  // `lookup`: how WeightedSum reads the grid (Lookup is always bilinear).
+  PrecomputedField(const LikelihoodFieldModel& model, double resolution, FieldLookup lookup = FieldLookup::kBilinear);
 
   // Bilinear lookup of PointScore at (x, y) in the mirrored vehicle frame; 0 off the grid.
   float Lookup(float x, float y, Visibility visibility) const {
@@ -118,13 +119,18 @@ class PrecomputedField {
     return a + fy * (b - a);
   }
   // sum_i w_i Lookup(A (p_i - t)) for points p_i = (xs[i], ys[i]), A = [a00 a01; a10 a11] the
-  // rotation and mirror into the vehicle frame and t = (tx, ty) the pose's position: the hot
-  // loop of the estimator, four points at a time with SSE2 where the target has it.
+  // rotation and mirror into the vehicle frame and t = (tx, ty) the pose's position, or with
+  // FieldLookup::kNearest the value of the node nearest A (p_i - t): the hot loop of the
+  // estimator, four points at a time with SSE2 where the target has it.
   double WeightedSum(const float* xs, const float* ys, const float* ws, std::size_t n, float a00, float a01,
                      float a10, float a11, float tx, float ty, Visibility visibility) const;
   double resolution() const { return 1.0 / inv_resolution_; }
 
  private:
+  double WeightedSumNearest(const float* xs, const float* ys, const float* ws, std::size_t n, float a00, float a01,
+                            float a10, float a11, float tx, float ty, Visibility visibility) const;
+
+  bool nearest_ = false;
   float x0_, y0_, inv_resolution_, max_gx_, max_gy_;
   int nx_, ny_;
   std::array<std::vector<float>, 4> grids_;

@@ -53,6 +53,9 @@ struct LikelihoodFieldParams {
 };
 
 // The Scaling Series search (Section III-C, Algorithm 1).
+// How a precomputed likelihood field (likelihood_field_model.h) is read between its nodes.
+enum class FieldLookup { kBilinear, kNearest };
+
 struct ScalingSeriesParams {
   int particles_per_neighbourhood = 20;  // M, particles drawn per neighbourhood (paper: 20)
   int iterations = 8;                    // N, annealing iterations (paper: 8)
@@ -64,7 +67,7 @@ struct ScalingSeriesParams {
   double prune_ratio = 0.01;
   // Cap on the neighbourhoods kept after pruning (line 7): the best `max_neighbourhoods` survive.
   // Bounds the cost of an iteration to max_neighbourhoods x M particles.
-  int max_neighbourhoods = 30;
+  int max_neighbourhoods = 10;
   // Draw attempts per particle in the rejection sampler before a neighbourhood is left short.
   int max_draw_attempts = 50;
   // A short compass search on the real model from the best particle (line 12), in evaluations.
@@ -342,6 +345,12 @@ struct SizeClassParams {
                                  {"truck", 10.0, 2.5, 2.5, 4.0},
                                  {"bus", 12.0, 2.55, 2.8, 3.5}};
   double margin = 0.03;  // mean point score (c units: c0 = 1 on a visible side, c3 = -2 outside)
+  // The first `shared_iterations` relaxed iterations of Algorithm 1 run once per vehicle, with
+  // the model of the middle candidate class by area; each class goes on from there, its
+  // neighbourhoods moved to keep the visible sides in place. The relaxed models' bands are
+  // wider than the classes' sizes differ (inflation 1 m, then 0.71, 0.5, 0.35 m), so they rank
+  // the particles alike. 0 = every class searched from its own start.
+  int shared_iterations = 6;
   double height_tolerance = 0.15;  // [m], range noise and roof racks
   // [deg], the top of the sensor's field of view (HDL-64E S2: +2 degrees) and how close to it a
   // point must be to count as cut off by it.
@@ -425,6 +434,10 @@ struct EstimatorParams {
   // [m], cell size of the relaxed levels' fields (Algorithm 1, line 5), which only rank the
   // particles of the annealing; in [field_resolution, sigma].
   double relaxed_field_resolution = 0.02;
+  // How the relaxed levels' fields are read: at the nearest node (one read per point; the
+  // relaxed fields are smooth on the scale of sigma, 5 nodes) or bilinearly between the four
+  // around the point (as the real model's field always is).
+  FieldLookup relaxed_field_lookup = FieldLookup::kNearest;
   int min_points = 3;              // fewer valid points give Status::kTooFewPoints
   // Points farther than this from the sensor origin in x or y [m] are dropped as invalid
   // (at most 1e5: keeps voxel indices within 32 bits).
