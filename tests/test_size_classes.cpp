@@ -139,6 +139,33 @@ TEST(SizeClasses, ASmallVanNeedsItsHeight) {
   EXPECT_EQ(SizedAnswer(c, car, any_height).length, 4.4);
 }
 
+// SizeClassParams::shared_iterations: the classes share the first relaxed iterations, searched with
+// the middle candidate's model, and each takes the neighbourhoods over with their centres moved
+// so that the visible sides stay put. Even with every relaxed iteration shared (only the real
+// model's sampling per class, without the refinement that could walk a box into place) a car
+// seen at its corner, 0.4 m longer than a small car, gets its class and its place: unmoved, the
+// real model's particles would be drawn where the other class's box fits the corner.
+TEST(SizeClasses, SharedIterationsHandEachClassItsVisibleSides) {
+  for (const double yaw : {1.2, 2.78}) {  // the line of sight at 45 degrees to the car's axis
+    const Box car{{11.0, 5.0, yaw}, 4.8, 1.8, 1.5};
+    const test::BoxScan cast = test::CastBoxes({car}, 0, false);
+    for (const int shared : {0, 4, 8}) {
+      EstimatorParams p;
+      p.size_classes.shared_iterations = shared;
+      p.search.refine_evaluations = 0;
+      p.see_through.enabled = false;
+      const Answer a = SizedAnswer(cast, car, p);
+      EXPECT_EQ(a.length, 4.8) << "yaw " << yaw << ", shared " << shared;
+      EXPECT_LT(a.position_error, 0.1) << "yaw " << yaw << ", shared " << shared;
+    }
+  }
+  EstimatorParams p;
+  p.size_classes.shared_iterations = -1;
+  std::string error;
+  EXPECT_FALSE(p.Validate(&error));
+  EXPECT_NE(error.find("SizeClassParams::shared_iterations"), std::string::npos) << error;
+}
+
 TEST(SizeClasses, RangeToleranceIsValidated) {
   EstimatorParams p;
   p.size_classes.range_tolerance = -1.0;

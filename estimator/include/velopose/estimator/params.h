@@ -57,7 +57,9 @@ struct LikelihoodFieldParams {
 enum class FieldLookup { kBilinear, kNearest };
 
 struct ScalingSeriesParams {
-  int particles_per_neighbourhood = 20;  // M, particles drawn per neighbourhood (paper: 20)
+  // M, particles drawn per neighbourhood (paper: 20). With the cap below, 28 x 8 keeps the
+  // accuracy of the paper's 20 with 30 neighbourhoods at under half the poses (results.md).
+  int particles_per_neighbourhood = 28;
   int iterations = 8;                    // N, annealing iterations (paper: 8)
   double initial_inflation = 1.0;        // w [m] at the first iteration (Algorithm 1, line 2)
   double initial_yaw_radius = 1.5707963267948966;  // theta [rad] of V0 (line 2: pi/2)
@@ -67,7 +69,7 @@ struct ScalingSeriesParams {
   double prune_ratio = 0.01;
   // Cap on the neighbourhoods kept after pruning (line 7): the best `max_neighbourhoods` survive.
   // Bounds the cost of an iteration to max_neighbourhoods x M particles.
-  int max_neighbourhoods = 10;
+  int max_neighbourhoods = 8;
   // Draw attempts per particle in the rejection sampler before a neighbourhood is left short.
   int max_draw_attempts = 50;
   // A short compass search on the real model from the best particle (line 12), in evaluations.
@@ -347,9 +349,10 @@ struct SizeClassParams {
   double margin = 0.03;  // mean point score (c units: c0 = 1 on a visible side, c3 = -2 outside)
   // The first `shared_iterations` relaxed iterations of Algorithm 1 run once per vehicle, with
   // the model of the middle candidate class by area; each class goes on from there, its
-  // neighbourhoods moved to keep the visible sides in place. The relaxed models' bands are
-  // wider than the classes' sizes differ (inflation 1 m, then 0.71, 0.5, 0.35 m), so they rank
-  // the particles alike. 0 = every class searched from its own start.
+  // neighbourhoods moved to keep the visible sides in place (a class longer or wider than the
+  // middle one grows away from the sensor). The relaxed models' bands are inflated by 1 m, then
+  // 0.71, 0.5, 0.35, 0.25 and 0.18 m, about as much as the candidates' sizes differ, so they
+  // rank the particles alike. 0 = every class searched from its own start.
   int shared_iterations = 6;
   double height_tolerance = 0.15;  // [m], range noise and roof racks
   // [deg], the top of the sensor's field of view (HDL-64E S2: +2 degrees) and how close to it a
