@@ -108,6 +108,32 @@ TEST(LfmEstimator, SameSeedSameBits) {
 // A car seen exactly end-on shows one 1.8 m face: in the xy plane, the true pose and its
 // 90-degree flip explain those points equally well, and only evidence from outside the
 // cluster (free space, a heading prior, tracking) tells them apart. docs/estimator.md.
+// The flip check's second search starts from the box turned by 90 degrees and moved behind the
+// faces the sensor (at the origin) sees: end-on, broadside and at a corner, the turned 4.8 x
+// 1.8 m box's near sides lie where the first box's visible faces are.
+TEST(FlipCheck, TheTurnedSearchStartsBehindTheFacesSeen) {
+  const Eigen::Vector2d sensor(0, 0);
+  struct Case {
+    Pose2 box, turned;
+  };
+  const Case cases[] = {{{10, 0, 0}, {8.5, 0, M_PI_2}},      // end-on: the face at x = 7.6
+                        {{0, 10, 0}, {0, 11.5, M_PI_2}},     // broadside: the side at y = 9.1
+                        {{10, 5, 0}, {8.5, 6.5, M_PI_2}},    // the corner (7.6, 4.1)
+                        {{-10, -5, 0}, {-8.5, -6.5, M_PI_2}}};
+  for (const Case& c : cases) {
+    const Pose2 t = TurnedKeepingTheSidesSeen(c.box, sensor, 4.8, 1.8);
+    EXPECT_NEAR(t.x, c.turned.x, 1e-9) << c.box.x << ", " << c.box.y;
+    EXPECT_NEAR(t.y, c.turned.y, 1e-9) << c.box.x << ", " << c.box.y;
+    EXPECT_NEAR(OrientationError(t.yaw, c.turned.yaw), 0.0, 1e-9) << c.box.x << ", " << c.box.y;
+  }
+  // Lengthwise along y, the box at (10, 5) spans x 9.1-10.9, y 2.6-7.4: turned, it lies along x
+  // from the same near corner (9.1, 2.6).
+  const Pose2 a = TurnedKeepingTheSidesSeen({10, 5, M_PI_2}, sensor, 4.8, 1.8);
+  EXPECT_NEAR(a.x, 11.5, 1e-9);
+  EXPECT_NEAR(a.y, 3.5, 1e-9);
+  EXPECT_NEAR(OrientationError(a.yaw, 0.0), 0.0, 1e-9);
+}
+
 TEST(LfmEstimator, EndOnViewIsAmbiguousWithoutARoof) {
   const LikelihoodFieldEstimator est(EstimatorParams{});
   BoxTarget t;

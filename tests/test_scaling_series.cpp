@@ -1,5 +1,6 @@
 // The Scaling Series of Algorithm 1: the even-density rejection sampler, the annealing
 // schedule, and the search on scores whose optimum is known.
+#include <algorithm>
 #include <cmath>
 
 #include <gtest/gtest.h>
@@ -80,15 +81,21 @@ TEST(ScalingSeries, FindsTheOptimumOfASharpScore) {
 }
 
 TEST(ScalingSeries, NeighbourhoodCapBoundsTheCost) {
-  // A flat score keeps every particle: the cap of 30 neighbourhoods x M = 20 bounds each
-  // iteration at 600 particles, whatever the score does.
+  // A flat score keeps every particle: the cap of max_neighbourhoods x M bounds each iteration
+  // (plus the centres the last sampling scores), whatever the score does, and a flat score
+  // reaches it.
   const PoseScorer flat = [](const Pose2&, int) { return 0.0; };
-  ScalingSeriesParams p;
-  p.refine_evaluations = 0;
-  Rng rng(3);
-  const ScalingSeriesResult r = ScalingSeries(p).Estimate({0, 0, 0}, 2.4, flat, rng);
-  for (std::size_t n : r.particles_per_iteration) EXPECT_LE(n, 30u * 20u + 30u);
-  EXPECT_LE(r.poses_evaluated, 9u * (600u + 30u));
+  for (const int cap : {30, 8}) {
+    ScalingSeriesParams p;
+    p.refine_evaluations = 0;
+    p.max_neighbourhoods = cap;
+    const auto bound = static_cast<std::size_t>(cap * p.particles_per_neighbourhood + cap);
+    Rng rng(3);
+    const ScalingSeriesResult r = ScalingSeries(p).Estimate({0, 0, 0}, 2.4, flat, rng);
+    for (std::size_t n : r.particles_per_iteration) EXPECT_LE(n, bound) << cap;
+    EXPECT_GT(*std::max_element(r.particles_per_iteration.begin(), r.particles_per_iteration.end()), bound / 2) << cap;
+    EXPECT_LE(r.poses_evaluated, r.particles_per_iteration.size() * bound) << cap;
+  }
 }
 
 TEST(ScalingSeries, SameSeedSameResult) {

@@ -1,5 +1,6 @@
 # 5 + each grid cell weighing sqrt(points in it), normalised to mean 1.
 model: {band_placement: outside, hidden_edge_gap: 0.25}
-search: {refine_evaluations: 0}
+search: {refine_evaluations: 0, particles_per_neighbourhood: 20, max_neighbourhoods: 30}
+relaxed_field_lookup: bilinear  # the search as the paper runs it: 20 particles per neighbourhood
 voxel_size: 0.1
 voxel_weight_exponent: 0.5

@@ -40,6 +40,19 @@ double HighestValidZ(const Cluster& cluster, double max_abs_coordinate) {
 
 }  // namespace
 
+Pose2 TurnedKeepingTheSidesSeen(const Pose2& pose, const Eigen::Vector2d& sensor_origin, double length,
+                                double width) {
+  // In the box's frame, mirrored so the sensor lies at x >= 0, y >= 0: the turned box (its length
+  // along y) is placed on the far side of the faces seen, its corner on the visible corner.
+  const Eigen::Vector2d o = SensorInVehicleFrame(pose, sensor_origin);
+  const Visibility vis = VisibleSides(o, length, width);
+  const double half = 0.5 * (length - width);
+  const double dx = (vis & kWidthSide) != 0 ? (o.x() >= 0 ? half : -half) : 0.0;
+  const double dy = (vis & kLengthSide) != 0 ? (o.y() >= 0 ? -half : half) : 0.0;
+  const double c = std::cos(pose.yaw), s = std::sin(pose.yaw);
+  return {pose.x + c * dx - s * dy, pose.y + s * dx + c * dy, WrapHalfPi(pose.yaw + M_PI_2)};
+}
+
 ScalingSeriesParams FlipSearchParams(const EstimatorParams& p) {
   ScalingSeriesParams s = p.search;
   s.initial_yaw_radius = std::min(p.flip_check.yaw_radius, s.initial_yaw_radius);
@@ -66,11 +79,13 @@ double LikelihoodFieldEstimator::LogLikelihood(const PointsXY& points, const Eig
                                                const Pose2& pose, int level, bool exact) const {
   const LikelihoodFieldParams& p = params_.model;
   // Eq. 3: q^V = R(theta)^T (q - (x, y)); then mirror so the sensor lies at x >= 0, y >= 0.
-  const Eigen::Vector2d o = SensorInVehicleFrame(pose, sensor_origin);
+  // (SensorInVehicleFrame's arithmetic, with the one cos and sin the points need too.)
+  const double c = std::cos(pose.yaw), s = std::sin(pose.yaw);
+  const double ox = sensor_origin.x() - pose.x, oy = sensor_origin.y() - pose.y;
+  const Eigen::Vector2d o(c * ox + s * oy, -s * ox + c * oy);
   const Visibility vis = VisibleSides(o, p.length, p.width);
   const double mx = o.x() >= 0 ? 1.0 : -1.0;
   const double my = o.y() >= 0 ? 1.0 : -1.0;
-  const double c = std::cos(pose.yaw), s = std::sin(pose.yaw);
   const std::size_t n = points.size();
   double sum = 0.0;
   if (exact) {
@@ -144,7 +159,8 @@ bool LikelihoodFieldEstimator::FlipCheck(const Cluster& cluster, const ScanConte
   // Beyond the paper (params.h, FlipCheckParams): the same search around the pose turned by
   // 90 degrees; on a tie, the virtual scan's free space decides.
   const ScalingSeriesResult& r = *result;
-  const Pose2 turned_pose{r.best.x, r.best.y, WrapHalfPi(r.best.yaw + M_PI_2)};
+  const Pose2 turned_pose = TurnedKeepingTheSidesSeen(r.best, cluster.sensor_origin, params_.model.length,
+                                                      params_.model.width);
   const ScalingSeriesResult f = flip_search_.Estimate(turned_pose, 0.5 * params_.model.length, ScorerOf(cluster, prep), rng);
   *evaluated += f.poses_evaluated;
   const double per_point = alpha_ * static_cast<double>(prep.points.size());

@@ -306,7 +306,7 @@ void Tracker::Birth(const Cluster& cluster, const TrackerFrame& frame, int index
     };
     const int real = model.num_levels() - 1;
     const double kept = score(e.pose, real);
-    const Pose2 turned{e.pose.x, e.pose.y, WrapHalfPi(e.pose.yaw + M_PI_2)};
+    const Pose2 turned = TurnedKeepingTheSidesSeen(e.pose, cluster.sensor_origin, s.track.length, s.track.width);
     const ScalingSeriesResult f = turn_search_.Estimate(turned, 0.5 * s.track.length, score, rng);
     const double tie = estimator_params_.flip_check.margin * model.alpha() * static_cast<double>(prep.points.size());
     if (OrientationError(f.best.yaw, e.pose.yaw) > M_PI_4 && f.score >= kept - tie) {

@@ -19,6 +19,10 @@ PointRule LikelihoodFieldPointRule(const EstimatorParams& params);
 // The flip check's second search (params.h, FlipCheckParams): the search's, within
 // flip_check.yaw_radius of the pose turned by 90 degrees.
 ScalingSeriesParams FlipSearchParams(const EstimatorParams& params);
+// Where the flip check's second search starts: `pose` (a length x width box) turned by 90
+// degrees and moved so that the faces the sensor sees lie on the turned box's sides (a box
+// across a face seen end-on becomes a box behind it).
+Pose2 TurnedKeepingTheSidesSeen(const Pose2& pose, const Eigen::Vector2d& sensor_origin, double length, double width);
 
 class LikelihoodFieldEstimator final : public PoseEstimator {
  public:

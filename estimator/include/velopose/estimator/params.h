@@ -57,9 +57,10 @@ struct LikelihoodFieldParams {
 enum class FieldLookup { kBilinear, kNearest };
 
 struct ScalingSeriesParams {
-  // M, particles drawn per neighbourhood (paper: 20). With the cap below, 28 x 8 keeps the
-  // accuracy of the paper's 20 with 30 neighbourhoods at under half the poses (results.md).
-  int particles_per_neighbourhood = 28;
+  // M, particles drawn per neighbourhood (paper: 20). With the cap below, 32 x 8 keeps the
+  // accuracy of the paper's 20 with 30 neighbourhoods at under half the poses (results.md, "A
+  // crowded frame on one core").
+  int particles_per_neighbourhood = 32;
   int iterations = 8;                    // N, annealing iterations (paper: 8)
   double initial_inflation = 1.0;        // w [m] at the first iteration (Algorithm 1, line 2)
   double initial_yaw_radius = 1.5707963267948966;  // theta [rad] of V0 (line 2: pi/2)

@@ -13,7 +13,7 @@ model:
   band_placement: outside
   alpha: 0
 search:
-  particles_per_neighbourhood: 28
+  particles_per_neighbourhood: 32
   iterations: 8
   initial_inflation: 1
   initial_yaw_radius: 1.5707963267948966

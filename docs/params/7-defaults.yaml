@@ -1,1 +1,0 @@
-# 6 + a compass search of up to 120 evaluations from the best particle: velopose's defaults.
