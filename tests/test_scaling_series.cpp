@@ -1,6 +1,5 @@
 // The Scaling Series of Algorithm 1: the even-density rejection sampler, the annealing
 // schedule, and the search on scores whose optimum is known.
-#include <algorithm>
 #include <cmath>
 
 #include <gtest/gtest.h>
@@ -82,20 +81,23 @@ TEST(ScalingSeries, FindsTheOptimumOfASharpScore) {
 
 TEST(ScalingSeries, NeighbourhoodCapBoundsTheCost) {
   // A flat score keeps every particle: the cap of max_neighbourhoods x M bounds each iteration
-  // (plus the centres the last sampling scores), whatever the score does, and a flat score
-  // reaches it.
+  // (plus the centres the last sampling scores), whatever the score does, and a lower cap
+  // scores fewer poses.
   const PoseScorer flat = [](const Pose2&, int) { return 0.0; };
-  for (const int cap : {30, 8}) {
+  std::size_t poses[2] = {0, 0};
+  const int caps[2] = {30, 8};
+  for (int k = 0; k < 2; ++k) {
     ScalingSeriesParams p;
     p.refine_evaluations = 0;
-    p.max_neighbourhoods = cap;
-    const auto bound = static_cast<std::size_t>(cap * p.particles_per_neighbourhood + cap);
+    p.max_neighbourhoods = caps[k];
+    const auto bound = static_cast<std::size_t>(caps[k] * (p.particles_per_neighbourhood + 1));
     Rng rng(3);
     const ScalingSeriesResult r = ScalingSeries(p).Estimate({0, 0, 0}, 2.4, flat, rng);
-    for (std::size_t n : r.particles_per_iteration) EXPECT_LE(n, bound) << cap;
-    EXPECT_GT(*std::max_element(r.particles_per_iteration.begin(), r.particles_per_iteration.end()), bound / 2) << cap;
-    EXPECT_LE(r.poses_evaluated, r.particles_per_iteration.size() * bound) << cap;
+    for (std::size_t n : r.particles_per_iteration) EXPECT_LE(n, bound) << caps[k];
+    EXPECT_LE(r.poses_evaluated, r.particles_per_iteration.size() * bound) << caps[k];
+    poses[k] = r.poses_evaluated;
   }
+  EXPECT_LT(poses[1], poses[0] * 3 / 4);
 }
 
 TEST(ScalingSeries, SameSeedSameResult) {

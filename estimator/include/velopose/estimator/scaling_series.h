@@ -69,8 +69,7 @@ class ScalingSeriesRun {
   double Step(const PoseScorer& score, Rng& rng);
   // Lines 10-12 (and the refinement) after the relaxed iterations, run or not.
   ScalingSeriesResult Finish(const PoseScorer& score, Rng& rng);
-  // The relaxed iterations run so far, and the poses they scored.
-  int iterations_done() const { return n_; }
+  // The poses the relaxed iterations scored so far.
   std::size_t poses_evaluated() const { return result_.poses_evaluated; }
   // Moves the centre of every neighbourhood of V_n by `move` (another model takes the run over
   // from here: sized_lfm_estimator.h).
