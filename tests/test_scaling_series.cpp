@@ -80,15 +80,24 @@ TEST(ScalingSeries, FindsTheOptimumOfASharpScore) {
 }
 
 TEST(ScalingSeries, NeighbourhoodCapBoundsTheCost) {
-  // A flat score keeps every particle: the cap of 30 neighbourhoods x M = 20 bounds each
-  // iteration at 600 particles, whatever the score does.
+  // A flat score keeps every particle: the cap of max_neighbourhoods x M bounds each iteration
+  // (plus the centres the last sampling scores), whatever the score does, and a lower cap
+  // scores fewer poses.
   const PoseScorer flat = [](const Pose2&, int) { return 0.0; };
-  ScalingSeriesParams p;
-  p.refine_evaluations = 0;
-  Rng rng(3);
-  const ScalingSeriesResult r = ScalingSeries(p).Estimate({0, 0, 0}, 2.4, flat, rng);
-  for (std::size_t n : r.particles_per_iteration) EXPECT_LE(n, 30u * 20u + 30u);
-  EXPECT_LE(r.poses_evaluated, 9u * (600u + 30u));
+  std::size_t poses[2] = {0, 0};
+  const int caps[2] = {30, 8};
+  for (int k = 0; k < 2; ++k) {
+    ScalingSeriesParams p;
+    p.refine_evaluations = 0;
+    p.max_neighbourhoods = caps[k];
+    const auto bound = static_cast<std::size_t>(caps[k] * (p.particles_per_neighbourhood + 1));
+    Rng rng(3);
+    const ScalingSeriesResult r = ScalingSeries(p).Estimate({0, 0, 0}, 2.4, flat, rng);
+    for (std::size_t n : r.particles_per_iteration) EXPECT_LE(n, bound) << caps[k];
+    EXPECT_LE(r.poses_evaluated, r.particles_per_iteration.size() * bound) << caps[k];
+    poses[k] = r.poses_evaluated;
+  }
+  EXPECT_LT(poses[1], poses[0] * 3 / 4);
 }
 
 TEST(ScalingSeries, SameSeedSameResult) {
