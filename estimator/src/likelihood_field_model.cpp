@@ -244,6 +244,32 @@ PrecomputedField::PrecomputedField(const LikelihoodFieldModel& model, double res
   }
 }
 
+#if defined(__SSE2__)
+namespace {
+
+// Four points into a field's grid coordinates, clamped into the grid: A (p - t), then
+// (q - origin) / resolution, the float operations of Lookup lane by lane.
+struct GridCoordinates4 {
+  __m128 m00, m01, m10, m11, tx, ty, x0, y0, inv, max_x, max_y;
+  GridCoordinates4(float a00, float a01, float a10, float a11, float tx_, float ty_, float x0_, float y0_, float inv_,
+                   float max_x_, float max_y_)
+      : m00(_mm_set1_ps(a00)), m01(_mm_set1_ps(a01)), m10(_mm_set1_ps(a10)), m11(_mm_set1_ps(a11)),
+        tx(_mm_set1_ps(tx_)), ty(_mm_set1_ps(ty_)), x0(_mm_set1_ps(x0_)), y0(_mm_set1_ps(y0_)), inv(_mm_set1_ps(inv_)),
+        max_x(_mm_set1_ps(max_x_)), max_y(_mm_set1_ps(max_y_)) {}
+  void operator()(const float* xs, const float* ys, __m128* gx, __m128* gy) const {
+    const __m128 dx = _mm_sub_ps(_mm_loadu_ps(xs), tx);
+    const __m128 dy = _mm_sub_ps(_mm_loadu_ps(ys), ty);
+    const __m128 qx = _mm_add_ps(_mm_mul_ps(m00, dx), _mm_mul_ps(m01, dy));
+    const __m128 qy = _mm_add_ps(_mm_mul_ps(m10, dx), _mm_mul_ps(m11, dy));
+    const __m128 zero = _mm_setzero_ps();
+    *gx = _mm_min_ps(_mm_max_ps(_mm_mul_ps(_mm_sub_ps(qx, x0), inv), zero), max_x);
+    *gy = _mm_min_ps(_mm_max_ps(_mm_mul_ps(_mm_sub_ps(qy, y0), inv), zero), max_y);
+  }
+};
+
+}  // namespace
+#endif
+
 double PrecomputedField::WeightedSumNearest(const float* xs, const float* ys, const float* ws, std::size_t n, float a00,
                                             float a01, float a10, float a11, float tx, float ty, Visibility vis) const {
   // Nodes at x0 + i * resolution: the nearest is the truncation of the grid coordinate taken from
@@ -254,20 +280,13 @@ double PrecomputedField::WeightedSumNearest(const float* xs, const float* ys, co
   float partial[4] = {0.f, 0.f, 0.f, 0.f};
 #if defined(__SSE2__)
   // The same float operations as the scalar loop below, lane by lane.
-  const __m128 m00 = _mm_set1_ps(a00), m01 = _mm_set1_ps(a01), m10 = _mm_set1_ps(a10), m11 = _mm_set1_ps(a11);
-  const __m128 vtx = _mm_set1_ps(tx), vty = _mm_set1_ps(ty);
-  const __m128 vx0 = _mm_set1_ps(x0), vy0 = _mm_set1_ps(y0), vinv = _mm_set1_ps(inv_resolution_);
-  const __m128 vmaxx = _mm_set1_ps(max_gx_), vmaxy = _mm_set1_ps(max_gy_), zero = _mm_setzero_ps();
+  const GridCoordinates4 to_grid(a00, a01, a10, a11, tx, ty, x0, y0, inv_resolution_, max_gx_, max_gy_);
   const __m128i vnx = _mm_set1_epi32(nx_);
   __m128 acc = _mm_setzero_ps();
   alignas(16) std::int32_t idx[4];
   for (; i + 4 <= n; i += 4) {
-    const __m128 dx = _mm_sub_ps(_mm_loadu_ps(xs + i), vtx);
-    const __m128 dy = _mm_sub_ps(_mm_loadu_ps(ys + i), vty);
-    const __m128 qx = _mm_add_ps(_mm_mul_ps(m00, dx), _mm_mul_ps(m01, dy));
-    const __m128 qy = _mm_add_ps(_mm_mul_ps(m10, dx), _mm_mul_ps(m11, dy));
-    const __m128 gx = _mm_min_ps(_mm_max_ps(_mm_mul_ps(_mm_sub_ps(qx, vx0), vinv), zero), vmaxx);
-    const __m128 gy = _mm_min_ps(_mm_max_ps(_mm_mul_ps(_mm_sub_ps(qy, vy0), vinv), zero), vmaxy);
+    __m128 gx, gy;
+    to_grid(xs + i, ys + i, &gx, &gy);
     const __m128i jx = _mm_cvttps_epi32(gx), jy = _mm_cvttps_epi32(gy);
     // iy * nx + ix in 32 bits (a grid holds far fewer than 2^31 nodes); SSE2 multiplies the
     // even lanes, so the odd ones are shifted down and multiplied apart.
@@ -301,20 +320,13 @@ double PrecomputedField::WeightedSum(const float* xs, const float* ys, const flo
   // The same float operations as Lookup, lane by lane; the four lanes are summed in a fixed
   // order, so the result is deterministic.
   const float* grid = grids_[vis].data();
-  const __m128 m00 = _mm_set1_ps(a00), m01 = _mm_set1_ps(a01), m10 = _mm_set1_ps(a10), m11 = _mm_set1_ps(a11);
-  const __m128 vtx = _mm_set1_ps(tx), vty = _mm_set1_ps(ty);
-  const __m128 vx0 = _mm_set1_ps(x0_), vy0 = _mm_set1_ps(y0_), vinv = _mm_set1_ps(inv_resolution_);
-  const __m128 vmaxx = _mm_set1_ps(max_gx_), vmaxy = _mm_set1_ps(max_gy_), zero = _mm_setzero_ps();
+  const GridCoordinates4 to_grid(a00, a01, a10, a11, tx, ty, x0_, y0_, inv_resolution_, max_gx_, max_gy_);
   __m128 acc = _mm_setzero_ps();
   alignas(16) float fx_lane[4];
   alignas(16) std::int32_t ix[4], iy[4];
   for (; i + 4 <= n; i += 4) {
-    const __m128 dx = _mm_sub_ps(_mm_loadu_ps(xs + i), vtx);
-    const __m128 dy = _mm_sub_ps(_mm_loadu_ps(ys + i), vty);
-    const __m128 qx = _mm_add_ps(_mm_mul_ps(m00, dx), _mm_mul_ps(m01, dy));
-    const __m128 qy = _mm_add_ps(_mm_mul_ps(m10, dx), _mm_mul_ps(m11, dy));
-    const __m128 gx = _mm_min_ps(_mm_max_ps(_mm_mul_ps(_mm_sub_ps(qx, vx0), vinv), zero), vmaxx);
-    const __m128 gy = _mm_min_ps(_mm_max_ps(_mm_mul_ps(_mm_sub_ps(qy, vy0), vinv), zero), vmaxy);
+    __m128 gx, gy;
+    to_grid(xs + i, ys + i, &gx, &gy);
     const __m128i jx = _mm_cvttps_epi32(gx), jy = _mm_cvttps_epi32(gy);
     const __m128 fx = _mm_sub_ps(gx, _mm_cvtepi32_ps(jx));
     const __m128 fy = _mm_sub_ps(gy, _mm_cvtepi32_ps(jy));
