@@ -69,8 +69,10 @@ TEST(Cli, GivenSizeNeedsSizeAndUsesIt) {
   // The paper's own 4.8 x 1.8 m: the same answer as lfm, bit for bit.
   EXPECT_EQ(la["x"], lb["x"]);
   EXPECT_EQ(la["yaw"], lb["yaw"]);
-  // A size that does not fit the points (a 12 m bus) moves the centre along the length.
-  const Result c = Velopose("estimate " + file + " --method lfm-given-size --size 12 2.55");
+  // A size that does not fit the points (an 8 x 2.2 m box) moves the centre along the length, the
+  // box's corner on the car's (1.6 m). (A 12 m box on this 4.8 m car is two-moded, its corner on
+  // the car's or its side centred on the car's side, and the search lands on either with the seed.)
+  const Result c = Velopose("estimate " + file + " --method lfm-given-size --size 8 2.2");
   ASSERT_EQ(c.exit_code, 0) << c.err;
   const nlohmann::json lc = Lines(c.out).at(0);
   EXPECT_GT(std::hypot(lc["x"].get<double>() - la["x"].get<double>(), lc["y"].get<double>() - la["y"].get<double>()), 1.0);

@@ -97,6 +97,10 @@ bool PetrovskayaParams::Validate(std::string* error) const {
   if (!CheckField(Finite(ray_match_tolerance) && ray_match_tolerance >= 0 && ray_match_tolerance <= 1,
              p + "ray_match_tolerance", "in [0, 1]", ray_match_tolerance, error)) return false;
   if (!CheckField(min_rays >= 1, p + "min_rays", ">= 1", min_rays, error)) return false;
+  if (!CheckField(particles_per_neighbourhood >= 1 && particles_per_neighbourhood <= 100000,
+                  p + "particles_per_neighbourhood", "in [1, 100000]", particles_per_neighbourhood, error)) return false;
+  if (!CheckField(max_neighbourhoods >= 1 && max_neighbourhoods <= 10000, p + "max_neighbourhoods", "in [1, 10000]",
+                  max_neighbourhoods, error)) return false;
   return true;
 }
 

@@ -9,7 +9,19 @@
 
 namespace velopose::estimator {
 
-PetrovskayaEstimator::PetrovskayaEstimator(const EstimatorParams& params) : params_(params), search_(params.search) {
+namespace {
+
+ScalingSeriesParams RaySearchParams(const EstimatorParams& p) {
+  ScalingSeriesParams s = p.search;
+  s.particles_per_neighbourhood = p.petrovskaya.particles_per_neighbourhood;
+  s.max_neighbourhoods = p.petrovskaya.max_neighbourhoods;
+  return s;
+}
+
+}  // namespace
+
+PetrovskayaEstimator::PetrovskayaEstimator(const EstimatorParams& params)
+    : params_(params), search_(RaySearchParams(params)) {
   std::string error;
   if (!params_.Validate(&error)) throw std::invalid_argument(error);
   inflations_ = search_.Inflations();

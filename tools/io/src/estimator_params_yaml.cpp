@@ -230,6 +230,8 @@ std::vector<Binding> Bindings(EstimatorParams& p) {
       Bind("", "max_points", &p.max_points),
       Bind("petrovskaya", "length", &pt.length),
       Bind("petrovskaya", "width", &pt.width),
+      Bind("petrovskaya", "particles_per_neighbourhood", &pt.particles_per_neighbourhood),
+      Bind("petrovskaya", "max_neighbourhoods", &pt.max_neighbourhoods),
       Bind("petrovskaya", "surface_band", &pt.surface_band),
       Bind("petrovskaya", "free_band", &pt.free_band),
       Bind("petrovskaya", "cost_surface", &pt.cost_surface),

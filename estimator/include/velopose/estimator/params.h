@@ -113,6 +113,13 @@ struct PetrovskayaParams {
   // Status::kNotVisible.
   double ray_match_tolerance = 0.05;
   int min_rays = 1;
+  // Its Scaling Series: EstimatorParams::search with these two in place of the likelihood
+  // field's. The ray model's likelihood is a staircase of costs, flat across most small moves, and
+  // the field's 32 particles in up to 8 neighbourhoods lose its mode (a car broadside at 10 m
+  // placed 2 m off for one seed in twelve, `Estimators.PetrovskayaCannotSeeAVanHiddenInTheTopViewTheLfmCan`);
+  // the paper's M = 20 in up to 30 neighbourhoods keep the rival as strong as before.
+  int particles_per_neighbourhood = 20;
+  int max_neighbourhoods = 30;
 
   bool Validate(std::string* error) const;
 };
