@@ -36,6 +36,8 @@ max_points: 200000
 petrovskaya:
   length: 4.7999999999999998
   width: 1.8
+  particles_per_neighbourhood: 20
+  max_neighbourhoods: 30
   surface_band: 0.10000000000000001
   free_band: 1
   cost_surface: 0
