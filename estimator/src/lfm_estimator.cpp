@@ -40,17 +40,25 @@ double HighestValidZ(const Cluster& cluster, double max_abs_coordinate) {
 
 }  // namespace
 
-Pose2 TurnedKeepingTheSidesSeen(const Pose2& pose, const Eigen::Vector2d& sensor_origin, double length,
-                                double width) {
-  // In the box's frame, mirrored so the sensor lies at x >= 0, y >= 0: the turned box (its length
-  // along y) is placed on the far side of the faces seen, its corner on the visible corner.
+Pose2 MovedFromTheSidesSeen(const Pose2& pose, const Eigen::Vector2d& sensor_origin, double length, double width,
+                            double along, double across) {
+  // In the box's frame, mirrored so the sensor lies at x >= 0, y >= 0 (Section III-A's rule).
   const Eigen::Vector2d o = SensorInVehicleFrame(pose, sensor_origin);
   const Visibility vis = VisibleSides(o, length, width);
-  const double half = 0.5 * (length - width);
-  const double dx = (vis & kWidthSide) != 0 ? (o.x() >= 0 ? half : -half) : 0.0;
-  const double dy = (vis & kLengthSide) != 0 ? (o.y() >= 0 ? -half : half) : 0.0;
+  const double dx = (vis & kWidthSide) != 0 ? (o.x() >= 0 ? -along : along) : 0.0;
+  const double dy = (vis & kLengthSide) != 0 ? (o.y() >= 0 ? -across : across) : 0.0;
   const double c = std::cos(pose.yaw), s = std::sin(pose.yaw);
-  return {pose.x + c * dx - s * dy, pose.y + s * dx + c * dy, WrapHalfPi(pose.yaw + M_PI_2)};
+  return {pose.x + c * dx - s * dy, pose.y + s * dx + c * dy, pose.yaw};
+}
+
+Pose2 TurnedKeepingTheSidesSeen(const Pose2& pose, const Eigen::Vector2d& sensor_origin, double length,
+                                double width) {
+  // The turned box (its length along y) on the far side of the faces seen, its corner on the
+  // visible corner: (L - W) / 2 towards the sensor along the length, as much away across it.
+  const double half = 0.5 * (length - width);
+  Pose2 p = MovedFromTheSidesSeen(pose, sensor_origin, length, width, -half, half);
+  p.yaw = WrapHalfPi(pose.yaw + M_PI_2);
+  return p;
 }
 
 ScalingSeriesParams FlipSearchParams(const EstimatorParams& p) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 
 #include "size_evidence.h"
@@ -45,18 +46,6 @@ struct ClassSearch {
   std::size_t evaluated = 0;                                // poses scored by all the searches
 };
 
-// The pose of a box of size (length, width) whose visible sides (Section III-A's rule, seen from
-// `origin`) lie where those of `pose`'s box of size (length0, width0) lie.
-Pose2 KeepVisibleSides(const Pose2& pose, const Eigen::Vector2d& origin, double length0, double width0, double length,
-                       double width) {
-  const Eigen::Vector2d o = SensorInVehicleFrame(pose, origin);
-  const Visibility vis = VisibleSides(o, length0, width0);
-  const double dx = (vis & kWidthSide) != 0 ? (o.x() >= 0 ? 0.5 : -0.5) * (length0 - length) : 0.0;
-  const double dy = (vis & kLengthSide) != 0 ? (o.y() >= 0 ? 0.5 : -0.5) * (width0 - width) : 0.0;
-  const double c = std::cos(pose.yaw), s = std::sin(pose.yaw);
-  return {pose.x + c * dx - s * dy, pose.y + s * dx + c * dy, pose.yaw};
-}
-
 // Every class searches from the same generator state `start`: the choice does not depend on
 // the order. With `shared` > 0 the first `shared` relaxed iterations run once, with the model
 // of the middle candidate (by area), and each class goes on from their neighbourhoods, moved so
@@ -67,22 +56,26 @@ ClassSearch SearchClasses(const std::vector<SizeClass>& classes,
                           const ScanContext& scan, const PreparedPoints& points, const Rng& start, int shared) {
   ClassSearch s;
   const std::size_t mid = candidates[(candidates.size() - 1) / 2];
-  ScalingSeriesRun common = per_class[mid]->StartSearch(points);
+  std::optional<ScalingSeriesRun> common;
   Rng common_rng = start;
   if (shared > 0) {
+    common = per_class[mid]->StartSearch(points);
     const PoseScorer score = per_class[mid]->ScorerOf(cluster, points);
-    for (int i = 0; i < shared && !common.relaxed_done(); ++i) common.Step(score, common_rng);
+    for (int i = 0; i < shared && !common->relaxed_done(); ++i) common->Step(score, common_rng);
   }
-  const std::size_t common_poses = common.poses_evaluated();
+  const std::size_t common_poses = common ? common->poses_evaluated() : 0;
   s.evaluated = common_poses;
   for (const std::size_t k : candidates) {
     const LikelihoodFieldEstimator& est = *per_class[k];
     Rng r = common_rng;
-    ScalingSeriesRun run = shared > 0 ? common : est.StartSearch(points);
-    if (shared > 0 && k != mid) {
+    ScalingSeriesRun run = common ? *common : est.StartSearch(points);
+    if (common && k != mid) {
+      // The visible sides stay where the middle class's box has them: a longer or wider class
+      // grows away from the sensor.
       const SizeClass &from = classes[mid], &to = classes[k];
       run.MoveCentres([&](const Pose2& p) {
-        return KeepVisibleSides(p, cluster.sensor_origin, from.length, from.width, to.length, to.width);
+        return MovedFromTheSidesSeen(p, cluster.sensor_origin, from.length, from.width, 0.5 * (to.length - from.length),
+                                     0.5 * (to.width - from.width));
       });
     }
     const PoseScorer score = est.ScorerOf(cluster, points);

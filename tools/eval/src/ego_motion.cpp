@@ -4,16 +4,15 @@
 #include <cmath>
 #include <cstdint>
 #include <stdexcept>
-
-#include "velopose/estimator/check_field.h"
 #include <unordered_map>
 
 #include <Eigen/Dense>
 
+#include "velopose/estimator/check_field.h"
+
 namespace velopose::eval {
 
 namespace {
-
 
 std::uint64_t CellKey(std::int64_t cx, std::int64_t cy) {
   return (static_cast<std::uint64_t>(cx + (1 << 30)) << 32) | static_cast<std::uint64_t>(cy + (1 << 30));

@@ -7,7 +7,6 @@
 #include <stdexcept>
 
 #include "velopose/estimator/check_field.h"
-
 #include "velopose/estimator/lfm_estimator.h"
 #include "velopose/estimator/virtual_scan.h"
 #include "velopose/eval/evaluator.h"

@@ -19,6 +19,11 @@ PointRule LikelihoodFieldPointRule(const EstimatorParams& params);
 // The flip check's second search (params.h, FlipCheckParams): the search's, within
 // flip_check.yaw_radius of the pose turned by 90 degrees.
 ScalingSeriesParams FlipSearchParams(const EstimatorParams& params);
+// `pose` (a length x width box) moved `along` its length away from the sensor where its width
+// side is seen, and `across` it away from the sensor where its length side is seen (Section
+// III-A's visibility rule); negative values move towards the sensor.
+Pose2 MovedFromTheSidesSeen(const Pose2& pose, const Eigen::Vector2d& sensor_origin, double length, double width,
+                            double along, double across);
 // Where the flip check's second search starts: `pose` (a length x width box) turned by 90
 // degrees and moved so that the faces the sensor sees lie on the turned box's sides (a box
 // across a face seen end-on becomes a box behind it).
