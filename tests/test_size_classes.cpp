@@ -140,11 +140,13 @@ TEST(SizeClasses, ASmallVanNeedsItsHeight) {
 }
 
 // SizeClassParams::shared_iterations: the classes share the first relaxed iterations, searched with
-// the middle candidate's model, and each takes the neighbourhoods over with their centres moved
-// so that the visible sides stay put. Even with every relaxed iteration shared (only the real
-// model's sampling per class, without the refinement that could walk a box into place) a car
-// seen at its corner, 0.4 m longer than a small car, gets its class and its place: unmoved, the
-// real model's particles would be drawn where the other class's box fits the corner.
+// the middle candidate's model (here the 4.4 m small van), and each takes the neighbourhoods over
+// with their centres moved so that the visible sides stay put. Whatever the share, up to every
+// relaxed iteration (only the real model's sampling per class, without the refinement and the
+// see-through check that could walk a box into place), a 4.8 m car seen at its corner gets its
+// class and its place. (This scene does not need the move: the last relaxed level's radius
+// reaches the 0.2 m between the classes' corners. What the move is worth shows on the crowded
+// crossroads, docs/estimator.md.)
 TEST(SizeClasses, SharedIterationsHandEachClassItsVisibleSides) {
   for (const double yaw : {1.2, 2.78}) {  // the line of sight at 45 degrees to the car's axis
     const Box car{{11.0, 5.0, yaw}, 4.8, 1.8, 1.5};
