@@ -6,6 +6,8 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <random>
+#include <tuple>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -73,6 +75,83 @@ TEST(SeeThrough, RaysPastTheRearEndRuleOutBoxesThatReachThere) {
   // A box around the sensor, or a band no ray crosses, counts nothing.
   EXPECT_EQ(SeeThroughRays(image, {0.0, 0.0, 0.0}, 4.8, 1.8, z_low, z_high, 0.3), 0);
   EXPECT_EQ(SeeThroughRays(image, {20.0, -22.0, M_PI_2}, 10.0, 2.5, z_high, z_low, 0.3), 0);
+}
+
+// Every ray of the image traced in full, as range_image.h defines the count: each cell of
+// every ring with an elevation, its ray clipped to the footprint's slabs and the band's
+// heights with no shortcut (no bearing span, no ring or range culling).
+int EveryRayTraced(const RangeImage& image, const Pose2& pose, double length, double width, double z_low,
+                   double z_high, double tolerance) {
+  const double c = std::cos(pose.yaw), s = std::sin(pose.yaw);
+  const double ox = image.origin.x() - pose.x, oy = image.origin.y() - pose.y;
+  const double lx = c * ox + s * oy, ly = -s * ox + c * oy;
+  const double hl = 0.5 * length, hw = 0.5 * width;
+  if (!(z_high > z_low) || (std::abs(lx) <= hl && std::abs(ly) <= hw)) return 0;
+  const auto through = [&](double dx, double dy, double te, double r) {
+    const double ux = c * dx + s * dy, uy = -s * dx + c * dy;
+    double t0 = 0.0, t1 = std::numeric_limits<double>::infinity();
+    for (const auto& [o, u, h] : {std::tuple{lx, ux, hl}, std::tuple{ly, uy, hw}}) {
+      if (std::abs(u) < 1e-12) {
+        if (std::abs(o) > h) return false;
+        continue;
+      }
+      const double ta = (-h - o) / u, tb = (h - o) / u;
+      t0 = std::max(t0, std::min(ta, tb));
+      t1 = std::min(t1, std::max(ta, tb));
+    }
+    if (std::abs(te) < 1e-12) {
+      if (z_low > 0.0 || z_high < 0.0) return false;
+    } else {
+      t0 = std::max(t0, std::min(z_low / te, z_high / te));
+      t1 = std::min(t1, std::max(z_low / te, z_high / te));
+    }
+    return t0 <= t1 && r > t1 + tolerance;
+  };
+  int n = 0;
+  for (int ring = 0; ring < image.num_rings; ++ring) {
+    const double te = image.tan_elevation[ring];
+    if (!std::isfinite(te)) continue;
+    for (int bin = 0; bin < image.num_bins; ++bin) {
+      const std::size_t cell = static_cast<std::size_t>(ring) * image.num_bins + bin;
+      const double r = image.range[cell];
+      if (std::isfinite(r)) {
+        n += through(image.cos_bearing[cell], image.sin_bearing[cell], te, r);
+      } else {
+        n += through(image.cos_bin_low[bin], image.sin_bin_low[bin], te, r) &&
+             through(image.cos_bin_high[bin], image.sin_bin_high[bin], te, r);
+      }
+    }
+  }
+  return n;
+}
+
+TEST(SeeThrough, CountsEveryRayThatATraceOfEveryRayCounts) {
+  // Boxes all round the sensor (across the bearing of -pi, near it and far), of cars' to
+  // trucks' sizes and at heights from the ground up, against every ray traced in full: the
+  // check's shortcuts (the bearings the box spans, the rings that cannot reach its heights,
+  // the returns nearer than it) must count the same rays.
+  const Scene s = Cast();
+  const RangeImage& image = *s.scan.range_image;
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  int boxes_with_rays = 0;
+  for (int i = 0; i < 400; ++i) {
+    const double range = 2.0 + 40.0 * unit(rng), bearing = -M_PI + 2 * M_PI * unit(rng);
+    const Pose2 pose{range * std::cos(bearing), range * std::sin(bearing), -M_PI + 2 * M_PI * unit(rng)};
+    const double length = 3.0 + 9.0 * unit(rng), width = 1.5 + 1.2 * unit(rng);
+    const double z_low = -kSensorHeight + 2.0 * unit(rng), z_high = z_low + 0.2 + 3.0 * unit(rng);
+    const int expected = EveryRayTraced(image, pose, length, width, z_low, z_high, 0.3);
+    boxes_with_rays += expected > 0;
+    ASSERT_EQ(SeeThroughRays(image, pose, length, width, z_low, z_high, 0.3), expected)
+        << "box " << i << " at (" << pose.x << ", " << pose.y << ", " << pose.yaw << ")";
+  }
+  EXPECT_GT(boxes_with_rays, 200);  // most boxes stand where rays pass
+  // Behind the truck and the wall, and on the truck itself, as the other tests place boxes.
+  for (double dy = -3.0; dy <= 3.0; dy += 0.1) {
+    const Pose2 pose{20.0, -20.0 + dy, M_PI_2};
+    EXPECT_EQ(SeeThroughRays(image, pose, 10.0, 2.5, -kSensorHeight + 0.3, 0.9, 0.3),
+              EveryRayTraced(image, pose, 10.0, 2.5, -kSensorHeight + 0.3, 0.9, 0.3));
+  }
 }
 
 TEST(SeeThrough, PlacesATruckOfWhichOnlyTheRearIsSeen) {

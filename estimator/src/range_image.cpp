@@ -6,6 +6,10 @@
 #include <sstream>
 #include <stdexcept>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "velopose/estimator/check_field.h"
 
 namespace velopose::estimator {
@@ -111,56 +115,82 @@ int SeeThroughRays(const RangeImage& image, const Pose2& pose, double length, do
   }
   const int first = image.BinOf(centre + lo);
   const int count = static_cast<int>(std::ceil((hi - lo) / image.bin_width)) + 1;
-  int see_through = 0;
-  // Whether the ray of direction (dx, dy) = (cos, sin) of its bearing and tan(elevation) `te`,
-  // which returned at xy range `r`, went through the box's band.
-  const auto through = [&](double dx, double dy, double te, float r) {
+  // The test of a ray of direction (dx, dy) = (cos, sin) of its bearing, which returned at xy
+  // range `r`, through the box's band: where it is inside the footprint, the xy distance along
+  // it t in [t0, t1], and within [z_low, z_high] (z = t * tan(elevation), the ring's interval
+  // [z0, z1] of t); it went through when it returned more than `tolerance` beyond t1 (nearer
+  // than t0 - tolerance: occluded; else on the box). The slabs' numerators are the box's, the
+  // same for every ray.
+  const double x_near = -hl - lx, x_far = hl - lx, y_near = -hw - ly, y_far = hw - ly;
+  const bool x_outside = std::abs(lx) > hl, y_outside = std::abs(ly) > hw;
+  const auto through = [&](double dx, double dy, double z0, double z1, float r) {
     const double ux = c * dx + s * dy, uy = -s * dx + c * dy;  // in the box frame, from (lx, ly)
-    double t0 = 0.0, t1 = std::numeric_limits<double>::infinity();
-    for (const auto& [o, u, h] : {std::tuple{lx, ux, hl}, std::tuple{ly, uy, hw}}) {
-      if (std::abs(u) < 1e-12) {
-        if (std::abs(o) > h) return false;
-        continue;
-      }
-      double ta = (-h - o) / u, tb = (h - o) / u;
-      if (ta > tb) std::swap(ta, tb);
-      t0 = std::max(t0, ta);
-      t1 = std::min(t1, tb);
+    double t0 = z0, t1 = z1;
+#if defined(__SSE2__)
+    if (std::abs(ux) >= 1e-12 && std::abs(uy) >= 1e-12) {
+      // Both slabs' divisions at once: the same quotients (a zero's sign aside, which no
+      // comparison below sees).
+      const __m128d u = _mm_set_pd(uy, ux);
+      const __m128d ta = _mm_div_pd(_mm_set_pd(y_near, x_near), u), tb = _mm_div_pd(_mm_set_pd(y_far, x_far), u);
+      alignas(16) double enter[2], leave[2];
+      _mm_store_pd(enter, _mm_min_pd(ta, tb));
+      _mm_store_pd(leave, _mm_max_pd(ta, tb));
+      t0 = std::max(t0, std::max(enter[0], enter[1]));
+      t1 = std::min(t1, std::min(leave[0], leave[1]));
+      return t0 <= t1 && r > t1 + tolerance;
     }
-    // Where the ray is inside the footprint and within [z_low, z_high]: z = t * tan(e).
-    if (std::abs(te) < 1e-12) {
-      if (z_low > 0.0 || z_high < 0.0) return false;
+#endif
+    if (std::abs(ux) < 1e-12) {
+      if (x_outside) return false;
     } else {
-      double za = z_low / te, zb = z_high / te;
-      if (za > zb) std::swap(za, zb);
-      t0 = std::max(t0, za);
-      t1 = std::min(t1, zb);
+      const double ta = x_near / ux, tb = x_far / ux;
+      t0 = std::max(t0, std::min(ta, tb));
+      t1 = std::min(t1, std::max(ta, tb));
     }
-    if (t0 > t1) return false;
-    return r > t1 + tolerance;  // nearer than t0 - tolerance: occluded; else on the box
+    if (std::abs(uy) < 1e-12) {
+      if (y_outside) return false;
+    } else {
+      const double ta = y_near / uy, tb = y_far / uy;
+      t0 = std::max(t0, std::min(ta, tb));
+      t1 = std::min(t1, std::max(ta, tb));
+    }
+    return t0 <= t1 && r > t1 + tolerance;
   };
   // A ring whose rays cannot be within [z_low, z_high] anywhere over the footprint (their xy
   // distance from the origin there lies in [d_min, d_max]) sees through nothing: `through` would
   // say false for each of its rays, so they are not traced. The bounds are widened a little, so
-  // that every ring `through` could count is traced.
+  // that every ring `through` could count is traced. Likewise a return nearer than d_min plus
+  // `tolerance` (less a micrometre for rounding) cannot lie beyond where its ray leaves the box.
   const double d_min = std::hypot(std::max(std::abs(lx) - hl, 0.0), std::max(std::abs(ly) - hw, 0.0)) * (1 - 1e-9);
   const double d_max = std::hypot(std::abs(lx) + hl, std::abs(ly) + hw) * (1 + 1e-9) + 1e-9;
+  const double on_or_before = d_min + tolerance - 1e-6;
+  int see_through = 0;
   for (int ring = 0; ring < image.num_rings; ++ring) {
     const double te = image.tan_elevation[ring];
     if (!std::isfinite(te)) continue;
     const double za = te * d_min, zb = te * d_max;
     if (std::abs(te) >= 1e-12 && (std::max(za, zb) + 1e-9 < z_low || std::min(za, zb) - 1e-9 > z_high)) continue;
-    for (int k = 0; k < count; ++k) {
-      const int bin = (first + k) % image.num_bins;
-      const std::size_t cell = static_cast<std::size_t>(ring) * image.num_bins + bin;
+    // The ring's interval of t within [z_low, z_high], from t >= 0.
+    double z0 = 0.0, z1 = std::numeric_limits<double>::infinity();
+    if (std::abs(te) < 1e-12) {
+      if (z_low > 0.0 || z_high < 0.0) continue;  // a level ray below or above the band
+    } else {
+      const double ta = z_low / te, tb = z_high / te;
+      z0 = std::max(z0, std::min(ta, tb));
+      z1 = std::max(ta, tb);
+    }
+    const std::size_t row = static_cast<std::size_t>(ring) * image.num_bins;
+    for (int k = 0, bin = first; k < count; ++k, bin = bin + 1 == image.num_bins ? 0 : bin + 1) {
+      const std::size_t cell = row + bin;
       const float r = image.range[cell];
+      if (static_cast<double>(r) <= on_or_before) continue;
       if (std::isfinite(r)) {
-        see_through += through(image.cos_bearing[cell], image.sin_bearing[cell], te, r);  // the return's own bearing
+        see_through += through(image.cos_bearing[cell], image.sin_bearing[cell], z0, z1, r);  // the return's own bearing
       } else if (count_empty) {
         // No return: the firing's bearing is somewhere in the bin; counted only when every
         // bearing of it crosses the box.
-        see_through += through(image.cos_bin_low[bin], image.sin_bin_low[bin], te, r) &&
-                       through(image.cos_bin_high[bin], image.sin_bin_high[bin], te, r);
+        see_through += through(image.cos_bin_low[bin], image.sin_bin_low[bin], z0, z1, r) &&
+                       through(image.cos_bin_high[bin], image.sin_bin_high[bin], z0, z1, r);
       }
     }
   }
