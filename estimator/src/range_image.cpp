@@ -47,8 +47,11 @@ RangeImage BuildRangeImage(const std::vector<Eigen::Vector3f>& points, const std
   image.num_rings = top + 1;
   image.range.assign(static_cast<std::size_t>(image.num_rings) * image.num_bins, std::numeric_limits<float>::infinity());
   image.bearing.resize(image.range.size());
-  for (std::size_t i = 0; i < image.bearing.size(); ++i) {
-    image.bearing[i] = static_cast<float>(-M_PI + (static_cast<double>(i % image.num_bins) + 0.5) * image.bin_width);
+  for (int b = 0; b < image.num_bins; ++b) {
+    image.bearing[b] = static_cast<float>(-M_PI + (static_cast<double>(b) + 0.5) * image.bin_width);
+  }
+  for (int ring = 1; ring < image.num_rings; ++ring) {
+    std::copy_n(image.bearing.begin(), image.num_bins, image.bearing.begin() + static_cast<std::ptrdiff_t>(ring) * image.num_bins);
   }
   std::vector<std::vector<float>> elevations(image.num_rings);
   const double min_r2 = params.min_range * params.min_range;

@@ -7,6 +7,8 @@
 // (its labels are read from ../labels/000009.json). Without --frame these benchmarks are skipped.
 // --params=FILE times the methods under an estimator parameter file (velopose estimate
 // --print-params) instead of the defaults.
+// BM_RangeImage times building the scan's range image alone (every range-image method's share
+// of its frame).
 // track:lfm-sized sees the same scan again in every iteration (the same instant: its tracks are
 // updated, none moves), so after the first its cost is that of updating a frame's tracks.
 #include "bench_frame.h"
@@ -22,6 +24,7 @@
 #include <benchmark/benchmark.h>
 #include <oneapi/tbb/task_arena.h>
 
+#include "velopose/estimator/range_image.h"
 #include "velopose/eval/evaluator.h"
 #include "velopose/io/estimator_params_yaml.h"
 #include "velopose/io/point_cloud.h"
@@ -98,6 +101,25 @@ void BM_CrowdedFrame(benchmark::State& state, const std::string& method) {
                          benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
+// BM_RangeImage: the scan's range image, built once per scan for the methods that read it (the
+// see-through and front checks, lfm-sized's height evidence), as evaluate builds it.
+void BM_RangeImage(benchmark::State& state) {
+  const Frame& f = TheFrame();
+  if (f.scan.points.empty()) {
+    state.SkipWithError((f.error.empty() ? std::string("no --frame=SCAN.pcd given") : f.error).c_str());
+    return;
+  }
+  std::vector<Eigen::Vector3f> xyz;
+  std::vector<std::uint16_t> rings;
+  for (const sim::ScanPoint& p : f.scan.points) {
+    xyz.emplace_back(p.x, p.y, p.z);
+    rings.push_back(p.ring);
+  }
+  const estimator::RangeImageParams params;
+  for (auto _ : state) benchmark::DoNotOptimize(estimator::BuildRangeImage(xyz, rings, {0.0, 0.0}, params));
+  state.counters["points"] = static_cast<double>(xyz.size());
+}
+
 }  // namespace
 
 void RegisterFrameBenchmarks(int* argc, char** argv) {
@@ -119,6 +141,7 @@ void RegisterFrameBenchmarks(int* argc, char** argv) {
     for (int j = i; j + 1 < *argc; ++j) argv[j] = argv[j + 1];
     --*argc;
   }
+  benchmark::RegisterBenchmark("BM_RangeImage", BM_RangeImage)->Unit(benchmark::kMillisecond);
   for (const char* m : {"lshape", "lfm", "lfm-sized", "lfm-given-size", "track:lfm-sized"}) {
     benchmark::RegisterBenchmark((std::string("BM_CrowdedFrame/") + m).c_str(), BM_CrowdedFrame, std::string(m))
         ->ArgName("threads")
