@@ -144,6 +144,9 @@ TEST(SeeThrough, CountsEveryRayThatATraceOfEveryRayCounts) {
     boxes_with_rays += expected > 0;
     ASSERT_EQ(SeeThroughRays(image, pose, length, width, z_low, z_high, 0.3), expected)
         << "box " << i << " at (" << pose.x << ", " << pose.y << ", " << pose.yaw << ")";
+    // Stopped early, it counts up to one past the bound.
+    const int bound = static_cast<int>(expected * unit(rng));
+    ASSERT_EQ(SeeThroughRays(image, pose, length, width, z_low, z_high, 0.3, true, bound), std::min(expected, bound + 1));
   }
   EXPECT_GT(boxes_with_rays, 200);  // most boxes stand where rays pass
   // Behind the truck and the wall, and on the truck itself, as the other tests place boxes.

@@ -284,7 +284,9 @@ std::size_t LikelihoodFieldEstimator::SeeThroughShift(const Cluster& cluster, co
         if (k == 0 || (best_rays == 0 && shift >= best_shift)) continue;  // cannot win
         ++evaluated;
         if (score(q, real) < floor) continue;
-        const int rays = SeeThroughRays(image, q, length, width, z_low, z_top, st.range_tolerance, st.empty_rays);
+        // Counted only as far as it could win: up to best_rays when it is the smaller shift.
+        const int rays = SeeThroughRays(image, q, length, width, z_low, z_top, st.range_tolerance, st.empty_rays,
+                                        shift < best_shift ? best_rays : best_rays - 1);
         if (rays < best_rays || (rays == best_rays && shift < best_shift)) {
           best_rays = rays;
           best = q;

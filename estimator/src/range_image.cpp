@@ -97,7 +97,7 @@ RangeImage BuildRangeImage(const std::vector<Eigen::Vector3f>& points, const std
 }
 
 int SeeThroughRays(const RangeImage& image, const Pose2& pose, double length, double width, double z_low,
-                   double z_high, double tolerance, bool count_empty) {
+                   double z_high, double tolerance, bool count_empty, int stop_above) {
   if (image.num_bins <= 0 || image.num_rings <= 0 || !(z_high > z_low)) return 0;
   const double c = std::cos(pose.yaw), s = std::sin(pose.yaw);
   const double hl = 0.5 * length, hw = 0.5 * width;
@@ -195,6 +195,7 @@ int SeeThroughRays(const RangeImage& image, const Pose2& pose, double length, do
         see_through += through(image.cos_bin_low[bin], image.sin_bin_low[bin], z0, z1, r) &&
                        through(image.cos_bin_high[bin], image.sin_bin_high[bin], z0, z1, r);
       }
+      if (see_through > stop_above) return see_through;
     }
   }
   return see_through;

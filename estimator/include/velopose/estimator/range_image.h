@@ -7,6 +7,7 @@
 // at all, says the box is not there (the 3D twin of Petrovskaya and Thrun's "see-through" cost).
 
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -56,7 +57,10 @@ RangeImage BuildRangeImage(const std::vector<Eigen::Vector3f>& points, const std
 // in [z_low, z_high] (sensor frame) and return more than `tolerance` beyond where they leave
 // that part of it, or (when `count_empty`) not at all. Rays that return more than `tolerance`
 // before they reach it are occluded and say nothing. 0 when the origin lies inside the box.
+// The count stops once it exceeds `stop_above` (a caller that only needs to know whether it is
+// at most that many): the number returned is then stop_above + 1.
 int SeeThroughRays(const RangeImage& image, const Pose2& pose, double length, double width, double z_low,
-                   double z_high, double tolerance, bool count_empty = true);
+                   double z_high, double tolerance, bool count_empty = true,
+                   int stop_above = std::numeric_limits<int>::max());
 
 }  // namespace velopose::estimator
