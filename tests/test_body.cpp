@@ -108,8 +108,12 @@ TEST(Body, HasGlassTrimAndPaintAndACarIsNotItsBox) {
   // The roof is narrower than the body and the hood lower than the roof: no vertex near the
   // box's top corners or its top front edge.
   for (const auto& v : m.vertices) {
-    if (v[2] > 1.40f) EXPECT_LT(std::abs(v[1]), 0.75f);
-    if (v[0] > 1.2f) EXPECT_LT(v[2], 1.0f);
+    if (v[2] > 1.40f) {
+      EXPECT_LT(std::abs(v[1]), 0.75f);
+    }
+    if (v[0] > 1.2f) {
+      EXPECT_LT(v[2], 1.0f);
+    }
   }
 }
 

@@ -162,7 +162,7 @@ TEST(Render, EstimatesAreDrawnInTheirMethodsColour) {
   const TruthBox& v = scene.vehicles[0];
   // An lfm estimate 1.5 m to the truth's right, so its outline is clear of the truth's.
   const Eigen::Vector2d right(std::sin(v.yaw), -std::cos(v.yaw));
-  scene.estimates.push_back({"lfm", v.id, v.x + 1.5 * right.x(), v.y + 1.5 * right.y(), v.yaw, 4.8, 1.8});
+  scene.estimates.push_back({"lfm", v.id, v.x + 1.5 * right.x(), v.y + 1.5 * right.y(), v.yaw, 4.8, 1.8, 0, false, 0, 0, {}});
   const RenderParams params = Params(View::kBev);
   const Camera camera = MakeCamera(scene, params);
   Renderer renderer;
@@ -183,7 +183,7 @@ TEST(Render, TracksDrawTheirTrailVelocityArrowAndId) {
   RenderScene scene = OneBox();
   const TruthBox& v = scene.vehicles[0];
   const Eigen::Vector2d ahead(std::cos(v.yaw), std::sin(v.yaw));
-  EstimateBox e{"track:lfm", v.id, v.x, v.y, v.yaw, 4.8, 1.8};
+  EstimateBox e{"track:lfm", v.id, v.x, v.y, v.yaw, 4.8, 1.8, 0, false, 0, 0, {}};
   const RenderParams params = Params(View::kBev);
   const Camera camera = MakeCamera(scene, params);
   Renderer renderer;

@@ -401,7 +401,9 @@ TEST(ReturnModel, ReplayOfTrackingFramesIsATwinCheck) {
   EXPECT_LT(lfm.at("real_position_error_mean").get<double>(), 2.0);
   EXPECT_TRUE(fs::exists(out / "report.md"));
   EXPECT_TRUE(fs::exists(out / "replay.txt"));
-  if (std::system("command -v gnuplot > /dev/null 2>&1") == 0) EXPECT_TRUE(fs::exists(out / "plots" / "counts.png"));
+  if (std::system("command -v gnuplot > /dev/null 2>&1") == 0) {
+    EXPECT_TRUE(fs::exists(out / "plots" / "counts.png"));
+  }
   // One thread: the same cars, counts and estimates.
   const fs::path one = out.string() + "_1";
   fs::remove_all(one);

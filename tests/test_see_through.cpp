@@ -157,6 +157,33 @@ TEST(SeeThrough, CountsEveryRayThatATraceOfEveryRayCounts) {
   }
 }
 
+TEST(SeeThrough, BinOfPutsEveryBearingInItsBin) {
+  RangeImage image;
+  image.num_bins = 1800;
+  image.bin_width = 2.0 * M_PI / image.num_bins;
+  const auto wrapped = [&](double angle) {  // the bin of the angle taken into [-pi, pi)
+    const double a = angle - 2.0 * M_PI * std::floor((angle + M_PI) / (2.0 * M_PI));
+    return std::clamp(static_cast<int>((a + M_PI) / image.bin_width), 0, image.num_bins - 1);
+  };
+  EXPECT_EQ(image.BinOf(-M_PI), 0);
+  EXPECT_EQ(image.BinOf(M_PI), 0);  // the same bearing as -pi
+  EXPECT_EQ(image.BinOf(M_PI - 1e-9), image.num_bins - 1);
+  EXPECT_EQ(image.BinOf(std::nextafter(M_PI, 0.0)), wrapped(std::nextafter(M_PI, 0.0)));  // + pi rounds to 2 pi
+  EXPECT_EQ(image.BinOf(0.0), image.num_bins / 2);
+  EXPECT_EQ(image.BinOf(-0.5 * image.bin_width), image.num_bins / 2 - 1);
+  EXPECT_EQ(image.BinOf(3 * M_PI + 0.1), image.BinOf(-M_PI + 0.1));
+  EXPECT_EQ(image.BinOf(-5 * M_PI - 0.1), image.BinOf(M_PI - 0.1));
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> angle(-4 * M_PI, 4 * M_PI);
+  for (int i = 0; i < 100000; ++i) {
+    const double a = angle(rng);
+    ASSERT_EQ(image.BinOf(a), wrapped(a)) << a;
+  }
+  for (double a = -M_PI - 1e-3; a <= M_PI + 1e-3; a += image.bin_width) {  // the bins' edges
+    for (const double e : {std::nextafter(a, -10.0), a, std::nextafter(a, 10.0)}) ASSERT_EQ(image.BinOf(e), wrapped(e)) << e;
+  }
+}
+
 TEST(SeeThrough, PlacesATruckOfWhichOnlyTheRearIsSeen) {
   const Scene s = Cast();
   std::string error;

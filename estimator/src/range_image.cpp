@@ -26,6 +26,12 @@ bool RangeImageParams::Validate(std::string* error) const {
 }
 
 int RangeImage::BinOf(double angle) const {
+  // angle + pi in [0, 2 pi) needs no turn (the floor below is 0 exactly there): atan2's
+  // bearings but pi itself.
+  const double from_minus_pi = angle + M_PI;
+  if (from_minus_pi >= 0.0 && from_minus_pi < 2.0 * M_PI) {
+    return std::clamp(static_cast<int>(from_minus_pi / bin_width), 0, num_bins - 1);
+  }
   const double a = angle - 2.0 * M_PI * std::floor((angle + M_PI) / (2.0 * M_PI));  // [-pi, pi)
   const int b = static_cast<int>((a + M_PI) / bin_width);
   return std::clamp(b, 0, num_bins - 1);

@@ -25,8 +25,8 @@ RenderScene Crossroads() {
     v.yaw = along_x ? (lane > 0 ? M_PI : 0) : (lane > 0 ? -M_PI_2 : M_PI_2);
     v.xy_occluded = i % 5 == 0;
     s.vehicles.push_back(v);
-    s.estimates.push_back({"lfm", v.id, v.x + 0.1, v.y, v.yaw + 0.02, 4.8, 1.8});
-    s.estimates.push_back({"lshape", v.id, v.x, v.y - 0.1, v.yaw - 0.05, 4.6, 1.7});
+    s.estimates.push_back({"lfm", v.id, v.x + 0.1, v.y, v.yaw + 0.02, 4.8, 1.8, 0, false, 0, 0, {}});
+    s.estimates.push_back({"lshape", v.id, v.x, v.y - 0.1, v.yaw - 0.05, 4.6, 1.7, 0, false, 0, 0, {}});
   }
   const int rings = 64, columns = 1563;
   for (int r = 0; r < rings; ++r) {
