@@ -112,6 +112,54 @@ TEST(Tracker, AStandingCarKeepsItsSignUnknown) {
   EXPECT_LT(OrientationError(last.pose.yaw, 0.4), 3 * kDeg);
 }
 
+// A car at 15 m/s whose points were fired across the whole spin (as where the spin's start and
+// end fall on it): each of its points cast at its own firing time, 1.35 m apart from the first
+// to the last. Brought to one instant by the track's velocity, the box fits the car again.
+double SmearedDriveError(bool compensate, std::uint64_t seed) {
+  const Drive d{-25.0, 8.0, 0.0, 15.0, 0.0};
+  TrackerParams params;
+  params.compensate_spin = compensate;
+  Tracker tracker(params, EstimatorParams{});
+  Rng rng(seed), cloud(seed + 1);
+  constexpr int kSlices = 10;
+  double sum = 0.0;
+  int n = 0;
+  for (int k = 0; k < 30; ++k) {
+    const double t = k * kDt;
+    TrackerFrame f;
+    f.time = t;
+    f.duration = kDt;
+    Cluster c;
+    for (int j = 0; j < kSlices; ++j) {
+      const double fired = (j + 0.5) * kDt / kSlices;
+      const Cluster slice = synthetic::SyntheticCluster(d.At(t + fired), synthetic::SyntheticScanParams{}, cloud);
+      for (std::size_t i = static_cast<std::size_t>(j); i < slice.points.size(); i += kSlices) {
+        c.points.push_back(slice.points[i]);
+        c.times.push_back(static_cast<float>(fired));
+      }
+    }
+    c.ground_z = -synthetic::SyntheticScanParams{}.sensor_height;
+    f.clusters = {c};
+    const std::vector<Track> tracks = tracker.Step(f, rng);
+    if (k < 10) continue;
+    for (const Track& tr : tracks) {
+      if (tr.cluster != 0) continue;
+      const synthetic::BoxTarget truth = d.At(tr.time);  // the instant the track's pose is for
+      sum += std::hypot(tr.pose.x - truth.pose.x, tr.pose.y - truth.pose.y);
+      ++n;
+    }
+  }
+  return n > 0 ? sum / n : INFINITY;
+}
+
+TEST(Tracker, PointsFiredAcrossTheSpinAreBroughtToOneInstant) {
+  const double with = SmearedDriveError(true, 21), without = SmearedDriveError(false, 21);
+  std::printf("15 m/s, points fired across the spin: track position %.3f m brought to one instant, %.3f m as fired\n",
+              with, without);
+  EXPECT_LT(with, 0.1);
+  EXPECT_GT(without, 2.0 * with);
+}
+
 TEST(Tracker, TheSameSeedGivesTheSameTracks) {
   const Drive d{-20.0, 8.0, 0.0, 12.0, 0.0};
   const FollowRun a = Follow(d, 15, 5), b = Follow(d, 15, 5);

@@ -34,6 +34,26 @@ double ClusterTime(const Cluster& c, const TrackerFrame& f) {
   return f.time + sum / static_cast<double>(c.times.size());
 }
 
+// The cluster as the sensor at world time `t` would see it had every point been fired then: each
+// point (in the sensor's frame of its own firing time) taken into the world with the sensor's
+// pose at that time, moved by `velocity` [m/s, world] over the time to `t`, and brought into the
+// sensor's frame at `t`. Without times (or with one per point missing) the cluster as it is.
+Cluster AtOneInstant(const Cluster& c, const TrackerFrame& f, double t, const Eigen::Vector2d& velocity) {
+  if (c.times.empty() || c.times.size() != c.points.size()) return c;
+  Cluster out = c;
+  const Pose2 at = SensorAt(f, t);
+  for (std::size_t k = 0; k < c.points.size(); ++k) {
+    const Eigen::Vector3f& p = c.points[k];
+    if (!p.allFinite()) continue;
+    const double fired = f.time + c.times[k];
+    const Pose2 world = Compose(SensorAt(f, fired), {p.x(), p.y(), 0.0});
+    const double dt = t - fired;
+    const Pose2 seen = Relative(at, {world.x + velocity.x() * dt, world.y + velocity.y() * dt, 0.0});
+    out.points[k] = {static_cast<float>(seen.x), static_cast<float>(seen.y), p.z()};
+  }
+  return out;
+}
+
 // The centroid of the cluster's finite points in the world, NaN when it has none.
 Eigen::Vector2d WorldCentroid(const Cluster& c, const Pose2& sensor) {
   double sx = 0, sy = 0;
@@ -404,12 +424,19 @@ std::vector<Track> Tracker::Step(const TrackerFrame& frame, Rng& rng) {
     if (cluster_of[i] >= 0) {
       const std::size_t j = static_cast<std::size_t>(cluster_of[i]);
       const double t = ClusterTime(merged[i], frame);
+      // The points at one instant (TrackerParams::compensate_spin): the sensor's motion within
+      // the spin always, the vehicle's once its track knows where it heads.
+      const bool moving = s.track.state != TrackState::kTentative && s.track.heading_known;
+      const Cluster cluster = params_.compensate_spin
+                                  ? AtOneInstant(merged[i], frame, t,
+                                                 moving ? Eigen::Vector2d(s.track.vx, s.track.vy) : Eigen::Vector2d::Zero())
+                                  : merged[i];
       Predict(&s, t, rng);
       const Pose2 at = SensorAt(frame, t);
-      Update(&s, merged[i], frame.scan, at, rng);
+      Update(&s, cluster, frame.scan, at, rng);
       ++s.track.hits;
       const int h = s.track.hits, every = params_.resize_every;
-      if (every > 0 && (h == 3 || h == 6 || (h > 6 && (h - 6) % every == 0))) Resize(&s, merged[i], frame.scan, at, rng);
+      if (every > 0 && (h == 3 || h == 6 || (h > 6 && (h - 6) % every == 0))) Resize(&s, cluster, frame.scan, at, rng);
       s.track.last_hit_time = t;
       s.track.cluster = static_cast<int>(j);
       if (s.track.state != TrackState::kTentative || s.track.hits >= params_.confirm_hits) {

@@ -305,6 +305,7 @@ std::vector<Binding> Bindings(EstimatorParams& p) {
       Bind("tracker", "local_radius", &tr.local_radius),
       Bind("tracker", "resize_every", &tr.resize_every),
       Bind("tracker", "shift_speed_time", &tr.shift_speed_time),
+      Bind("tracker", "compensate_spin", &tr.compensate_spin),
   };
 }
 

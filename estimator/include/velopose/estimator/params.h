@@ -420,6 +420,11 @@ struct TrackerParams {
   // standing truck whose far end the check keeps pulling back otherwise "drives" at max_speed).
   // 0 moves the positions only.
   double shift_speed_time = 1.0;
+  // The points of a cluster with firing times are brought to one instant, their mean, before a
+  // track's update: each moved by the sensor's motion between its firing and then, and, once the
+  // track is confirmed and knows its heading, by the track's velocity over that time (a car at
+  // 15 m/s is smeared 1.5 m where the spin starts and ends across it).
+  bool compensate_spin = true;
 
   bool Validate(std::string* error) const;
 };

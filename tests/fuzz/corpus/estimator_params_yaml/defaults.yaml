@@ -128,3 +128,4 @@ tracker:
   local_radius: 0.29999999999999999
   resize_every: 10
   shift_speed_time: 1
+  compensate_spin: true
