@@ -134,7 +134,6 @@ render::RenderScene RunRenderer::Scene(int frame) const {
   const sim::GroundTruth truth = io::ReadLabelsJson(labels_file.string());
   render::RenderScene scene;
   const sim::SensorPose& a = truth.sensor_pose_world;
-  const sim::SensorPose& b = truth.sensor_pose_end_world;
   scene.ground_z = -a.z;
   const SensorPose2 mid = MidSpin(truth);
   poses_[frame] = mid;
