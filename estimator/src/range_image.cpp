@@ -149,20 +149,15 @@ int SeeThroughRays(const RangeImage& image, const Pose2& pose, double length, do
       return t0 <= t1 && r > t1 + tolerance;
     }
 #endif
-    if (std::abs(ux) < 1e-12) {
-      if (x_outside) return false;
-    } else {
-      const double ta = x_near / ux, tb = x_far / ux;
+    // One slab: false when the ray runs along it outside, else [t0, t1] clipped to it.
+    const auto clip = [&](double u, double near, double far, bool outside) {
+      if (std::abs(u) < 1e-12) return !outside;
+      const double ta = near / u, tb = far / u;
       t0 = std::max(t0, std::min(ta, tb));
       t1 = std::min(t1, std::max(ta, tb));
-    }
-    if (std::abs(uy) < 1e-12) {
-      if (y_outside) return false;
-    } else {
-      const double ta = y_near / uy, tb = y_far / uy;
-      t0 = std::max(t0, std::min(ta, tb));
-      t1 = std::min(t1, std::max(ta, tb));
-    }
+      return true;
+    };
+    if (!clip(ux, x_near, x_far, x_outside) || !clip(uy, y_near, y_far, y_outside)) return false;
     return t0 <= t1 && r > t1 + tolerance;
   };
   // A ring whose rays cannot be within [z_low, z_high] anywhere over the footprint (their xy

@@ -41,15 +41,17 @@ double ClusterTime(const Cluster& c, const TrackerFrame& f) {
 Cluster AtOneInstant(const Cluster& c, const TrackerFrame& f, double t, const Eigen::Vector2d& velocity) {
   if (c.times.empty() || c.times.size() != c.points.size()) return c;
   Cluster out = c;
+  // Relative(at, .)'s arithmetic, its cos and sin taken once for every point.
   const Pose2 at = SensorAt(f, t);
+  const double c_at = std::cos(at.yaw), s_at = std::sin(at.yaw);
   for (std::size_t k = 0; k < c.points.size(); ++k) {
     const Eigen::Vector3f& p = c.points[k];
     if (!p.allFinite()) continue;
     const double fired = f.time + c.times[k];
     const Pose2 world = Compose(SensorAt(f, fired), {p.x(), p.y(), 0.0});
     const double dt = t - fired;
-    const Pose2 seen = Relative(at, {world.x + velocity.x() * dt, world.y + velocity.y() * dt, 0.0});
-    out.points[k] = {static_cast<float>(seen.x), static_cast<float>(seen.y), p.z()};
+    const double dx = world.x + velocity.x() * dt - at.x, dy = world.y + velocity.y() * dt - at.y;
+    out.points[k] = {static_cast<float>(c_at * dx + s_at * dy), static_cast<float>(-s_at * dx + c_at * dy), p.z()};
   }
   return out;
 }
