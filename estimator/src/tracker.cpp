@@ -6,6 +6,8 @@
 #include <numeric>
 #include <stdexcept>
 #include <tuple>
+#include <cstdio>
+#include <cstdlib>
 
 #include "velopose/estimator/check_field.h"
 #include "velopose/estimator/lfm_estimator.h"
@@ -106,7 +108,13 @@ bool TrackerParams::Validate(std::string* error) const {
                     "in [0, 100]", local_iterations, error) &&
          non_negative(local_radius, "local_radius") &&
          CheckField(resize_every >= 0, "TrackerParams::resize_every", ">= 0", resize_every, error) &&
-         non_negative(shift_speed_time, "shift_speed_time");
+         non_negative(shift_speed_time, "shift_speed_time") && non_negative(pose_sigma_along, "pose_sigma_along") &&
+         positive(pose_sigma_across, "pose_sigma_across") && positive(pose_sigma_yaw, "pose_sigma_yaw") &&
+         non_negative(stop_speed, "stop_speed") && non_negative(stop_rate, "stop_rate") &&
+         non_negative(start_rate, "start_rate") &&
+         CheckField(birth_standing >= 0.0 && birth_standing <= 1.0, "TrackerParams::birth_standing", "in [0, 1]",
+                    birth_standing, error) &&
+         non_negative(reacquire_gate, "reacquire_gate") && non_negative(reacquire_time, "reacquire_time");
 }
 
 const char* ToString(TrackState state) {
@@ -134,7 +142,20 @@ void Tracker::Predict(State* s, double to_time, Rng& rng) const {
   const double dt = to_time - s->particle_time;
   if (dt == 0.0) return;
   const double adt = std::abs(dt);
+  const double stop = params_.stop_rate > 0.0 ? 1.0 - std::exp(-params_.stop_rate * adt) : 0.0;
+  const double start = 1.0 - std::exp(-params_.start_rate * adt);
   for (Particle& p : s->particles) {
+    if (p.standing) {
+      // A standing particle stays, or starts with the speed one step of the accel noise gives.
+      if (UniformUnit(rng) < start) {
+        p.standing = false;
+        p.speed = std::min(std::abs(params_.accel_sigma * adt * Normal(rng)), params_.max_speed);
+      }
+      p.x += params_.position_jitter * Normal(rng);
+      p.y += params_.position_jitter * Normal(rng);
+      p.heading = WrapPi(p.heading + params_.heading_jitter * Normal(rng));
+      continue;
+    }
     // Constant turn rate and velocity over dt, then the noise of its rates and the roughening.
     if (std::abs(p.yaw_rate) > 1e-6) {
       const double h1 = p.heading + p.yaw_rate * dt;
@@ -149,6 +170,11 @@ void Tracker::Predict(State* s, double to_time, Rng& rng) const {
     p.speed = std::min(std::abs(p.speed + params_.accel_sigma * adt * Normal(rng)), params_.max_speed);
     p.yaw_rate = std::clamp(p.yaw_rate + params_.yaw_accel_sigma * adt * Normal(rng), -params_.max_yaw_rate,
                             params_.max_yaw_rate);
+    if (p.speed < params_.stop_speed && UniformUnit(rng) < stop) {
+      p.standing = true;
+      p.speed = 0.0;
+      p.yaw_rate = 0.0;
+    }
     p.x += params_.position_jitter * Normal(rng);
     p.y += params_.position_jitter * Normal(rng);
     p.heading = WrapPi(p.heading + params_.heading_jitter * Normal(rng));
@@ -182,9 +208,9 @@ void Tracker::Summarise(State* s, const std::vector<double>* weights) const {
   for (std::size_t i = 0; i < n; ++i) {
     x += w(i) * ps[i].x;
     y += w(i) * ps[i].y;
+    vx += w(i) * ps[i].speed * std::cos(ps[i].heading);
+    vy += w(i) * ps[i].speed * std::sin(ps[i].heading);
     if (std::abs(WrapPi(ps[i].heading - h0)) <= M_PI_2) {
-      vx += w(i) * ps[i].speed * std::cos(ps[i].heading);
-      vy += w(i) * ps[i].speed * std::sin(ps[i].heading);
       speed += w(i) * ps[i].speed;
       yaw_rate += w(i) * ps[i].yaw_rate;
       mode += w(i);
@@ -192,8 +218,8 @@ void Tracker::Summarise(State* s, const std::vector<double>* weights) const {
   }
   Track& t = s->track;
   t.pose = {x / total, y / total, WrapPi(h0 + rel_sum / total)};
-  t.vx = vx / mode;
-  t.vy = vy / mode;
+  t.vx = vx / total;
+  t.vy = vy / total;
   t.speed = speed / mode;
   t.yaw_rate = yaw_rate / mode;
   double var = 0.0;
@@ -227,6 +253,33 @@ void Tracker::Update(State* s, const Cluster& cluster, const ScanContext& scan, 
   for (double& v : w) v /= sum;
   Summarise(s, &w);
   Refine(s, prep, cluster, scan, sensor, rng);
+  // The search's pose as a measurement of every particle (TrackerParams::pose_sigma_along).
+  if (params_.pose_sigma_along > 0.0) {
+    const Pose2 z = s->track.pose;
+    const double c = std::cos(z.yaw), sn = std::sin(z.yaw);
+    const double ia = 1.0 / (params_.pose_sigma_along * params_.pose_sigma_along);
+    const double ic = 1.0 / (params_.pose_sigma_across * params_.pose_sigma_across);
+    const double iy = 1.0 / (params_.pose_sigma_yaw * params_.pose_sigma_yaw);
+    std::vector<double> e(w.size());
+    for (std::size_t i = 0; i < w.size(); ++i) {
+      const Particle& p = s->particles[i];
+      const double dx = p.x - z.x, dy = p.y - z.y;
+      const double a = c * dx + sn * dy, b = -sn * dx + c * dy, h = WrapHalfPi(p.heading - z.yaw);
+      e[i] = 0.5 * (a * a * ia + b * b * ic + h * h * iy);
+    }
+    const double least = *std::min_element(e.begin(), e.end());
+    sum = 0.0;
+    for (std::size_t i = 0; i < w.size(); ++i) sum += (w[i] *= std::exp(least - e[i]));
+    if (sum > 0.0) {
+      for (double& v : w) v /= sum;
+    } else {
+      for (std::size_t i = 0; i < w.size(); ++i) w[i] = std::exp(least - e[i]);
+      sum = std::accumulate(w.begin(), w.end(), 0.0);
+      for (double& v : w) v /= sum;
+    }
+    Summarise(s, &w);
+    if (!params_.report_filtered) s->track.pose = z;
+  }
   // Systematic resampling: one draw, the particles in proportion to their weights.
   std::vector<Particle> next;
   next.reserve(s->particles.size());
@@ -267,7 +320,7 @@ void Tracker::Refine(State* s, const PreparedPoints& prep, const Cluster& cluste
   const Pose2 ws = Compose(sensor, searched);
   // A shift the check makes moves the particles with it; a shift back along a particle's
   // heading slows it (TrackerParams::shift_speed_time).
-  if (checked.pose.x != searched.x || checked.pose.y != searched.y) {
+  if (params_.pose_sigma_along == 0.0 && (checked.pose.x != searched.x || checked.pose.y != searched.y)) {
     const double dx = w.x - ws.x, dy = w.y - ws.y;
     const double over = std::max(s->particle_time - t.last_hit_time, params_.shift_speed_time);
     for (Particle& p : s->particles) {
@@ -300,17 +353,37 @@ void Tracker::Resize(State* s, const Cluster& cluster, const ScanContext& scan, 
   t.width = e.width;
 }
 
-void Tracker::Birth(const Cluster& cluster, const TrackerFrame& frame, int index, Rng& rng) {
+void Tracker::SetCentroid(State* s, const Eigen::Vector2d& c, double t) const {
+  const double dt = t - s->centroid_time;
+  s->centroid_velocity = s->centroid.allFinite() && dt > 0.0 && dt <= params_.reacquire_time
+                             ? Eigen::Vector2d((c - s->centroid) / dt)
+                             : Eigen::Vector2d(std::nan(""), std::nan(""));
+  s->centroid = c;
+  s->centroid_time = t;
+}
+
+void Tracker::Birth(const Cluster& cluster, const TrackerFrame& frame, int index, Rng& rng, State* again) {
   const PoseEstimate e = birth_->Estimate(cluster, frame.scan, rng);
   if (!e.ok()) return;
   const double t = ClusterTime(cluster, frame);
   const Pose2 sensor = SensorAt(frame, t);
   const Pose2 w = Compose(sensor, e.pose);
   State s;
-  s.track.id = next_id_++;
+  if (again != nullptr) {
+    s.track = again->track;
+    s.centroid = again->centroid;
+    s.centroid_time = again->centroid_time;
+    ++s.track.hits;
+  } else {
+    s.track.id = next_id_++;
+    s.track.hits = 1;
+  }
+  // The centroid's velocity since the track's last hit, where it is born again.
+  const Eigen::Vector2d c = WorldCentroid(cluster, sensor);
+  SetCentroid(&s, c, t);
+  const Eigen::Vector2d cv = again != nullptr ? s.centroid_velocity : Eigen::Vector2d(std::nan(""), std::nan(""));
   s.track.length = e.has_size ? e.length : estimator_params_.model.length;
   s.track.width = e.has_size ? e.width : estimator_params_.model.width;
-  s.track.hits = 1;
   s.track.last_hit_time = t;
   s.track.cluster = index;
   s.particle_time = t;
@@ -342,13 +415,25 @@ void Tracker::Birth(const Cluster& cluster, const TrackerFrame& frame, int index
     p.x = h.x + params_.position_jitter * Normal(rng);
     p.y = h.y + params_.position_jitter * Normal(rng);
     p.heading = WrapPi(h.yaw + (i % 2 == 1 ? M_PI : 0.0) + params_.heading_jitter * Normal(rng));
-    p.speed = params_.max_speed * UniformUnit(rng);
+    if (cv.allFinite()) {
+      // Born again: the centroid's speed along the heading, or standing where it moves against it.
+      const double along = cv.x() * std::cos(p.heading) + cv.y() * std::sin(p.heading);
+      p.standing = along < params_.stop_speed;
+      p.speed = p.standing ? 0.0 : std::clamp(along + params_.accel_sigma * Normal(rng) * 0.3, 0.0, params_.max_speed);
+    } else {
+      p.standing = UniformUnit(rng) < params_.birth_standing;
+      p.speed = p.standing ? 0.0 : params_.max_speed * UniformUnit(rng);
+    }
     p.yaw_rate = 0.0;
     s.particles.push_back(p);
   }
   Summarise(&s, nullptr);
   s.track.pose = {w.x, w.y, s.track.pose.yaw};  // the birth's position, not the particles' mean
-  states_.push_back(std::move(s));
+  if (again != nullptr) {
+    *again = std::move(s);
+  } else {
+    states_.push_back(std::move(s));
+  }
 }
 
 std::vector<Track> Tracker::Step(const TrackerFrame& frame, Rng& rng) {
@@ -385,6 +470,14 @@ std::vector<Track> Tracker::Step(const TrackerFrame& frame, Rng& rng) {
     }
   }
   std::sort(pairs.begin(), pairs.end());
+  if (std::getenv("TRK_DEBUG")) {
+    for (std::size_t i = 0; i < states_.size(); ++i) {
+      const Track& t = states_[i].track;
+      double best = 1e9; std::size_t bj = 0;
+      for (std::size_t j = 0; j < nc; ++j) { const double d = std::hypot(centroid[j].x() - t.pose.x, centroid[j].y() - t.pose.y); if (d < best) { best = d; bj = j; } }
+      std::fprintf(stderr, "T %.2f id %lu st %d hits %d pose %.2f %.2f %.2f v %.2f %.2f sig %.2f L %.1f near c%zu %.2f (%.2f %.2f n %zu)\n", frame.time, (unsigned long)t.id, (int)t.state, t.hits, t.pose.x, t.pose.y, t.pose.yaw, t.vx, t.vy, t.position_sigma, t.length, bj, best, nc ? centroid[bj].x() : 0.0, nc ? centroid[bj].y() : 0.0, nc ? frame.clusters[bj].points.size() : 0);
+    }
+  }
   std::vector<int> track_of(nc, -1), cluster_of(states_.size(), -1);
   for (const auto& [d, i, j] : pairs) {
     if (track_of[j] >= 0 || cluster_of[i] >= 0) continue;
@@ -441,6 +534,7 @@ std::vector<Track> Tracker::Step(const TrackerFrame& frame, Rng& rng) {
       if (every > 0 && (h == 3 || h == 6 || (h > 6 && (h - 6) % every == 0))) Resize(&s, cluster, frame.scan, at, rng);
       s.track.last_hit_time = t;
       s.track.cluster = static_cast<int>(j);
+      SetCentroid(&s, WorldCentroid(merged[i], at), t);
       if (s.track.state != TrackState::kTentative || s.track.hits >= params_.confirm_hits) {
         s.track.state = TrackState::kConfirmed;
       }
@@ -451,9 +545,32 @@ std::vector<Track> Tracker::Step(const TrackerFrame& frame, Rng& rng) {
     }
   }
   states_ = std::move(kept);
+  // The clusters no track took: a track that missed them this frame is born again on one near its
+  // last cluster (TrackerParams::reacquire_gate); the others start new tracks.
+  std::vector<bool> again(states_.size(), false);
   for (std::size_t j = 0; j < nc; ++j) {
-    if (track_of[j] < 0 && !absorbed[j] &&
-        frame.clusters[j].points.size() >= static_cast<std::size_t>(params_.min_birth_points)) {
+    if (track_of[j] >= 0 || absorbed[j] ||
+        frame.clusters[j].points.size() < static_cast<std::size_t>(params_.min_birth_points)) {
+      continue;
+    }
+    const double tc = ClusterTime(frame.clusters[j], frame);
+    std::size_t best = states_.size();
+    double nearest = params_.reacquire_gate;
+    for (std::size_t i = 0; i < states_.size() && params_.reacquire_gate > 0.0 && centroid[j].allFinite(); ++i) {
+      const State& s = states_[i];
+      const double dt = tc - s.centroid_time;
+      if (s.track.cluster >= 0 || again[i] || !s.centroid.allFinite() || dt > params_.reacquire_time) continue;
+      const Eigen::Vector2d v = s.centroid_velocity.allFinite() ? s.centroid_velocity : Eigen::Vector2d::Zero();
+      const double d = (centroid[j] - (s.centroid + v * dt)).norm();
+      if (d <= nearest) {
+        nearest = d;
+        best = i;
+      }
+    }
+    if (best < states_.size()) {
+      again[best] = true;
+      Birth(frame.clusters[j], frame, static_cast<int>(j), rng, &states_[best]);
+    } else {
       Birth(frame.clusters[j], frame, static_cast<int>(j), rng);
     }
   }

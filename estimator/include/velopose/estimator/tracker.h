@@ -7,6 +7,7 @@
 // from a per-frame estimate (Algorithm 1, by the birth method), with particles at both of the
 // box's headings: the motion tells them apart. docs/estimator.md, "Tracking", has the reasoning.
 
+#include <cmath>
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -67,18 +68,26 @@ class Tracker {
  private:
   struct Particle {
     double x, y, heading, speed, yaw_rate;
+    bool standing;  // TrackerParams::stop_rate
   };
   struct State {
     Track track;
     std::vector<Particle> particles;
     double particle_time = 0.0;  // [s] the instant the particles are for
+    // The world centroid of the last cluster, its instant, and its velocity from the hit before
+    // (TrackerParams::reacquire_gate); NaN where unknown.
+    Eigen::Vector2d centroid{std::nan(""), std::nan("")};
+    double centroid_time = 0.0;
+    Eigen::Vector2d centroid_velocity{std::nan(""), std::nan("")};
   };
+  void SetCentroid(State* s, const Eigen::Vector2d& c, double t) const;
 
   void Predict(State* s, double to_time, Rng& rng) const;
   // Weights the particles by the cluster, resamples them and sets the track's pose from them.
   void Update(State* s, const Cluster& cluster, const ScanContext& scan, const Pose2& sensor, Rng& rng) const;
   void Summarise(State* s, const std::vector<double>* weights) const;
-  void Birth(const Cluster& cluster, const TrackerFrame& frame, int index, Rng& rng);
+  // A new track on the cluster, or, given `again`, that track born again on it with its id.
+  void Birth(const Cluster& cluster, const TrackerFrame& frame, int index, Rng& rng, State* again = nullptr);
   // The track's reported pose searched on the cluster's points (TrackerParams::local_iterations).
   void Refine(State* s, const PreparedPoints& prep, const Cluster& cluster, const ScanContext& scan,
               const Pose2& sensor, Rng& rng) const;
