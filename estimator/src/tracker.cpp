@@ -6,8 +6,6 @@
 #include <numeric>
 #include <stdexcept>
 #include <tuple>
-#include <cstdio>
-#include <cstdlib>
 
 #include "velopose/estimator/check_field.h"
 #include "velopose/estimator/lfm_estimator.h"
@@ -73,6 +71,18 @@ Eigen::Vector2d WorldCentroid(const Cluster& c, const Pose2& sensor) {
   return {w.x, w.y};
 }
 
+// A track born again draws its particles' speeds about the speed it had, spread by the accel
+// noise over this time [s].
+constexpr double kRebornSpread = 0.3;
+
+// How far the point lies outside the track's box [m] (0 inside).
+double OutsideBox(const Track& t, const Eigen::Vector2d& p) {
+  const double c = std::cos(t.pose.yaw), s = std::sin(t.pose.yaw);
+  const double dx = p.x() - t.pose.x, dy = p.y() - t.pose.y;
+  return std::hypot(std::max(0.0, std::abs(c * dx + s * dy) - 0.5 * t.length),
+                    std::max(0.0, std::abs(-s * dx + c * dy) - 0.5 * t.width));
+}
+
 // The last `iterations` levels of the estimator's annealing, from their inflation on.
 ScalingSeriesParams LocalParams(const EstimatorParams& p, int iterations) {
   ScalingSeriesParams s = p.search;
@@ -108,13 +118,12 @@ bool TrackerParams::Validate(std::string* error) const {
                     "in [0, 100]", local_iterations, error) &&
          non_negative(local_radius, "local_radius") &&
          CheckField(resize_every >= 0, "TrackerParams::resize_every", ">= 0", resize_every, error) &&
-         non_negative(shift_speed_time, "shift_speed_time") && non_negative(pose_sigma_along, "pose_sigma_along") &&
-         positive(pose_sigma_across, "pose_sigma_across") && positive(pose_sigma_yaw, "pose_sigma_yaw") &&
-         non_negative(stop_speed, "stop_speed") && non_negative(stop_rate, "stop_rate") &&
+         non_negative(shift_speed_time, "shift_speed_time") && non_negative(stop_speed, "stop_speed") && non_negative(stop_rate, "stop_rate") &&
          non_negative(start_rate, "start_rate") &&
          CheckField(birth_standing >= 0.0 && birth_standing <= 1.0, "TrackerParams::birth_standing", "in [0, 1]",
                     birth_standing, error) &&
-         non_negative(reacquire_gate, "reacquire_gate") && non_negative(reacquire_time, "reacquire_time");
+         non_negative(reacquire_gate, "reacquire_gate") && non_negative(reacquire_time, "reacquire_time") &&
+         non_negative(reseed_margin, "reseed_margin");
 }
 
 const char* ToString(TrackState state) {
@@ -170,7 +179,7 @@ void Tracker::Predict(State* s, double to_time, Rng& rng) const {
     p.speed = std::min(std::abs(p.speed + params_.accel_sigma * adt * Normal(rng)), params_.max_speed);
     p.yaw_rate = std::clamp(p.yaw_rate + params_.yaw_accel_sigma * adt * Normal(rng), -params_.max_yaw_rate,
                             params_.max_yaw_rate);
-    if (p.speed < params_.stop_speed && UniformUnit(rng) < stop) {
+    if (stop > 0.0 && p.speed < params_.stop_speed && UniformUnit(rng) < stop) {
       p.standing = true;
       p.speed = 0.0;
       p.yaw_rate = 0.0;
@@ -253,33 +262,6 @@ void Tracker::Update(State* s, const Cluster& cluster, const ScanContext& scan, 
   for (double& v : w) v /= sum;
   Summarise(s, &w);
   Refine(s, prep, cluster, scan, sensor, rng);
-  // The search's pose as a measurement of every particle (TrackerParams::pose_sigma_along).
-  if (params_.pose_sigma_along > 0.0) {
-    const Pose2 z = s->track.pose;
-    const double c = std::cos(z.yaw), sn = std::sin(z.yaw);
-    const double ia = 1.0 / (params_.pose_sigma_along * params_.pose_sigma_along);
-    const double ic = 1.0 / (params_.pose_sigma_across * params_.pose_sigma_across);
-    const double iy = 1.0 / (params_.pose_sigma_yaw * params_.pose_sigma_yaw);
-    std::vector<double> e(w.size());
-    for (std::size_t i = 0; i < w.size(); ++i) {
-      const Particle& p = s->particles[i];
-      const double dx = p.x - z.x, dy = p.y - z.y;
-      const double a = c * dx + sn * dy, b = -sn * dx + c * dy, h = WrapHalfPi(p.heading - z.yaw);
-      e[i] = 0.5 * (a * a * ia + b * b * ic + h * h * iy);
-    }
-    const double least = *std::min_element(e.begin(), e.end());
-    sum = 0.0;
-    for (std::size_t i = 0; i < w.size(); ++i) sum += (w[i] *= std::exp(least - e[i]));
-    if (sum > 0.0) {
-      for (double& v : w) v /= sum;
-    } else {
-      for (std::size_t i = 0; i < w.size(); ++i) w[i] = std::exp(least - e[i]);
-      sum = std::accumulate(w.begin(), w.end(), 0.0);
-      for (double& v : w) v /= sum;
-    }
-    Summarise(s, &w);
-    if (!params_.report_filtered) s->track.pose = z;
-  }
   // Systematic resampling: one draw, the particles in proportion to their weights.
   std::vector<Particle> next;
   next.reserve(s->particles.size());
@@ -320,7 +302,7 @@ void Tracker::Refine(State* s, const PreparedPoints& prep, const Cluster& cluste
   const Pose2 ws = Compose(sensor, searched);
   // A shift the check makes moves the particles with it; a shift back along a particle's
   // heading slows it (TrackerParams::shift_speed_time).
-  if (params_.pose_sigma_along == 0.0 && (checked.pose.x != searched.x || checked.pose.y != searched.y)) {
+  if (checked.pose.x != searched.x || checked.pose.y != searched.y) {
     const double dx = w.x - ws.x, dy = w.y - ws.y;
     const double over = std::max(s->particle_time - t.last_hit_time, params_.shift_speed_time);
     for (Particle& p : s->particles) {
@@ -362,9 +344,9 @@ void Tracker::SetCentroid(State* s, const Eigen::Vector2d& c, double t) const {
   s->centroid_time = t;
 }
 
-void Tracker::Birth(const Cluster& cluster, const TrackerFrame& frame, int index, Rng& rng, State* again) {
+bool Tracker::Birth(const Cluster& cluster, const TrackerFrame& frame, int index, Rng& rng, State* again) {
   const PoseEstimate e = birth_->Estimate(cluster, frame.scan, rng);
-  if (!e.ok()) return;
+  if (!e.ok()) return false;
   const double t = ClusterTime(cluster, frame);
   const Pose2 sensor = SensorAt(frame, t);
   const Pose2 w = Compose(sensor, e.pose);
@@ -415,13 +397,18 @@ void Tracker::Birth(const Cluster& cluster, const TrackerFrame& frame, int index
     p.x = h.x + params_.position_jitter * Normal(rng);
     p.y = h.y + params_.position_jitter * Normal(rng);
     p.heading = WrapPi(h.yaw + (i % 2 == 1 ? M_PI : 0.0) + params_.heading_jitter * Normal(rng));
-    if (cv.allFinite()) {
+    if (again != nullptr && again->track.heading_known) {
+      // Born again knowing where it heads: that side of the box, the track's speed.
+      p.heading = WrapPi(again->track.pose.yaw + WrapHalfPi(p.heading - again->track.pose.yaw));
+      p.standing = false;
+      p.speed = std::clamp(again->track.speed + kRebornSpread * params_.accel_sigma * Normal(rng), 0.0, params_.max_speed);
+    } else if (cv.allFinite()) {
       // Born again: the centroid's speed along the heading, or standing where it moves against it.
       const double along = cv.x() * std::cos(p.heading) + cv.y() * std::sin(p.heading);
       p.standing = along < params_.stop_speed;
-      p.speed = p.standing ? 0.0 : std::clamp(along + params_.accel_sigma * Normal(rng) * 0.3, 0.0, params_.max_speed);
+      p.speed = p.standing ? 0.0 : std::clamp(along + kRebornSpread * params_.accel_sigma * Normal(rng), 0.0, params_.max_speed);
     } else {
-      p.standing = UniformUnit(rng) < params_.birth_standing;
+      p.standing = params_.birth_standing > 0.0 && UniformUnit(rng) < params_.birth_standing;
       p.speed = p.standing ? 0.0 : params_.max_speed * UniformUnit(rng);
     }
     p.yaw_rate = 0.0;
@@ -434,6 +421,7 @@ void Tracker::Birth(const Cluster& cluster, const TrackerFrame& frame, int index
   } else {
     states_.push_back(std::move(s));
   }
+  return true;
 }
 
 std::vector<Track> Tracker::Step(const TrackerFrame& frame, Rng& rng) {
@@ -470,14 +458,6 @@ std::vector<Track> Tracker::Step(const TrackerFrame& frame, Rng& rng) {
     }
   }
   std::sort(pairs.begin(), pairs.end());
-  if (std::getenv("TRK_DEBUG")) {
-    for (std::size_t i = 0; i < states_.size(); ++i) {
-      const Track& t = states_[i].track;
-      double best = 1e9; std::size_t bj = 0;
-      for (std::size_t j = 0; j < nc; ++j) { const double d = std::hypot(centroid[j].x() - t.pose.x, centroid[j].y() - t.pose.y); if (d < best) { best = d; bj = j; } }
-      std::fprintf(stderr, "T %.2f id %lu st %d hits %d pose %.2f %.2f %.2f v %.2f %.2f sig %.2f L %.1f near c%zu %.2f (%.2f %.2f n %zu)\n", frame.time, (unsigned long)t.id, (int)t.state, t.hits, t.pose.x, t.pose.y, t.pose.yaw, t.vx, t.vy, t.position_sigma, t.length, bj, best, nc ? centroid[bj].x() : 0.0, nc ? centroid[bj].y() : 0.0, nc ? frame.clusters[bj].points.size() : 0);
-    }
-  }
   std::vector<int> track_of(nc, -1), cluster_of(states_.size(), -1);
   for (const auto& [d, i, j] : pairs) {
     if (track_of[j] >= 0 || cluster_of[i] >= 0) continue;
@@ -529,12 +509,23 @@ std::vector<Track> Tracker::Step(const TrackerFrame& frame, Rng& rng) {
       Predict(&s, t, rng);
       const Pose2 at = SensorAt(frame, t);
       Update(&s, cluster, frame.scan, at, rng);
+      // The update left the cluster's centroid outside the box (the search started off the
+      // vehicle and a check moved it further): the track is born again on its cluster.
+      const Eigen::Vector2d c = WorldCentroid(cluster, at);
+      if (params_.reseed_margin > 0.0 && c.allFinite() && OutsideBox(s.track, c) > params_.reseed_margin &&
+          Birth(merged[i], frame, static_cast<int>(j), rng, &s)) {
+        if (s.track.state != TrackState::kTentative || s.track.hits >= params_.confirm_hits) {
+          s.track.state = TrackState::kConfirmed;
+        }
+        kept.push_back(std::move(s));
+        continue;
+      }
       ++s.track.hits;
       const int h = s.track.hits, every = params_.resize_every;
       if (every > 0 && (h == 3 || h == 6 || (h > 6 && (h - 6) % every == 0))) Resize(&s, cluster, frame.scan, at, rng);
       s.track.last_hit_time = t;
       s.track.cluster = static_cast<int>(j);
-      SetCentroid(&s, WorldCentroid(merged[i], at), t);
+      SetCentroid(&s, c, t);
       if (s.track.state != TrackState::kTentative || s.track.hits >= params_.confirm_hits) {
         s.track.state = TrackState::kConfirmed;
       }
@@ -554,9 +545,9 @@ std::vector<Track> Tracker::Step(const TrackerFrame& frame, Rng& rng) {
       continue;
     }
     const double tc = ClusterTime(frame.clusters[j], frame);
-    std::size_t best = states_.size();
+    std::size_t best = again.size();
     double nearest = params_.reacquire_gate;
-    for (std::size_t i = 0; i < states_.size() && params_.reacquire_gate > 0.0 && centroid[j].allFinite(); ++i) {
+    for (std::size_t i = 0; i < again.size() && params_.reacquire_gate > 0.0 && centroid[j].allFinite(); ++i) {
       const State& s = states_[i];
       const double dt = tc - s.centroid_time;
       if (s.track.cluster >= 0 || again[i] || !s.centroid.allFinite() || dt > params_.reacquire_time) continue;
@@ -567,9 +558,11 @@ std::vector<Track> Tracker::Step(const TrackerFrame& frame, Rng& rng) {
         best = i;
       }
     }
-    if (best < states_.size()) {
+    if (best < again.size()) {
       again[best] = true;
-      Birth(frame.clusters[j], frame, static_cast<int>(j), rng, &states_[best]);
+      if (Birth(frame.clusters[j], frame, static_cast<int>(j), rng, &states_[best])) {
+        states_[best].track.state = TrackState::kConfirmed;  // a coasting track, seen again
+      }
     } else {
       Birth(frame.clusters[j], frame, static_cast<int>(j), rng);
     }

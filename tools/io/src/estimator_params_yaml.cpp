@@ -306,16 +306,13 @@ std::vector<Binding> Bindings(EstimatorParams& p) {
       Bind("tracker", "resize_every", &tr.resize_every),
       Bind("tracker", "shift_speed_time", &tr.shift_speed_time),
       Bind("tracker", "compensate_spin", &tr.compensate_spin),
-      Bind("tracker", "pose_sigma_along", &tr.pose_sigma_along),
-      Bind("tracker", "pose_sigma_across", &tr.pose_sigma_across),
-      Bind("tracker", "pose_sigma_yaw", &tr.pose_sigma_yaw),
-      Bind("tracker", "report_filtered", &tr.report_filtered),
       Bind("tracker", "stop_speed", &tr.stop_speed),
       Bind("tracker", "stop_rate", &tr.stop_rate),
       Bind("tracker", "start_rate", &tr.start_rate),
       Bind("tracker", "birth_standing", &tr.birth_standing),
       Bind("tracker", "reacquire_gate", &tr.reacquire_gate),
       Bind("tracker", "reacquire_time", &tr.reacquire_time),
+      Bind("tracker", "reseed_margin", &tr.reseed_margin),
   };
 }
 

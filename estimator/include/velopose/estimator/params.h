@@ -425,22 +425,18 @@ struct TrackerParams {
   // track is confirmed and knows its heading, by the track's velocity over that time (a car at
   // 15 m/s is smeared 1.5 m where the spin starts and ends across it).
   bool compensate_spin = true;
-  // The reported pose as a measurement of the particles (beside the field): each particle's
-  // weight times a Gaussian of its offset from the pose the search and its checks found, along
-  // the box's axis [m], across it [m] and in yaw modulo pi [rad]. The field is flat along a side
-  // in view; the checks' pose is not. 0 in along = off.
-  double pose_sigma_along = 0.3;
-  double pose_sigma_across = 0.15;
-  double pose_sigma_yaw = 0.05;
   // A particle either drives (CTRV) or stands (speed and yaw rate 0, no noise on them): a
   // standing vehicle's particles would otherwise random-walk in speed where the field cannot see
   // motion along a side. A driving particle slower than `stop_speed` [m/s] stops at `stop_rate`
   // [1/s]; a standing one starts at `start_rate` [1/s] with a speed of the accel noise's draw.
-  // A new track's particles stand in `birth_standing` of them. 0 rates = no standing particles.
+  // A new track's particles stand in `birth_standing` of them. With stop_rate and birth_standing
+  // 0 (the defaults) only a track born again where its cluster's centroid stood has standing
+  // particles: on the crossroads standing particles lower the velocity error (docs/results.md,
+  // "Tracking") but lose real parked cars in `velopose track`'s clutter.
   double stop_speed = 1.0;
-  double stop_rate = 2.0;
+  double stop_rate = 0.0;
   double start_rate = 0.5;
-  double birth_standing = 0.5;
+  double birth_standing = 0.0;
   // A cluster no track took, whose centroid lies within `reacquire_gate` [m] of where a track
   // that missed this frame saw its last cluster's centroid (moved on by that centroid's velocity
   // between its last two hits), is that track's vehicle: the track is born again on it with its
@@ -448,8 +444,9 @@ struct TrackerParams {
   // within `reacquire_time` [s] of the track's last hit. 0 gate = off.
   double reacquire_gate = 1.5;
   double reacquire_time = 0.5;
-  // The track reports the particles' mean after the update (true) or the search's pose (false).
-  bool report_filtered = true;
+  // A track whose box, after its update, leaves its cluster's centroid more than `reseed_margin`
+  // [m] outside is born again on that cluster (with its id). 0 = off.
+  double reseed_margin = 0.5;
 
   bool Validate(std::string* error) const;
 };

@@ -31,8 +31,8 @@ struct Track {
   double time = 0.0;      // [s] the instant the pose is for (the cluster's mean firing time)
   Pose2 pose;             // world frame; yaw a heading in (-pi, pi] (its sign as heading_known says)
   bool heading_known = false;
-  double vx = 0.0, vy = 0.0;  // [m/s] world frame
-  double speed = 0.0;         // [m/s]
+  double vx = 0.0, vy = 0.0;  // [m/s] world frame, the mean over every particle (both headings)
+  double speed = 0.0;         // [m/s], the mean over the particles on the heading's side
   double yaw_rate = 0.0;      // [rad/s]
   double length = 0.0, width = 0.0;  // [m], the box the measurement model scores
   double position_sigma = 0.0;       // [m], the particles' spread about the pose
@@ -87,7 +87,8 @@ class Tracker {
   void Update(State* s, const Cluster& cluster, const ScanContext& scan, const Pose2& sensor, Rng& rng) const;
   void Summarise(State* s, const std::vector<double>* weights) const;
   // A new track on the cluster, or, given `again`, that track born again on it with its id.
-  void Birth(const Cluster& cluster, const TrackerFrame& frame, int index, Rng& rng, State* again = nullptr);
+  // False where the birth method places nothing.
+  bool Birth(const Cluster& cluster, const TrackerFrame& frame, int index, Rng& rng, State* again = nullptr);
   // The track's reported pose searched on the cluster's points (TrackerParams::local_iterations).
   void Refine(State* s, const PreparedPoints& prep, const Cluster& cluster, const ScanContext& scan,
               const Pose2& sensor, Rng& rng) const;

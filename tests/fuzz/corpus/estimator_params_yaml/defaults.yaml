@@ -129,3 +129,10 @@ tracker:
   resize_every: 10
   shift_speed_time: 1
   compensate_spin: true
+  stop_speed: 1
+  stop_rate: 0
+  start_rate: 0.5
+  birth_standing: 0
+  reacquire_gate: 1.5
+  reacquire_time: 0.5
+  reseed_margin: 0.5
