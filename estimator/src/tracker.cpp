@@ -199,10 +199,13 @@ void Tracker::Summarise(State* s, const std::vector<double>* weights) const {
   for (std::size_t i = 1; i < n; ++i) {
     if (w(i) > w(best)) best = i;
   }
-  // The two headings of the box: each particle's relative to the best one's, folded into
-  // (-pi/2, pi/2]; the weight on the best one's side says how sure the sign is.
+  // The box's axis is the best particle's, modulo pi: the particles within 45 degrees of it make
+  // the summary (a birth's turned hypothesis, 90 degrees off, is another box, not to be averaged
+  // in). Of those, the weight on the best one's side of the axis says how sure the sign is.
   double h0 = ps[best].heading, same = 0.0, rel_sum = 0.0, total = 0.0;
+  auto on_axis = [&](std::size_t i) { return std::abs(WrapHalfPi(ps[i].heading - h0)) <= M_PI_4; };
   for (std::size_t i = 0; i < n; ++i) {
+    if (!on_axis(i)) continue;
     const double rel = WrapPi(ps[i].heading - h0);
     if (std::abs(rel) <= M_PI_2) same += w(i);
     rel_sum += w(i) * WrapHalfPi(rel);
@@ -213,8 +216,9 @@ void Tracker::Summarise(State* s, const std::vector<double>* weights) const {
     h0 = WrapPi(h0 + M_PI);
     share = 1.0 - share;
   }
-  double x = 0, y = 0, vx = 0, vy = 0, speed = 0, yaw_rate = 0, mode = 0;
+  double x = 0, y = 0, vx = 0, vy = 0, speed = 0, yaw_rate = 0, side = 0;
   for (std::size_t i = 0; i < n; ++i) {
+    if (!on_axis(i)) continue;
     x += w(i) * ps[i].x;
     y += w(i) * ps[i].y;
     vx += w(i) * ps[i].speed * std::cos(ps[i].heading);
@@ -222,17 +226,18 @@ void Tracker::Summarise(State* s, const std::vector<double>* weights) const {
     if (std::abs(WrapPi(ps[i].heading - h0)) <= M_PI_2) {
       speed += w(i) * ps[i].speed;
       yaw_rate += w(i) * ps[i].yaw_rate;
-      mode += w(i);
+      side += w(i);
     }
   }
   Track& t = s->track;
   t.pose = {x / total, y / total, WrapPi(h0 + rel_sum / total)};
   t.vx = vx / total;
   t.vy = vy / total;
-  t.speed = speed / mode;
-  t.yaw_rate = yaw_rate / mode;
+  t.speed = speed / side;
+  t.yaw_rate = yaw_rate / side;
   double var = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
+    if (!on_axis(i)) continue;
     var += w(i) * ((ps[i].x - t.pose.x) * (ps[i].x - t.pose.x) + (ps[i].y - t.pose.y) * (ps[i].y - t.pose.y));
   }
   t.position_sigma = std::sqrt(var / total);
