@@ -83,6 +83,21 @@ double OutsideBox(const Track& t, const Eigen::Vector2d& p) {
                     std::max(0.0, std::abs(-s * dx + c * dy) - 0.5 * t.width));
 }
 
+}  // namespace
+
+// How far the particles' mean lies from the track's reported position [m].
+double Tracker::Lag(const State& s) {
+  double x = 0.0, y = 0.0;
+  for (const Particle& p : s.particles) {
+    x += p.x;
+    y += p.y;
+  }
+  const double n = static_cast<double>(s.particles.size());
+  return n > 0 ? std::hypot(x / n - s.track.pose.x, y / n - s.track.pose.y) : 0.0;
+}
+
+namespace {
+
 // The last `iterations` levels of the estimator's annealing, from their inflation on.
 ScalingSeriesParams LocalParams(const EstimatorParams& p, int iterations) {
   ScalingSeriesParams s = p.search;
@@ -123,7 +138,7 @@ bool TrackerParams::Validate(std::string* error) const {
          CheckField(birth_standing >= 0.0 && birth_standing <= 1.0, "TrackerParams::birth_standing", "in [0, 1]",
                     birth_standing, error) &&
          non_negative(reacquire_gate, "reacquire_gate") && non_negative(reacquire_time, "reacquire_time") &&
-         non_negative(reseed_margin, "reseed_margin");
+         non_negative(reseed_margin, "reseed_margin") && non_negative(lag_margin, "lag_margin");
 }
 
 const char* ToString(TrackState state) {
@@ -517,7 +532,8 @@ std::vector<Track> Tracker::Step(const TrackerFrame& frame, Rng& rng) {
       // The update left the cluster's centroid outside the box (the search started off the
       // vehicle and a check moved it further): the track is born again on its cluster.
       const Eigen::Vector2d c = WorldCentroid(cluster, at);
-      if (params_.reseed_margin > 0.0 && c.allFinite() && OutsideBox(s.track, c) > params_.reseed_margin &&
+      const bool outside = params_.reseed_margin > 0.0 && c.allFinite() && OutsideBox(s.track, c) > params_.reseed_margin;
+      if ((outside || (params_.lag_margin > 0.0 && Lag(s) > params_.lag_margin)) &&
           Birth(merged[i], frame, static_cast<int>(j), rng, &s)) {
         if (s.track.state != TrackState::kTentative || s.track.hits >= params_.confirm_hits) {
           s.track.state = TrackState::kConfirmed;

@@ -81,6 +81,7 @@ class Tracker {
     Eigen::Vector2d centroid_velocity{std::nan(""), std::nan("")};
   };
   void SetCentroid(State* s, const Eigen::Vector2d& c, double t) const;
+  static double Lag(const State& s);
 
   void Predict(State* s, double to_time, Rng& rng) const;
   // Weights the particles by the cluster, resamples them and sets the track's pose from them.
