@@ -75,6 +75,9 @@ Eigen::Vector2d WorldCentroid(const Cluster& c, const Pose2& sensor) {
 // noise over this time [s].
 constexpr double kRebornSpread = 0.3;
 
+// The reported positions a track keeps (State::reported).
+constexpr std::size_t kReportedKept = 8;
+
 // How far the point lies outside the track's box [m] (0 inside).
 double OutsideBox(const Track& t, const Eigen::Vector2d& p) {
   const double c = std::cos(t.pose.yaw), s = std::sin(t.pose.yaw);
@@ -84,6 +87,27 @@ double OutsideBox(const Track& t, const Eigen::Vector2d& p) {
 }
 
 }  // namespace
+
+Eigen::Vector2d Tracker::ReportedVelocity(const State& s) const {
+  const Eigen::Vector2d none(std::nan(""), std::nan(""));
+  if (s.reported.size() < 3) return none;
+  const double newest = s.reported.back().x();
+  double st = 0, sx = 0, sy = 0, stt = 0, stx = 0, sty = 0, n = 0;
+  for (const Eigen::Vector3d& r : s.reported) {
+    const double t = r.x() - newest;
+    if (-t > params_.reacquire_time) continue;
+    st += t;
+    sx += r.y();
+    sy += r.z();
+    stt += t * t;
+    stx += t * r.y();
+    sty += t * r.z();
+    ++n;
+  }
+  const double d = n * stt - st * st;
+  if (n < 3 || d <= 1e-12) return none;
+  return {(n * stx - st * sx) / d, (n * sty - st * sy) / d};
+}
 
 // How far the particles' mean lies from the track's reported position [m].
 double Tracker::Lag(const State& s) {
@@ -375,6 +399,7 @@ bool Tracker::Birth(const Cluster& cluster, const TrackerFrame& frame, int index
     s.track = again->track;
     s.centroid = again->centroid;
     s.centroid_time = again->centroid_time;
+    s.reported = again->reported;
     ++s.track.hits;
   } else {
     s.track.id = next_id_++;
@@ -383,7 +408,9 @@ bool Tracker::Birth(const Cluster& cluster, const TrackerFrame& frame, int index
   // The centroid's velocity since the track's last hit, where it is born again.
   const Eigen::Vector2d c = WorldCentroid(cluster, sensor);
   SetCentroid(&s, c, t);
-  const Eigen::Vector2d cv = again != nullptr ? s.centroid_velocity : Eigen::Vector2d(std::nan(""), std::nan(""));
+  // Its speed: the reported positions' where they give one, else the centroid's.
+  const Eigen::Vector2d rv = again != nullptr ? ReportedVelocity(s) : Eigen::Vector2d(std::nan(""), std::nan(""));
+  const Eigen::Vector2d cv = again == nullptr ? rv : rv.allFinite() ? rv : s.centroid_velocity;
   s.track.length = e.has_size ? e.length : estimator_params_.model.length;
   s.track.width = e.has_size ? e.width : estimator_params_.model.width;
   s.track.last_hit_time = t;
@@ -529,6 +556,8 @@ std::vector<Track> Tracker::Step(const TrackerFrame& frame, Rng& rng) {
       Predict(&s, t, rng);
       const Pose2 at = SensorAt(frame, t);
       Update(&s, cluster, frame.scan, at, rng);
+      s.reported.emplace_back(t, s.track.pose.x, s.track.pose.y);
+      if (s.reported.size() > kReportedKept) s.reported.erase(s.reported.begin());
       // The update left the cluster's centroid outside the box (the search started off the
       // vehicle and a check moved it further): the track is born again on its cluster.
       const Eigen::Vector2d c = WorldCentroid(cluster, at);

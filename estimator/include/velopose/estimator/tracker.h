@@ -79,7 +79,13 @@ class Tracker {
     Eigen::Vector2d centroid{std::nan(""), std::nan("")};
     double centroid_time = 0.0;
     Eigen::Vector2d centroid_velocity{std::nan(""), std::nan("")};
+    // The reported positions of the last hits (time, x, y), the newest last: a track born again
+    // takes its speed from them.
+    std::vector<Eigen::Vector3d> reported;
   };
+  // The velocity [m/s] the reported positions give (a line fit over those within
+  // TrackerParams::reacquire_time of the newest), NaN with fewer than 3.
+  Eigen::Vector2d ReportedVelocity(const State& s) const;
   void SetCentroid(State* s, const Eigen::Vector2d& c, double t) const;
   static double Lag(const State& s);
 
