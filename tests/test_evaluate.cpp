@@ -571,9 +571,9 @@ TEST_F(Evaluate, KittiTrackingFramesAreEstimated) {
 // (evaluate-kitti --ego-motion, eval/ego_motion.h): the parked cars stand still for it, so its
 // tracks keep their vehicles and lie as close as per-frame lfm-sized's boxes; with the sensor
 // standing at the origin every parked car "drives" at 3.6-7.4 m/s: the tracks, born again on
-// their clusters when they fall off them (TrackerParams::reseed_margin, lag_margin), stay on the
-// cars as closely but change identity. Measured (40+ points, 300 sightings): 0.221 m and no
-// identity switch, against 0.213 m and 5.
+// their clusters when they fall off them (TrackerParams::reseed_margin), stay near the cars but
+// change identity. Measured (40+ points, 300 sightings): 0.221 m and no identity switch, against
+// 0.250 m and 4.
 TEST_F(Evaluate, KittiTrackingWithTheEgoMotionFromTheScans) {
   const fs::path shared = fs::path(VELOPOSE_SOURCE_DIR) / ".." / "shared" / "data";
   const fs::path tracking = shared / "kitti-tracking" / "training", object = shared / "kitti" / "training";
@@ -621,8 +621,8 @@ TEST_F(Evaluate, KittiTrackingWithTheEgoMotionFromTheScans) {
               "without\n", mean["icp"], switches["icp"], mean["none"], switches["none"]);
   EXPECT_LT(mean["icp"], 0.25);
   EXPECT_LE(switches["icp"], 2);
+  EXPECT_GT(mean["none"], mean["icp"]);
   EXPECT_GT(switches["none"], switches["icp"]);
-  EXPECT_LT(mean["none"], 0.3);
   // The object layout's frames are no sequence: asked for, the registration is refused.
   if (fs::exists(object)) {
     const Result bad = Velopose("evaluate-kitti " + object.string() + " --ego-motion icp --out " + (dir_ / "bad").string());
