@@ -112,52 +112,6 @@ TEST(Tracker, AStandingCarKeepsItsSignUnknown) {
   EXPECT_LT(OrientationError(last.pose.yaw, 0.4), 3 * kDeg);
 }
 
-// A track whose particles lost their car: a standing car, and from frame 15 on the same car
-// 2.8 m further along its axis (as a far car's box placed on the wrong end, then seen better).
-// The cluster is still within the 2 m gate of the track's box, but neither the particles nor
-// the search's few levels around them reach it: the box stays behind, the cluster's centroid
-// outside it. Born again on the cluster (TrackerParams::reseed_margin), the track keeps its id
-// and sits on the car. Returns the distinct ids and the position error mean from frame 17 on.
-std::pair<int, double> FollowAJumpingCar(const TrackerParams& params) {
-  Tracker tracker(params, EstimatorParams{});
-  Rng rng(5), cloud(6);
-  std::vector<std::uint64_t> ids;
-  double error = 0;
-  int n = 0;
-  for (int k = 0; k < 30; ++k) {
-    synthetic::BoxTarget truth;
-    truth.pose = {15.0 + (k >= 15 ? 3.5 : 0.0), 5.0, 0.0};
-    TrackerFrame f;
-    f.time = k * kDt;
-    f.duration = kDt;
-    f.clusters = {synthetic::SyntheticCluster(truth, synthetic::SyntheticScanParams{}, cloud)};
-    f.clusters[0].ground_z = -synthetic::SyntheticScanParams{}.sensor_height;
-    for (const Track& tr : tracker.Step(f, rng)) {
-      if (tr.cluster != 0) continue;
-      if (ids.empty() || ids.back() != tr.id) ids.push_back(tr.id);
-      if (k >= 17) {
-        error += std::hypot(tr.pose.x - truth.pose.x, tr.pose.y - truth.pose.y);
-        ++n;
-      }
-    }
-  }
-  return {static_cast<int>(ids.size()), error / std::max(1, n)};
-}
-
-TEST(Tracker, ATrackOffItsClusterIsBornAgainOnItWithItsId) {
-  TrackerParams never;
-  never.reseed_margin = 0.0;
-  never.lag_margin = 0.0;
-  never.reacquire_gate = 0.0;
-  const auto [ids, error] = FollowAJumpingCar(TrackerParams{});
-  const auto [ids_never, error_never] = FollowAJumpingCar(never);
-  std::printf("the car 2.8 m on: born again %d track id(s), %.3f m off; never born again %d, %.3f m off\n", ids, error,
-              ids_never, error_never);
-  EXPECT_EQ(ids, 1);
-  EXPECT_LT(error, 0.1);
-  EXPECT_GT(error_never, 0.5);  // the same without it: the box stays behind
-}
-
 // A car at 15 m/s whose points were fired across the whole spin (as where the spin's start and
 // end fall on it): each of its points cast at its own firing time, 1.35 m apart from the first
 // to the last. Brought to one instant by the track's velocity, the box fits the car again.

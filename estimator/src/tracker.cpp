@@ -86,19 +86,6 @@ double OutsideBox(const Track& t, const Eigen::Vector2d& p) {
                     std::max(0.0, std::abs(-s * dx + c * dy) - 0.5 * t.width));
 }
 
-// The share of the cluster's finite points (sensor frame at `sensor`) more than `margin` [m]
-// outside the track's box.
-double ShareOutside(const Track& t, const Cluster& cluster, const Pose2& sensor, double margin) {
-  std::size_t n = 0, out = 0;
-  for (const Eigen::Vector3f& p : cluster.points) {
-    if (!p.allFinite()) continue;
-    const Pose2 w = Compose(sensor, {p.x(), p.y(), 0.0});
-    ++n;
-    out += OutsideBox(t, {w.x, w.y}) > margin;
-  }
-  return n > 0 ? static_cast<double>(out) / static_cast<double>(n) : 0.0;
-}
-
 }  // namespace
 
 Eigen::Vector2d Tracker::ReportedVelocity(const State& s) const {
@@ -175,10 +162,7 @@ bool TrackerParams::Validate(std::string* error) const {
          CheckField(birth_standing >= 0.0 && birth_standing <= 1.0, "TrackerParams::birth_standing", "in [0, 1]",
                     birth_standing, error) &&
          non_negative(reacquire_gate, "reacquire_gate") && non_negative(reacquire_time, "reacquire_time") &&
-         non_negative(reseed_margin, "reseed_margin") &&
-         CheckField(std::isfinite(reseed_share) && reseed_share >= 0.0 && reseed_share < 1.0,
-                    "TrackerParams::reseed_share", "in [0, 1)", reseed_share, error) &&
-         non_negative(lag_margin, "lag_margin");
+         non_negative(reseed_margin, "reseed_margin") && non_negative(lag_margin, "lag_margin");
 }
 
 const char* ToString(TrackState state) {
@@ -574,12 +558,10 @@ std::vector<Track> Tracker::Step(const TrackerFrame& frame, Rng& rng) {
       Update(&s, cluster, frame.scan, at, rng);
       s.reported.emplace_back(t, s.track.pose.x, s.track.pose.y);
       if (s.reported.size() > kReportedKept) s.reported.erase(s.reported.begin());
-      // The update left the cluster's points outside the box (the search started off the vehicle
-      // and stayed there, or a check moved it further), or the particles lag behind the pose it
-      // reports: the track is born again on its cluster.
+      // The update left the cluster's centroid outside the box (the search started off the
+      // vehicle and a check moved it further): the track is born again on its cluster.
       const Eigen::Vector2d c = WorldCentroid(cluster, at);
-      const bool outside = params_.reseed_margin > 0.0 && ShareOutside(s.track, cluster, at, params_.reseed_margin) >
-                                                             params_.reseed_share;
+      const bool outside = params_.reseed_margin > 0.0 && c.allFinite() && OutsideBox(s.track, c) > params_.reseed_margin;
       if ((outside || (params_.lag_margin > 0.0 && Lag(s) > params_.lag_margin)) &&
           Birth(merged[i], frame, static_cast<int>(j), rng, &s)) {
         if (s.track.state != TrackState::kTentative || s.track.hits >= params_.confirm_hits) {

@@ -313,7 +313,6 @@ std::vector<Binding> Bindings(EstimatorParams& p) {
       Bind("tracker", "reacquire_gate", &tr.reacquire_gate),
       Bind("tracker", "reacquire_time", &tr.reacquire_time),
       Bind("tracker", "reseed_margin", &tr.reseed_margin),
-      Bind("tracker", "reseed_share", &tr.reseed_share),
       Bind("tracker", "lag_margin", &tr.lag_margin),
   };
 }

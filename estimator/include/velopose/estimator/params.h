@@ -444,13 +444,11 @@ struct TrackerParams {
   // within `reacquire_time` [s] of the track's last hit. 0 gate = off.
   double reacquire_gate = 1.5;
   double reacquire_time = 0.5;
-  // A track whose box, after its update, leaves more than `reseed_share` of its cluster's points
-  // more than `reseed_margin` [m] outside is born again on that cluster (with its id), and so is
-  // one whose particles'
+  // A track whose box, after its update, leaves its cluster's centroid more than `reseed_margin`
+  // [m] outside is born again on that cluster (with its id), and so is one whose particles'
   // mean lies more than `lag_margin` [m] from the pose it reports (the particles drive behind
   // the vehicle, or away from it, and the search alone keeps up). 0 = off.
   double reseed_margin = 0.5;
-  double reseed_share = 0.1;
   double lag_margin = 1.0;
 
   bool Validate(std::string* error) const;

@@ -136,5 +136,3 @@ tracker:
   reacquire_gate: 1.5
   reacquire_time: 0.5
   reseed_margin: 0.5
-  reseed_share: 0.1
-  lag_margin: 1
