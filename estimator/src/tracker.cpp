@@ -157,7 +157,8 @@ bool TrackerParams::Validate(std::string* error) const {
                     "in [0, 100]", local_iterations, error) &&
          non_negative(local_radius, "local_radius") &&
          CheckField(resize_every >= 0, "TrackerParams::resize_every", ">= 0", resize_every, error) &&
-         non_negative(shift_speed_time, "shift_speed_time") && non_negative(stop_speed, "stop_speed") && non_negative(stop_rate, "stop_rate") &&
+         non_negative(shift_speed_time, "shift_speed_time") && non_negative(stop_speed, "stop_speed") &&
+         non_negative(stop_rate, "stop_rate") &&
          non_negative(start_rate, "start_rate") &&
          CheckField(birth_standing >= 0.0 && birth_standing <= 1.0, "TrackerParams::birth_standing", "in [0, 1]",
                     birth_standing, error) &&
@@ -448,12 +449,15 @@ bool Tracker::Birth(const Cluster& cluster, const TrackerFrame& frame, int index
       // Born again knowing where it heads: that side of the box, the track's speed.
       p.heading = WrapPi(again->track.pose.yaw + WrapHalfPi(p.heading - again->track.pose.yaw));
       p.standing = false;
-      p.speed = std::clamp(again->track.speed + kRebornSpread * params_.accel_sigma * Normal(rng), 0.0, params_.max_speed);
+      p.speed = std::clamp(again->track.speed + kRebornSpread * params_.accel_sigma * Normal(rng), 0.0,
+                           params_.max_speed);
     } else if (cv.allFinite()) {
       // Born again: the centroid's speed along the heading, or standing where it moves against it.
       const double along = cv.x() * std::cos(p.heading) + cv.y() * std::sin(p.heading);
       p.standing = along < params_.stop_speed;
-      p.speed = p.standing ? 0.0 : std::clamp(along + kRebornSpread * params_.accel_sigma * Normal(rng), 0.0, params_.max_speed);
+      p.speed = p.standing ? 0.0
+                           : std::clamp(along + kRebornSpread * params_.accel_sigma * Normal(rng), 0.0,
+                                        params_.max_speed);
     } else {
       p.standing = params_.birth_standing > 0.0 && UniformUnit(rng) < params_.birth_standing;
       p.speed = p.standing ? 0.0 : params_.max_speed * UniformUnit(rng);
@@ -561,7 +565,8 @@ std::vector<Track> Tracker::Step(const TrackerFrame& frame, Rng& rng) {
       // The update left the cluster's centroid outside the box (the search started off the
       // vehicle and a check moved it further): the track is born again on its cluster.
       const Eigen::Vector2d c = WorldCentroid(cluster, at);
-      const bool outside = params_.reseed_margin > 0.0 && c.allFinite() && OutsideBox(s.track, c) > params_.reseed_margin;
+      const bool outside =
+          params_.reseed_margin > 0.0 && c.allFinite() && OutsideBox(s.track, c) > params_.reseed_margin;
       if ((outside || (params_.lag_margin > 0.0 && Lag(s) > params_.lag_margin)) &&
           Birth(merged[i], frame, static_cast<int>(j), rng, &s)) {
         if (s.track.state != TrackState::kTentative || s.track.hits >= params_.confirm_hits) {
