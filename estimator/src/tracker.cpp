@@ -78,9 +78,9 @@ constexpr double kRebornSpread = 0.3;
 // The reported positions a track keeps (State::reported).
 constexpr std::size_t kReportedKept = 8;
 
-// How far the point lies outside the track's box [m] (0 inside).
-double OutsideBox(const Track& t, const Eigen::Vector2d& p) {
-  const double c = std::cos(t.pose.yaw), s = std::sin(t.pose.yaw);
+// How far the point lies outside the track's box [m] (0 inside); c and s the cos and sin of
+// the box's yaw.
+double OutsideBox(const Track& t, double c, double s, const Eigen::Vector2d& p) {
   const double dx = p.x() - t.pose.x, dy = p.y() - t.pose.y;
   return std::hypot(std::max(0.0, std::abs(c * dx + s * dy) - 0.5 * t.length),
                     std::max(0.0, std::abs(-s * dx + c * dy) - 0.5 * t.width));
@@ -200,30 +200,28 @@ void Tracker::Predict(State* s, double to_time, Rng& rng) const {
         p.standing = false;
         p.speed = std::min(std::abs(params_.accel_sigma * adt * Normal(rng)), params_.max_speed);
       }
-      p.x += params_.position_jitter * Normal(rng);
-      p.y += params_.position_jitter * Normal(rng);
-      p.heading = WrapPi(p.heading + params_.heading_jitter * Normal(rng));
-      continue;
-    }
-    // Constant turn rate and velocity over dt, then the noise of its rates and the roughening.
-    if (std::abs(p.yaw_rate) > 1e-6) {
-      const double h1 = p.heading + p.yaw_rate * dt;
-      p.x += p.speed / p.yaw_rate * (std::sin(h1) - std::sin(p.heading));
-      p.y += p.speed / p.yaw_rate * (std::cos(p.heading) - std::cos(h1));
-      p.heading = h1;
     } else {
-      p.x += p.speed * std::cos(p.heading) * dt;
-      p.y += p.speed * std::sin(p.heading) * dt;
+      // Constant turn rate and velocity over dt, then the noise of its rates.
+      if (std::abs(p.yaw_rate) > 1e-6) {
+        const double h1 = p.heading + p.yaw_rate * dt;
+        p.x += p.speed / p.yaw_rate * (std::sin(h1) - std::sin(p.heading));
+        p.y += p.speed / p.yaw_rate * (std::cos(p.heading) - std::cos(h1));
+        p.heading = h1;
+      } else {
+        p.x += p.speed * std::cos(p.heading) * dt;
+        p.y += p.speed * std::sin(p.heading) * dt;
+      }
+      // Vehicles drive forward, no faster than max_speed.
+      p.speed = std::min(std::abs(p.speed + params_.accel_sigma * adt * Normal(rng)), params_.max_speed);
+      p.yaw_rate = std::clamp(p.yaw_rate + params_.yaw_accel_sigma * adt * Normal(rng), -params_.max_yaw_rate,
+                              params_.max_yaw_rate);
+      if (stop > 0.0 && p.speed < params_.stop_speed && UniformUnit(rng) < stop) {
+        p.standing = true;
+        p.speed = 0.0;
+        p.yaw_rate = 0.0;
+      }
     }
-    // Vehicles drive forward, no faster than max_speed.
-    p.speed = std::min(std::abs(p.speed + params_.accel_sigma * adt * Normal(rng)), params_.max_speed);
-    p.yaw_rate = std::clamp(p.yaw_rate + params_.yaw_accel_sigma * adt * Normal(rng), -params_.max_yaw_rate,
-                            params_.max_yaw_rate);
-    if (stop > 0.0 && p.speed < params_.stop_speed && UniformUnit(rng) < stop) {
-      p.standing = true;
-      p.speed = 0.0;
-      p.yaw_rate = 0.0;
-    }
+    // The roughening.
     p.x += params_.position_jitter * Normal(rng);
     p.y += params_.position_jitter * Normal(rng);
     p.heading = WrapPi(p.heading + params_.heading_jitter * Normal(rng));
@@ -409,9 +407,12 @@ bool Tracker::Birth(const Cluster& cluster, const TrackerFrame& frame, int index
   // The centroid's velocity since the track's last hit, where it is born again.
   const Eigen::Vector2d c = WorldCentroid(cluster, sensor);
   SetCentroid(&s, c, t);
-  // Its speed: the reported positions' where they give one, else the centroid's.
-  const Eigen::Vector2d rv = again != nullptr ? ReportedVelocity(s) : Eigen::Vector2d(std::nan(""), std::nan(""));
-  const Eigen::Vector2d cv = again == nullptr ? rv : rv.allFinite() ? rv : s.centroid_velocity;
+  // Born again, its velocity: the reported positions' where they give one, else the centroid's.
+  Eigen::Vector2d cv(std::nan(""), std::nan(""));
+  if (again != nullptr) {
+    cv = ReportedVelocity(s);
+    if (!cv.allFinite()) cv = s.centroid_velocity;
+  }
   s.track.length = e.has_size ? e.length : estimator_params_.model.length;
   s.track.width = e.has_size ? e.width : estimator_params_.model.width;
   s.track.last_hit_time = t;
@@ -452,7 +453,7 @@ bool Tracker::Birth(const Cluster& cluster, const TrackerFrame& frame, int index
       p.speed = std::clamp(again->track.speed + kRebornSpread * params_.accel_sigma * Normal(rng), 0.0,
                            params_.max_speed);
     } else if (cv.allFinite()) {
-      // Born again: the centroid's speed along the heading, or standing where it moves against it.
+      // Born again: that velocity along the heading, or standing where it points against it.
       const double along = cv.x() * std::cos(p.heading) + cv.y() * std::sin(p.heading);
       p.standing = along < params_.stop_speed;
       p.speed = p.standing ? 0.0
@@ -498,9 +499,7 @@ std::vector<Track> Tracker::Step(const TrackerFrame& frame, Rng& rng) {
     const double c = std::cos(t.pose.yaw), s = std::sin(t.pose.yaw);
     for (std::size_t j = 0; j < nc; ++j) {
       const double dx = centroid[j].x() - t.pose.x, dy = centroid[j].y() - t.pose.y;
-      const double out_u = std::max(0.0, std::abs(c * dx + s * dy) - 0.5 * t.length);
-      const double out_v = std::max(0.0, std::abs(-s * dx + c * dy) - 0.5 * t.width);
-      const double outside = std::hypot(out_u, out_v);
+      const double outside = OutsideBox(t, c, s, centroid[j]);
       // A cluster too small to start a track must lie in the box (its 0.5 m margin) to keep one.
       const bool small = frame.clusters[j].points.size() < static_cast<std::size_t>(params_.min_birth_points);
       if (outside <= (small ? std::min(0.5, params_.gate) : params_.gate)) {
@@ -563,10 +562,12 @@ std::vector<Track> Tracker::Step(const TrackerFrame& frame, Rng& rng) {
       s.reported.emplace_back(t, s.track.pose.x, s.track.pose.y);
       if (s.reported.size() > kReportedKept) s.reported.erase(s.reported.begin());
       // The update left the cluster's centroid outside the box (the search started off the
-      // vehicle and a check moved it further): the track is born again on its cluster.
+      // vehicle and a check moved it further), or the particles lag behind the pose the track
+      // reports: the track is born again on its cluster.
       const Eigen::Vector2d c = WorldCentroid(cluster, at);
-      const bool outside =
-          params_.reseed_margin > 0.0 && c.allFinite() && OutsideBox(s.track, c) > params_.reseed_margin;
+      const bool outside = params_.reseed_margin > 0.0 && c.allFinite() &&
+                           OutsideBox(s.track, std::cos(s.track.pose.yaw), std::sin(s.track.pose.yaw), c) >
+                               params_.reseed_margin;
       if ((outside || (params_.lag_margin > 0.0 && Lag(s) > params_.lag_margin)) &&
           Birth(merged[i], frame, static_cast<int>(j), rng, &s)) {
         if (s.track.state != TrackState::kTentative || s.track.hits >= params_.confirm_hits) {

@@ -432,7 +432,7 @@ struct TrackerParams {
   // A new track's particles stand in `birth_standing` of them. With stop_rate and birth_standing
   // 0 (the defaults) only a track born again where its cluster's centroid stood has standing
   // particles: on the crossroads standing particles lower the velocity error (docs/results.md,
-  // "Tracking") but lose real parked cars in `velopose track`'s clutter.
+  // "Tracking"), but `velopose track` finds fewer of the real sequence's labelled cars with them.
   double stop_speed = 1.0;
   double stop_rate = 0.0;
   double start_rate = 0.5;
@@ -440,8 +440,9 @@ struct TrackerParams {
   // A cluster no track took, whose centroid lies within `reacquire_gate` [m] of where a track
   // that missed this frame saw its last cluster's centroid (moved on by that centroid's velocity
   // between its last two hits), is that track's vehicle: the track is born again on it with its
-  // id (its particles ran off the vehicle), the speeds drawn about the centroid's velocity. Only
-  // within `reacquire_time` [s] of the track's last hit. 0 gate = off.
+  // id (its particles ran off the vehicle), the speeds drawn about the velocity of a line through
+  // its reported positions of the last `reacquire_time` [s] (the centroid's with fewer than 3).
+  // Only within `reacquire_time` of the track's last hit. 0 gate = off.
   double reacquire_gate = 1.5;
   double reacquire_time = 0.5;
   // A track whose box, after its update, leaves its cluster's centroid more than `reseed_margin`

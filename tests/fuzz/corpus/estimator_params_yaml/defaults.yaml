@@ -136,3 +136,4 @@ tracker:
   reacquire_gate: 1.5
   reacquire_time: 0.5
   reseed_margin: 0.5
+  lag_margin: 1
