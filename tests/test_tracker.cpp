@@ -18,6 +18,8 @@ constexpr double kDt = 0.1;
 
 struct Drive {
   double x0, y0, heading, speed, yaw_rate;
+  double accel = 0.0;  // [m/s^2] along a straight drive (yaw_rate 0)
+  double SpeedAt(double t) const { return speed + accel * t; }
   synthetic::BoxTarget At(double t) const {
     synthetic::BoxTarget b;
     double h = heading, x = x0, y = y0;
@@ -26,8 +28,8 @@ struct Drive {
       y += speed / yaw_rate * (std::cos(heading) - std::cos(heading + yaw_rate * t));
       h += yaw_rate * t;
     } else {
-      x += speed * std::cos(heading) * t;
-      y += speed * std::sin(heading) * t;
+      x += (speed + 0.5 * accel * t) * std::cos(heading) * t;
+      y += (speed + 0.5 * accel * t) * std::sin(heading) * t;
     }
     b.pose = {x, y, h};
     return b;
@@ -43,8 +45,7 @@ struct FollowRun {
 };
 
 // `frames` frames of one car; the points of frame k are those of the car at the spin's middle.
-FollowRun Follow(const Drive& d, int frames, std::uint64_t seed) {
-  const TrackerParams params;
+FollowRun Follow(const Drive& d, int frames, std::uint64_t seed, const TrackerParams& params = {}) {
   Tracker tracker(params, EstimatorParams{});
   std::string error;
   const std::unique_ptr<PoseEstimator> per_frame = CreateEstimator("lfm-sized", EstimatorParams{}, &error);
@@ -71,7 +72,7 @@ FollowRun Follow(const Drive& d, int frames, std::uint64_t seed) {
       r.track_position += std::hypot(tr.pose.x - truth.pose.x, tr.pose.y - truth.pose.y);
       r.per_frame_position += std::hypot(e.pose.x - truth.pose.x, e.pose.y - truth.pose.y);
       r.heading_error_deg += HeadingError(tr.pose.yaw, truth.pose.yaw) / kDeg;
-      r.speed_error += std::abs(tr.speed - d.speed);
+      r.speed_error += std::abs(tr.speed - d.SpeedAt(t + 0.5 * kDt));
     }
   }
   r.ids = static_cast<int>(ids.size());
@@ -110,6 +111,22 @@ TEST(Tracker, AStandingCarKeepsItsSignUnknown) {
   EXPECT_FALSE(last.heading_known);
   EXPECT_LT(last.speed, 1.0);
   EXPECT_LT(OrientationError(last.pose.yaw, 0.4), 3 * kDeg);
+}
+
+// A car speeding up from 4 to 14 m/s at 2.5 m/s^2 along a street 8 m from the sensor: the
+// particles' speeds follow it by their accel noise, a step behind; the reported positions' motion
+// (TrackerParams::velocity_window), carried to the newest by its acceleration, keeps up.
+TEST(Tracker, ASpeedingUpCarsVelocityKeepsUp) {
+  const Drive d{-30.0, 8.0, 0.0, 4.0, 0.0, 2.5};
+  TrackerParams particles_only;
+  particles_only.velocity_window = 0.0;
+  const FollowRun fit = Follow(d, 40, 7), particles = Follow(d, 40, 7, particles_only);
+  std::printf("speeding up: speed error %.2f m/s from the positions, %.2f m/s from the particles; heading %.2f deg\n",
+              fit.speed_error, particles.speed_error, fit.heading_error_deg);
+  EXPECT_EQ(fit.ids, 1);
+  EXPECT_LT(fit.speed_error, 0.3);
+  EXPECT_LT(fit.speed_error, 0.5 * particles.speed_error);
+  EXPECT_LT(fit.heading_error_deg, 5.0);
 }
 
 // A car at 15 m/s whose points were fired across the whole spin (as where the spin's start and
@@ -179,6 +196,10 @@ TEST(Tracker, ParamsAreValidatedByName) {
   std::string error;
   EXPECT_FALSE(p.Validate(&error));
   EXPECT_NE(error.find("TrackerParams::particles"), std::string::npos) << error;
+  p = TrackerParams{};
+  p.max_decel = -1.0;
+  EXPECT_FALSE(p.Validate(&error));
+  EXPECT_NE(error.find("TrackerParams::max_decel"), std::string::npos) << error;
   p = TrackerParams{};
   p.birth_method = "no-such-method";
   EXPECT_THROW(Tracker(p, EstimatorParams{}), std::invalid_argument);

@@ -75,8 +75,30 @@ Eigen::Vector2d WorldCentroid(const Cluster& c, const Pose2& sensor) {
 // noise over this time [s].
 constexpr double kRebornSpread = 0.3;
 
-// The reported positions a track keeps (State::reported).
-constexpr std::size_t kReportedKept = 8;
+// The reported positions a track keeps (State::reported) at most, however short its frames.
+constexpr std::size_t kReportedKept = 64;
+
+// The reported positions give the track's velocity once this many span this time [s]
+// (TrackerParams::velocity_window).
+constexpr std::size_t kMotionPositions = 4;
+constexpr double kMotionSpan = 0.3;
+
+// From this speed [m/s] on the reported motion is carried to the newest position by its
+// acceleration (TrackerParams::max_accel).
+constexpr double kAccelFrom = 2.0;
+
+// The reported motion gives the heading's sign where it lies within this angle [rad] of the
+// box's axis (TrackerParams::velocity_window).
+constexpr double kMotionAxis = M_PI / 6.0;
+
+// The median of the values (the mean of the middle two for an even count); reorders them.
+double Median(std::vector<double>& v) {
+  const std::size_t h = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(h), v.end());
+  const double upper = v[h];
+  if (v.size() % 2 == 1) return upper;
+  return 0.5 * (upper + *std::max_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(h)));
+}
 
 // How far the point lies outside the track's box [m] (0 inside); c and s the cos and sin of
 // the box's yaw.
@@ -107,6 +129,70 @@ Eigen::Vector2d Tracker::ReportedVelocity(const State& s) const {
   const double d = n * stt - st * st;
   if (n < 3 || d <= 1e-12) return none;
   return {(n * stx - st * sx) / d, (n * sty - st * sy) / d};
+}
+
+Eigen::Vector2d Tracker::MotionVelocity(const State& s) const {
+  const Eigen::Vector2d none(std::nan(""), std::nan(""));
+  if (params_.velocity_window <= 0.0 || s.reported.size() < kMotionPositions) return none;
+  const double newest = s.reported.back().x();
+  std::size_t first = 0;
+  while (newest - s.reported[first].x() > params_.velocity_window) ++first;
+  if (s.reported.size() - first < kMotionPositions || newest - s.reported[first].x() < kMotionSpan) return none;
+  std::vector<double> vx, vy;
+  for (std::size_t i = first; i < s.reported.size(); ++i) {
+    for (std::size_t j = i + 1; j < s.reported.size(); ++j) {
+      const Eigen::Vector3d d = s.reported[j] - s.reported[i];
+      if (d.x() <= 1e-6) continue;
+      vx.push_back(d.y() / d.x());
+      vy.push_back(d.z() / d.x());
+    }
+  }
+  if (vx.empty()) return none;
+  Eigen::Vector2d v(Median(vx), Median(vy));
+  const double speed = v.norm();
+  if (speed < kAccelFrom) return v;
+  // The slope is the velocity about the positions' median time: carried to the newest one by the
+  // acceleration along the motion, per pair of pairs 0.3 s apart or more the change of their
+  // speeds over the time between their midpoints, the median of those.
+  const Eigen::Vector2d u = v / speed;
+  std::vector<double> along, mid, times;
+  for (std::size_t i = first; i < s.reported.size(); ++i) {
+    times.push_back(s.reported[i].x());
+    for (std::size_t j = i + 1; j < s.reported.size(); ++j) {
+      const Eigen::Vector3d d = s.reported[j] - s.reported[i];
+      if (d.x() < kMotionSpan - 1e-9) continue;
+      along.push_back((u.x() * d.y() + u.y() * d.z()) / d.x());
+      mid.push_back(0.5 * (s.reported[i].x() + s.reported[j].x()));
+    }
+  }
+  std::vector<double> accel;
+  for (std::size_t i = 0; i < along.size(); ++i) {
+    for (std::size_t j = i + 1; j < along.size(); ++j) {
+      if (std::abs(mid[j] - mid[i]) > 1e-6) accel.push_back((along[j] - along[i]) / (mid[j] - mid[i]));
+    }
+  }
+  if (accel.size() < 3) return v;
+  const double a = std::clamp(Median(accel), -params_.max_decel, params_.max_accel);
+  return v + u * a * (newest - Median(times));
+}
+
+Track Tracker::Reported(const State& s) const {
+  Track t = s.track;
+  const Eigen::Vector2d v = MotionVelocity(s);
+  if (!v.allFinite()) return t;
+  t.vx = v.x();
+  t.vy = v.y();
+  t.speed = v.norm();
+  if (t.speed >= params_.moving_speed) {
+    const double off = std::abs(WrapPi(std::atan2(v.y(), v.x()) - t.pose.yaw));
+    if (off <= kMotionAxis) {
+      t.heading_known = true;
+    } else if (off >= M_PI - kMotionAxis) {
+      t.pose.yaw = WrapPi(t.pose.yaw + M_PI);
+      t.heading_known = true;
+    }
+  }
+  return t;
 }
 
 // How far the particles' mean lies from the track's reported position [m].
@@ -163,7 +249,9 @@ bool TrackerParams::Validate(std::string* error) const {
          CheckField(birth_standing >= 0.0 && birth_standing <= 1.0, "TrackerParams::birth_standing", "in [0, 1]",
                     birth_standing, error) &&
          non_negative(reacquire_gate, "reacquire_gate") && non_negative(reacquire_time, "reacquire_time") &&
-         non_negative(reseed_margin, "reseed_margin") && non_negative(lag_margin, "lag_margin");
+         non_negative(reseed_margin, "reseed_margin") && non_negative(lag_margin, "lag_margin") &&
+         non_negative(velocity_window, "velocity_window") && non_negative(max_accel, "max_accel") &&
+         non_negative(max_decel, "max_decel");
 }
 
 const char* ToString(TrackState state) {
@@ -560,7 +648,10 @@ std::vector<Track> Tracker::Step(const TrackerFrame& frame, Rng& rng) {
       const Pose2 at = SensorAt(frame, t);
       Update(&s, cluster, frame.scan, at, rng);
       s.reported.emplace_back(t, s.track.pose.x, s.track.pose.y);
-      if (s.reported.size() > kReportedKept) s.reported.erase(s.reported.begin());
+      const double keep = std::max(params_.reacquire_time, params_.velocity_window);
+      while (s.reported.size() > kReportedKept || t - s.reported.front().x() > keep) {
+        s.reported.erase(s.reported.begin());
+      }
       // The update left the cluster's centroid outside the box (the search started off the
       // vehicle and a check moved it further), or the particles lag behind the pose the track
       // reports: the track is born again on its cluster.
@@ -624,7 +715,7 @@ std::vector<Track> Tracker::Step(const TrackerFrame& frame, Rng& rng) {
     }
   }
   std::vector<Track> out;
-  for (const State& s : states_) out.push_back(s.track);
+  for (const State& s : states_) out.push_back(Reported(s));
   return out;
 }
 

@@ -314,6 +314,9 @@ std::vector<Binding> Bindings(EstimatorParams& p) {
       Bind("tracker", "reacquire_time", &tr.reacquire_time),
       Bind("tracker", "reseed_margin", &tr.reseed_margin),
       Bind("tracker", "lag_margin", &tr.lag_margin),
+      Bind("tracker", "velocity_window", &tr.velocity_window),
+      Bind("tracker", "max_accel", &tr.max_accel),
+      Bind("tracker", "max_decel", &tr.max_decel),
   };
 }
 

@@ -451,6 +451,19 @@ struct TrackerParams {
   // the vehicle, or away from it, and the search alone keeps up). 0 = off.
   double reseed_margin = 0.5;
   double lag_margin = 1.0;
+  // The velocity a track reports: the motion of its reported positions over the last
+  // `velocity_window` [s], per axis the median of the velocities between every two of them (a
+  // Theil-Sen slope: a per-frame pose's jump along the vehicle's axis moves it little), once 4 or
+  // more span 0.3 s; the particles' mean until then, and always with 0. Where that motion reaches
+  // `moving_speed` within 30 degrees of the box's axis it also gives the heading's sign. The
+  // particles keep their own speeds (the motion model, the spin's compensation, a birth again).
+  // From 2 m/s on, that slope (the velocity about the positions' median time) is carried to the
+  // newest position by the acceleration along the motion that the positions give (per two pairs
+  // 0.3 s or more apart, their speeds' change over the time between them; the median of those),
+  // bounded by `max_accel` and `max_decel` [m/s^2] (SUMO's passenger car: 2.6 and 4.5).
+  double velocity_window = 1.0;
+  double max_accel = 3.0;
+  double max_decel = 5.0;
 
   bool Validate(std::string* error) const;
 };

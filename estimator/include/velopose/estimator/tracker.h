@@ -31,8 +31,10 @@ struct Track {
   double time = 0.0;      // [s] the instant the pose is for (the cluster's mean firing time)
   Pose2 pose;             // world frame; yaw a heading in (-pi, pi] (its sign as heading_known says)
   bool heading_known = false;
-  double vx = 0.0, vy = 0.0;  // [m/s] world frame, the mean over every particle (both headings)
-  double speed = 0.0;         // [m/s], the mean over the particles on the heading's side
+  // [m/s] world frame: the motion of the reported positions (TrackerParams::velocity_window),
+  // else the mean over every particle on the box's axis (both headings).
+  double vx = 0.0, vy = 0.0;
+  double speed = 0.0;  // [m/s]: |(vx, vy)| from the positions, else the particles' on the heading's side
   double yaw_rate = 0.0;      // [rad/s]
   double length = 0.0, width = 0.0;  // [m], the box the measurement model scores
   double position_sigma = 0.0;       // [m], the particles' spread about the pose
@@ -79,13 +81,19 @@ class Tracker {
     Eigen::Vector2d centroid{std::nan(""), std::nan("")};
     double centroid_time = 0.0;
     Eigen::Vector2d centroid_velocity{std::nan(""), std::nan("")};
-    // The reported positions of the last hits (time, x, y), the newest last: a track born again
-    // takes its speed from them.
+    // The reported positions of the last hits (time, x, y), the newest last: the track's
+    // reported velocity, and a track born again its particles' speeds, come from them.
     std::vector<Eigen::Vector3d> reported;
   };
   // The velocity [m/s] the reported positions give (a line fit over those within
   // TrackerParams::reacquire_time of the newest), NaN with fewer than 3.
   Eigen::Vector2d ReportedVelocity(const State& s) const;
+  // The velocity [m/s] of the reported positions within TrackerParams::velocity_window of the
+  // newest (per axis the median of every two's), NaN with too few.
+  Eigen::Vector2d MotionVelocity(const State& s) const;
+  // The track as Step returns it: its velocity, and where that says so its heading's sign, the
+  // reported positions' motion (TrackerParams::velocity_window).
+  Track Reported(const State& s) const;
   void SetCentroid(State* s, const Eigen::Vector2d& c, double t) const;
   static double Lag(const State& s);
 

@@ -137,3 +137,6 @@ tracker:
   reacquire_time: 0.5
   reseed_margin: 0.5
   lag_margin: 1
+  velocity_window: 1
+  max_accel: 3
+  max_decel: 5
