@@ -19,6 +19,8 @@ constexpr double kDt = 0.1;
 struct Drive {
   double x0, y0, heading, speed, yaw_rate;
   double accel = 0.0;  // [m/s^2] along a straight drive (yaw_rate 0)
+  double length = synthetic::BoxTarget{}.length, width = synthetic::BoxTarget{}.width,
+         height = synthetic::BoxTarget{}.height;  // [m]
   double SpeedAt(double t) const { return speed + accel * t; }
   synthetic::BoxTarget At(double t) const {
     synthetic::BoxTarget b;
@@ -32,6 +34,9 @@ struct Drive {
       y += (speed + 0.5 * accel * t) * std::sin(heading) * t;
     }
     b.pose = {x, y, h};
+    b.length = length;
+    b.width = width;
+    b.height = height;
     return b;
   }
 };
@@ -127,6 +132,26 @@ TEST(Tracker, ASpeedingUpCarsVelocityKeepsUp) {
   EXPECT_LT(fit.speed_error, 0.3);
   EXPECT_LT(fit.speed_error, 0.5 * particles.speed_error);
   EXPECT_LT(fit.heading_error_deg, 5.0);
+}
+
+// A car 5.2 m long driving past the sensor's side at 8 m/s, tracked from the paper's fixed
+// 4.8 m model (birth method lfm): its side seen whole, the track's length grows to it
+// (TrackerParams::max_length_growth), and its box with it.
+TEST(Tracker, ACarLongerThanItsModelGrowsToTheSideSeenWhole) {
+  Drive d{-22.0, 9.0, 0.0, 8.0, 0.0};
+  d.length = 5.2;
+  TrackerParams grows, fixed;
+  grows.birth_method = fixed.birth_method = "lfm";
+  fixed.max_length_growth = 0.0;
+  const FollowRun g = Follow(d, 40, 5, grows), f = Follow(d, 40, 5, fixed);
+  const Track& last = g.frames.back().at(0);
+  std::printf("a 5.2 m car: track length %.2f m (fixed %.2f m), position %.3f m (fixed %.3f m)\n", last.length,
+              f.frames.back().at(0).length, g.track_position, f.track_position);
+  EXPECT_EQ(g.ids, 1);
+  EXPECT_NEAR(f.frames.back().at(0).length, 4.8, 1e-9);
+  EXPECT_GE(last.length, 5.1 - 1e-9);
+  EXPECT_LE(last.length, 5.2 + 1e-9);
+  EXPECT_LT(g.track_position, 0.5 * f.track_position);
 }
 
 // A car at 15 m/s whose points were fired across the whole spin (as where the spin's start and

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <numeric>
 #include <stdexcept>
@@ -70,6 +71,11 @@ Eigen::Vector2d WorldCentroid(const Cluster& c, const Pose2& sensor) {
   const Pose2 w = Compose(sensor, {sx / static_cast<double>(n), sy / static_cast<double>(n), 0.0});
   return {w.x, w.y};
 }
+
+// A track's length grows to the third longest of its clusters' extents (TrackerParams::
+// max_length_growth), each of a cluster of this many points or more.
+constexpr std::size_t kLongestKept = 3;
+constexpr std::size_t kGrowPoints = 10;
 
 // A track born again draws its particles' speeds about the speed it had, spread by the accel
 // noise over this time [s].
@@ -251,7 +257,7 @@ bool TrackerParams::Validate(std::string* error) const {
          non_negative(reacquire_gate, "reacquire_gate") && non_negative(reacquire_time, "reacquire_time") &&
          non_negative(reseed_margin, "reseed_margin") && non_negative(lag_margin, "lag_margin") &&
          non_negative(velocity_window, "velocity_window") && non_negative(max_accel, "max_accel") &&
-         non_negative(max_decel, "max_decel");
+         non_negative(max_decel, "max_decel") && non_negative(max_length_growth, "max_length_growth");
 }
 
 const char* ToString(TrackState state) {
@@ -452,7 +458,7 @@ void Tracker::Resize(State* s, const Cluster& cluster, const ScanContext& scan, 
   const PoseEstimate e = birth_->Estimate(cluster, scan, rng);
   if (!e.ok() || !e.has_size) return;
   Track& t = s->track;
-  if (std::abs(e.length - t.length) < 1e-3 && std::abs(e.width - t.width) < 1e-3) return;
+  if (std::abs(e.length - s->class_length) < 1e-3 && std::abs(e.width - t.width) < 1e-3) return;
   const Pose2 w = Compose(sensor, e.pose);
   if (OrientationError(w.yaw, t.pose.yaw) > 20.0 * M_PI / 180.0) return;
   const double dx = w.x - t.pose.x, dy = w.y - t.pose.y;
@@ -462,8 +468,61 @@ void Tracker::Resize(State* s, const Cluster& cluster, const ScanContext& scan, 
   }
   t.pose.x = w.x;
   t.pose.y = w.y;
-  t.length = e.length;
+  s->class_length = e.length;
+  t.length = SeenLength(*s);
   t.width = e.width;
+}
+
+double Tracker::SeenLength(const State& s) const {
+  if (params_.max_length_growth <= 0.0 || s.longest.size() < kLongestKept) return s.class_length;
+  const double seen = std::floor(s.longest.back() * 10.0 + 1e-9) / 10.0;
+  return std::clamp(seen, s.class_length, s.class_length + params_.max_length_growth);
+}
+
+void Tracker::Grow(State* s, const Cluster& cluster, const Pose2& sensor) const {
+  if (params_.max_length_growth <= 0.0) return;
+  Track& t = s->track;
+  const double c = std::cos(t.pose.yaw), sn = std::sin(t.pose.yaw);
+  // The points' extent along the axis, without the outermost point at either end.
+  double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
+  std::size_t n = 0;
+  for (const Eigen::Vector3f& p : cluster.points) {
+    if (!p.allFinite()) continue;
+    const Pose2 w = Compose(sensor, {p.x(), p.y(), 0.0});
+    const double a = c * (w.x - t.pose.x) + sn * (w.y - t.pose.y);
+    if (a < lo[0]) {
+      lo[1] = lo[0];
+      lo[0] = a;
+    } else if (a < lo[1]) {
+      lo[1] = a;
+    }
+    if (a > hi[0]) {
+      hi[1] = hi[0];
+      hi[0] = a;
+    } else if (a > hi[1]) {
+      hi[1] = a;
+    }
+    ++n;
+  }
+  // Longer than the class's length can grow: not one vehicle's points (a cluster merged with
+  // its neighbour's), no evidence of its length.
+  const double extent = hi[1] - lo[1];
+  if (n < kGrowPoints || extent > s->class_length + params_.max_length_growth) return;
+  s->longest.push_back(extent);
+  std::sort(s->longest.begin(), s->longest.end(), std::greater<>());
+  if (s->longest.size() > kLongestKept) s->longest.pop_back();
+  const double length = SeenLength(*s);
+  if (length <= t.length + 1e-9) return;
+  // Grown away from the sensor along the axis.
+  const double half = 0.5 * (length - t.length);
+  const double away = c * (t.pose.x - sensor.x) + sn * (t.pose.y - sensor.y) >= 0.0 ? half : -half;
+  t.pose.x += away * c;
+  t.pose.y += away * sn;
+  for (Particle& p : s->particles) {
+    p.x += away * c;
+    p.y += away * sn;
+  }
+  t.length = length;
 }
 
 void Tracker::SetCentroid(State* s, const Eigen::Vector2d& c, double t) const {
@@ -487,6 +546,7 @@ bool Tracker::Birth(const Cluster& cluster, const TrackerFrame& frame, int index
     s.centroid = again->centroid;
     s.centroid_time = again->centroid_time;
     s.reported = again->reported;
+    s.longest = again->longest;
     ++s.track.hits;
   } else {
     s.track.id = next_id_++;
@@ -501,7 +561,8 @@ bool Tracker::Birth(const Cluster& cluster, const TrackerFrame& frame, int index
     cv = ReportedVelocity(s);
     if (!cv.allFinite()) cv = s.centroid_velocity;
   }
-  s.track.length = e.has_size ? e.length : estimator_params_.model.length;
+  s.class_length = e.has_size ? e.length : estimator_params_.model.length;
+  s.track.length = SeenLength(s);
   s.track.width = e.has_size ? e.width : estimator_params_.model.width;
   s.track.last_hit_time = t;
   s.track.cluster = index;
@@ -670,6 +731,7 @@ std::vector<Track> Tracker::Step(const TrackerFrame& frame, Rng& rng) {
       ++s.track.hits;
       const int h = s.track.hits, every = params_.resize_every;
       if (every > 0 && (h == 3 || h == 6 || (h > 6 && (h - 6) % every == 0))) Resize(&s, cluster, frame.scan, at, rng);
+      Grow(&s, cluster, at);
       s.track.last_hit_time = t;
       s.track.cluster = static_cast<int>(j);
       SetCentroid(&s, c, t);

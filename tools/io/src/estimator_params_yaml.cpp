@@ -304,6 +304,7 @@ std::vector<Binding> Bindings(EstimatorParams& p) {
       Bind("tracker", "local_iterations", &tr.local_iterations),
       Bind("tracker", "local_radius", &tr.local_radius),
       Bind("tracker", "resize_every", &tr.resize_every),
+      Bind("tracker", "max_length_growth", &tr.max_length_growth),
       Bind("tracker", "shift_speed_time", &tr.shift_speed_time),
       Bind("tracker", "compensate_spin", &tr.compensate_spin),
       Bind("tracker", "stop_speed", &tr.stop_speed),

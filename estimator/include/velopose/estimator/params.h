@@ -414,6 +414,12 @@ struct TrackerParams {
   // when it answers another size within 20 degrees of the track's axis, the track takes that
   // size and that pose's centre. 0 = the birth's size for good.
   int resize_every = 10;
+  // The length then grows past the class's, by up to `max_length_growth` [m], to the third
+  // longest extent along the track's axis of its clusters' points over its hits (each without
+  // its outermost point at either end; floored to 0.1 m): a side seen whole says how long the
+  // vehicle is at least (the classes' lengths are typical, a car may be half a metre longer).
+  // The box grows away from the sensor, and the next update's search places it. 0 = the class's.
+  double max_length_growth = 0.5;
   // When the reported pose's see-through or front check moves the box, the particles move with
   // it; a move back against a particle's heading says the particle ran ahead of the vehicle, and
   // its speed loses that move over max(the time since the last hit, shift_speed_time) [s] (a

@@ -84,7 +84,15 @@ class Tracker {
     // The reported positions of the last hits (time, x, y), the newest last: the track's
     // reported velocity, and a track born again its particles' speeds, come from them.
     std::vector<Eigen::Vector3d> reported;
+    // The birth method's length for the vehicle, and the longest extents of its clusters' points
+    // along the track's axis (TrackerParams::max_length_growth), longest first.
+    double class_length = 0.0;
+    std::vector<double> longest;
   };
+  // The length the track takes: its class's, grown to its clusters' extents.
+  double SeenLength(const State& s) const;
+  // Records the cluster's extent along the track's axis and grows the box to SeenLength.
+  void Grow(State* s, const Cluster& cluster, const Pose2& sensor) const;
   // The velocity [m/s] the reported positions give (a line fit over those within
   // TrackerParams::reacquire_time of the newest), NaN with fewer than 3.
   Eigen::Vector2d ReportedVelocity(const State& s) const;

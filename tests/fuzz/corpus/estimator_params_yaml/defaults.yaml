@@ -127,6 +127,7 @@ tracker:
   local_iterations: 4
   local_radius: 0.29999999999999999
   resize_every: 10
+  max_length_growth: 0.5
   shift_speed_time: 1
   compensate_spin: true
   stop_speed: 1
