@@ -81,7 +81,7 @@ constexpr std::size_t kGrowPoints = 10;
 // noise over this time [s].
 constexpr double kRebornSpread = 0.3;
 
-// The reported positions a track keeps (State::reported) at most, however short its frames.
+// The positions a track keeps (State::updated, State::reported) at most, however short its frames.
 constexpr std::size_t kReportedKept = 64;
 
 // The reported positions give the track's velocity once this many span this time [s]
@@ -116,12 +116,12 @@ double OutsideBox(const Track& t, double c, double s, const Eigen::Vector2d& p) 
 
 }  // namespace
 
-Eigen::Vector2d Tracker::ReportedVelocity(const State& s) const {
+Eigen::Vector2d Tracker::UpdatedVelocity(const State& s) const {
   const Eigen::Vector2d none(std::nan(""), std::nan(""));
-  if (s.reported.size() < 3) return none;
-  const double newest = s.reported.back().x();
+  if (s.updated.size() < 3) return none;
+  const double newest = s.updated.back().x();
   double st = 0, sx = 0, sy = 0, stt = 0, stx = 0, sty = 0, n = 0;
-  for (const Eigen::Vector3d& r : s.reported) {
+  for (const Eigen::Vector3d& r : s.updated) {
     const double t = r.x() - newest;
     if (-t > params_.reacquire_time) continue;
     st += t;
@@ -545,6 +545,7 @@ bool Tracker::Birth(const Cluster& cluster, const TrackerFrame& frame, int index
     s.track = again->track;
     s.centroid = again->centroid;
     s.centroid_time = again->centroid_time;
+    s.updated = again->updated;
     s.reported = again->reported;
     s.longest = again->longest;
     ++s.track.hits;
@@ -555,10 +556,10 @@ bool Tracker::Birth(const Cluster& cluster, const TrackerFrame& frame, int index
   // The centroid's velocity since the track's last hit, where it is born again.
   const Eigen::Vector2d c = WorldCentroid(cluster, sensor);
   SetCentroid(&s, c, t);
-  // Born again, its velocity: the reported positions' where they give one, else the centroid's.
+  // Born again, its velocity: the updated positions' where they give one, else the centroid's.
   Eigen::Vector2d cv(std::nan(""), std::nan(""));
   if (again != nullptr) {
-    cv = ReportedVelocity(s);
+    cv = UpdatedVelocity(s);
     if (!cv.allFinite()) cv = s.centroid_velocity;
   }
   s.class_length = e.has_size ? e.length : estimator_params_.model.length;
@@ -708,10 +709,12 @@ std::vector<Track> Tracker::Step(const TrackerFrame& frame, Rng& rng) {
       Predict(&s, t, rng);
       const Pose2 at = SensorAt(frame, t);
       Update(&s, cluster, frame.scan, at, rng);
-      s.reported.emplace_back(t, s.track.pose.x, s.track.pose.y);
       const double keep = std::max(params_.reacquire_time, params_.velocity_window);
-      while (s.reported.size() > kReportedKept || t - s.reported.front().x() > keep) {
-        s.reported.erase(s.reported.begin());
+      for (std::vector<Eigen::Vector3d>* kept_positions : {&s.updated, &s.reported}) {
+        kept_positions->emplace_back(t, s.track.pose.x, s.track.pose.y);
+        while (kept_positions->size() > kReportedKept || t - kept_positions->front().x() > keep) {
+          kept_positions->erase(kept_positions->begin());
+        }
       }
       // The update left the cluster's centroid outside the box (the search started off the
       // vehicle and a check moved it further), or the particles lag behind the pose the track
@@ -722,6 +725,7 @@ std::vector<Track> Tracker::Step(const TrackerFrame& frame, Rng& rng) {
                                params_.reseed_margin;
       if ((outside || (params_.lag_margin > 0.0 && Lag(s) > params_.lag_margin)) &&
           Birth(merged[i], frame, static_cast<int>(j), rng, &s)) {
+        s.reported.back() = {t, s.track.pose.x, s.track.pose.y};  // the pose it reports, not the update's
         if (s.track.state != TrackState::kTentative || s.track.hits >= params_.confirm_hits) {
           s.track.state = TrackState::kConfirmed;
         }

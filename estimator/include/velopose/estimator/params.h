@@ -447,7 +447,7 @@ struct TrackerParams {
   // that missed this frame saw its last cluster's centroid (moved on by that centroid's velocity
   // between its last two hits), is that track's vehicle: the track is born again on it with its
   // id (its particles ran off the vehicle), the speeds drawn about the velocity of a line through
-  // its reported positions of the last `reacquire_time` [s] (the centroid's with fewer than 3).
+  // its positions after its updates of the last `reacquire_time` [s] (the centroid's with fewer than 3).
   // Only within `reacquire_time` of the track's last hit. 0 gate = off.
   double reacquire_gate = 1.5;
   double reacquire_time = 0.5;

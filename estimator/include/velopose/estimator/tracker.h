@@ -81,8 +81,10 @@ class Tracker {
     Eigen::Vector2d centroid{std::nan(""), std::nan("")};
     double centroid_time = 0.0;
     Eigen::Vector2d centroid_velocity{std::nan(""), std::nan("")};
-    // The reported positions of the last hits (time, x, y), the newest last: the track's
-    // reported velocity, and a track born again its particles' speeds, come from them.
+    // The positions of the last hits (time, x, y), the newest last: as each update left them (a
+    // track born again draws its particles' speeds from them), and as the track reported them
+    // (born again, the birth's; the reported velocity comes from them).
+    std::vector<Eigen::Vector3d> updated;
     std::vector<Eigen::Vector3d> reported;
     // The birth method's length for the vehicle, and the longest extents of its clusters' points
     // along the track's axis (TrackerParams::max_length_growth), longest first.
@@ -93,9 +95,9 @@ class Tracker {
   double SeenLength(const State& s) const;
   // Records the cluster's extent along the track's axis and grows the box to SeenLength.
   void Grow(State* s, const Cluster& cluster, const Pose2& sensor) const;
-  // The velocity [m/s] the reported positions give (a line fit over those within
+  // The velocity [m/s] the updated positions give (a line fit over those within
   // TrackerParams::reacquire_time of the newest), NaN with fewer than 3.
-  Eigen::Vector2d ReportedVelocity(const State& s) const;
+  Eigen::Vector2d UpdatedVelocity(const State& s) const;
   // The velocity [m/s] of the reported positions within TrackerParams::velocity_window of the
   // newest (per axis the median of every two's), NaN with too few.
   Eigen::Vector2d MotionVelocity(const State& s) const;
