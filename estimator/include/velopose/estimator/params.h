@@ -437,8 +437,9 @@ struct TrackerParams {
   // [1/s]; a standing one starts at `start_rate` [1/s] with a speed of the accel noise's draw.
   // A new track's particles stand in `birth_standing` of them. With stop_rate and birth_standing
   // 0 (the defaults) only a track born again where its cluster's centroid stood has standing
-  // particles: on the crossroads standing particles lower the velocity error (docs/results.md,
-  // "Tracking"), but `velopose track` finds fewer of the real sequence's labelled cars with them.
+  // particles: the reported velocity is the reported positions' (velocity_window), and
+  // `velopose track` finds fewer of the real sequence's labelled cars with them (docs/results.md,
+  // "Tracking").
   double stop_speed = 1.0;
   double stop_rate = 0.0;
   double start_rate = 0.5;
