@@ -1,6 +1,7 @@
 // The tracker (tracker.h) on synthetic sequences: a box driving past a static sensor, its points
 // cast analytically each frame (support/synthetic_cluster.h), against per-frame lfm-sized.
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -200,6 +201,36 @@ TEST(Tracker, PointsFiredAcrossTheSpinAreBroughtToOneInstant) {
               with, without);
   EXPECT_LT(with, 0.1);
   EXPECT_GT(without, 2.0 * with);
+}
+
+// A car driving past at 8 m/s, hidden for 2 s (no cluster in 20 frames: behind a bus) after
+// 15 frames, then seen again for 10: its track coasts for 1 s and ends; kept lost for 3 s
+// (TrackerParams::lost_time) it is found again with its id.
+std::vector<std::uint64_t> IdsOfAHiddenCar(const TrackerParams& params) {
+  const Drive d{-25.0, 9.0, 0.0, 8.0, 0.0};
+  Tracker tracker(params, EstimatorParams{});
+  Rng rng(3), cloud(4);
+  std::vector<std::uint64_t> ids;
+  for (int k = 0; k < 45; ++k) {
+    TrackerFrame f;
+    f.time = k * kDt;
+    f.duration = kDt;
+    if (k < 15 || k >= 35) {
+      f.clusters = {synthetic::SyntheticCluster(d.At(f.time + 0.5 * kDt), synthetic::SyntheticScanParams{}, cloud)};
+      f.clusters[0].ground_z = -synthetic::SyntheticScanParams{}.sensor_height;
+    }
+    for (const Track& t : tracker.Step(f, rng)) {
+      if (t.cluster == 0 && (ids.empty() || ids.back() != t.id)) ids.push_back(t.id);
+    }
+  }
+  return ids;
+}
+
+TEST(Tracker, ALostTrackIsFoundAgainWithItsId) {
+  TrackerParams kept;
+  kept.lost_time = 3.0;
+  EXPECT_EQ(IdsOfAHiddenCar(kept).size(), 1u);
+  EXPECT_EQ(IdsOfAHiddenCar(TrackerParams{}).size(), 2u);  // the default: a new track
 }
 
 TEST(Tracker, TheSameSeedGivesTheSameTracks) {

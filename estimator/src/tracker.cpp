@@ -257,7 +257,8 @@ bool TrackerParams::Validate(std::string* error) const {
          non_negative(reacquire_gate, "reacquire_gate") && non_negative(reacquire_time, "reacquire_time") &&
          non_negative(reseed_margin, "reseed_margin") && non_negative(lag_margin, "lag_margin") &&
          non_negative(velocity_window, "velocity_window") && non_negative(max_accel, "max_accel") &&
-         non_negative(max_decel, "max_decel") && non_negative(max_length_growth, "max_length_growth");
+         non_negative(max_decel, "max_decel") && non_negative(max_length_growth, "max_length_growth") &&
+         non_negative(lost_time, "lost_time") && non_negative(lost_gate_growth, "lost_gate_growth");
 }
 
 const char* ToString(TrackState state) {
@@ -746,12 +747,18 @@ std::vector<Track> Tracker::Step(const TrackerFrame& frame, Rng& rng) {
     } else if (s.track.state != TrackState::kTentative && mid - s.track.last_hit_time <= params_.max_coast) {
       s.track.state = TrackState::kCoasting;
       kept.push_back(std::move(s));
+    } else if (s.track.state != TrackState::kTentative && mid - s.track.last_hit_time <= params_.lost_time) {
+      lost_.push_back(std::move(s));
     }
   }
   states_ = std::move(kept);
+  lost_.erase(std::remove_if(lost_.begin(), lost_.end(),
+                             [&](const State& s) { return mid - s.track.last_hit_time > params_.lost_time; }),
+              lost_.end());
   // The clusters no track took: a track that missed them this frame is born again on one near its
   // last cluster (TrackerParams::reacquire_gate); the others start new tracks.
   std::vector<bool> again(states_.size(), false);
+  std::vector<State> found;
   for (std::size_t j = 0; j < nc; ++j) {
     if (track_of[j] >= 0 || absorbed[j] ||
         frame.clusters[j].points.size() < static_cast<std::size_t>(params_.min_birth_points)) {
@@ -776,9 +783,36 @@ std::vector<Track> Tracker::Step(const TrackerFrame& frame, Rng& rng) {
       if (Birth(frame.clusters[j], frame, static_cast<int>(j), rng, &states_[best])) {
         states_[best].track.state = TrackState::kConfirmed;  // a coasting track, seen again
       }
-    } else {
+      continue;
+    }
+    // A lost track's vehicle out of hiding (TrackerParams::lost_time).
+    std::size_t lost = lost_.size();
+    double nearest_lost = INFINITY;
+    for (std::size_t k = 0; k < lost_.size() && centroid[j].allFinite(); ++k) {
+      const State& s = lost_[k];
+      const double dt = tc - s.centroid_time;
+      if (!s.centroid.allFinite() || dt < 0.0) continue;
+      Eigen::Vector2d v = MotionVelocity(s);
+      if (!v.allFinite()) v = s.centroid_velocity.allFinite() ? s.centroid_velocity : Eigen::Vector2d::Zero();
+      const double d = (centroid[j] - (s.centroid + v * dt)).norm();
+      if (d <= params_.reacquire_gate + params_.lost_gate_growth * dt && d < nearest_lost) {
+        nearest_lost = d;
+        lost = k;
+      }
+    }
+    if (lost < lost_.size() && Birth(frame.clusters[j], frame, static_cast<int>(j), rng, &lost_[lost])) {
+      lost_[lost].track.state = TrackState::kConfirmed;
+      found.push_back(std::move(lost_[lost]));
+      lost_.erase(lost_.begin() + static_cast<std::ptrdiff_t>(lost));
+    } else if (lost == lost_.size()) {
       Birth(frame.clusters[j], frame, static_cast<int>(j), rng);
     }
+  }
+  // The lost tracks found again join the live ones in id order.
+  for (State& s : found) {
+    const auto at = std::lower_bound(states_.begin(), states_.end(), s.track.id,
+                                     [](const State& a, std::uint64_t id) { return a.track.id < id; });
+    states_.insert(at, std::move(s));
   }
   std::vector<Track> out;
   for (const State& s : states_) out.push_back(Reported(s));

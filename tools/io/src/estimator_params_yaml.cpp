@@ -313,6 +313,8 @@ std::vector<Binding> Bindings(EstimatorParams& p) {
       Bind("tracker", "birth_standing", &tr.birth_standing),
       Bind("tracker", "reacquire_gate", &tr.reacquire_gate),
       Bind("tracker", "reacquire_time", &tr.reacquire_time),
+      Bind("tracker", "lost_time", &tr.lost_time),
+      Bind("tracker", "lost_gate_growth", &tr.lost_gate_growth),
       Bind("tracker", "reseed_margin", &tr.reseed_margin),
       Bind("tracker", "lag_margin", &tr.lag_margin),
       Bind("tracker", "velocity_window", &tr.velocity_window),

@@ -452,6 +452,17 @@ struct TrackerParams {
   // Only within `reacquire_time` of the track's last hit. 0 gate = off.
   double reacquire_gate = 1.5;
   double reacquire_time = 0.5;
+  // A confirmed track whose coast ended (max_coast) is kept out of sight, neither reported nor
+  // updated, until `lost_time` [s] after its last hit: a cluster no live track took or
+  // reacquired, lying within reacquire_gate + `lost_gate_growth` [m/s] x the time since that hit
+  // of where its last cluster's centroid would be by now (moved on by its reported motion, else
+  // its centroid's velocity), is that track's vehicle out of hiding, and the track is born again
+  // on it with its id. 0 (the default) = a track ends with its coast: `lost_time: 3` halves the
+  // crowded crossroads' identity switches on one traffic seed and saves a third over four, but
+  // costs moving headings and velocity there, and `velopose track` finds a little fewer of the
+  // real sequence's labelled cars (docs/results.md, "Tracking").
+  double lost_time = 0.0;
+  double lost_gate_growth = 2.0;
   // A track whose box, after its update, leaves its cluster's centroid more than `reseed_margin`
   // [m] outside is born again on that cluster (with its id), and so is one whose particles'
   // mean lies more than `lag_margin` [m] from the pose it reports (the particles drive behind

@@ -126,6 +126,7 @@ class Tracker {
   ScalingSeries turn_search_;                  // a birth's turned hypothesis (as the flip check's search)
   ScalingSeries local_;                        // the reported pose's search
   std::vector<State> states_;
+  std::vector<State> lost_;  // ended tracks kept for their vehicle's return (TrackerParams::lost_time)
   std::uint64_t next_id_ = 1;
 };
 

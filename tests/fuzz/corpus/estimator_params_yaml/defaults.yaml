@@ -136,6 +136,8 @@ tracker:
   birth_standing: 0
   reacquire_gate: 1.5
   reacquire_time: 0.5
+  lost_time: 0
+  lost_gate_growth: 2
   reseed_margin: 0.5
   lag_margin: 1
   velocity_window: 1
