@@ -483,14 +483,15 @@ double Tracker::SeenLength(const State& s) const {
 void Tracker::Grow(State* s, const Cluster& cluster, const Pose2& sensor) const {
   if (params_.max_length_growth <= 0.0) return;
   Track& t = s->track;
-  const double c = std::cos(t.pose.yaw), sn = std::sin(t.pose.yaw);
-  // The points' extent along the axis, without the outermost point at either end.
+  // The points' extent along the axis (the box in the sensor's frame, where the points are),
+  // without the outermost point at either end.
+  const Pose2 box = Relative(sensor, t.pose);
+  const double bc = std::cos(box.yaw), bs = std::sin(box.yaw);
   double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
   std::size_t n = 0;
   for (const Eigen::Vector3f& p : cluster.points) {
     if (!p.allFinite()) continue;
-    const Pose2 w = Compose(sensor, {p.x(), p.y(), 0.0});
-    const double a = c * (w.x - t.pose.x) + sn * (w.y - t.pose.y);
+    const double a = bc * (p.x() - box.x) + bs * (p.y() - box.y);
     if (a < lo[0]) {
       lo[1] = lo[0];
       lo[0] = a;
@@ -515,6 +516,7 @@ void Tracker::Grow(State* s, const Cluster& cluster, const Pose2& sensor) const 
   const double length = SeenLength(*s);
   if (length <= t.length + 1e-9) return;
   // Grown away from the sensor along the axis.
+  const double c = std::cos(t.pose.yaw), sn = std::sin(t.pose.yaw);
   const double half = 0.5 * (length - t.length);
   const double away = c * (t.pose.x - sensor.x) + sn * (t.pose.y - sensor.y) >= 0.0 ? half : -half;
   t.pose.x += away * c;
