@@ -14,6 +14,7 @@ add_library(velopose_estimator
   src/tracker.cpp
   src/types.cpp
   src/range_image.cpp
+  src/rng.cpp
   src/virtual_scan.cpp)
 add_library(velopose::estimator ALIAS velopose_estimator)
 target_include_directories(velopose_estimator PUBLIC

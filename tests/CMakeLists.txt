@@ -35,6 +35,7 @@ endfunction()
 include(GoogleTest)
 # The estimator's own tests: velopose::estimator alone.
 velopose_test(likelihood_field_model)
+velopose_test(rng)
 velopose_test(scaling_series)
 velopose_test(lfm_estimator)
 velopose_test(lshape_estimator)

@@ -140,7 +140,7 @@ struct NoisyErrors {
 
 NoisyErrors FitNoisyLs(Criterion criterion) {
   const LShapeEstimator est(WithCriterion(criterion));
-  std::mt19937_64 gen(2024);
+  Rng gen(2024);
   NoisyErrors r;
   for (int trial = 0; trial < 200; ++trial) {
     const Pose2 truth{-30 + 60 * UniformUnit(gen), -30 + 60 * UniformUnit(gen), WrapHalfPi(M_PI * UniformUnit(gen))};

@@ -1,6 +1,8 @@
 // The Scaling Series of Algorithm 1: the even-density rejection sampler, the annealing
 // schedule, and the search on scores whose optimum is known.
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -15,6 +17,71 @@ TEST(Neighbourhood, YawDistanceWrapsModuloPi) {
   EXPECT_FALSE(n.Contains({0.0, 0.0, 0.0}));
   EXPECT_TRUE(n.Contains({0.6, 0.0, M_PI_2 - 0.05 + 0.06}));  // 0.36 + 0.36 <= 1
   EXPECT_FALSE(n.Contains({0.9, 0.0, M_PI_2 - 0.05 + 0.06}));
+}
+
+// Rejection Sampling as Algorithm 1 states it, one draw at a time: the particles the batched
+// sampler must give, and the generator's state it must leave.
+std::vector<Pose2> OneDrawAtATime(const std::vector<Neighbourhood>& union_of, int m, int max_attempts, Rng& rng) {
+  std::vector<Pose2> particles;
+  for (std::size_t i = 0; i < union_of.size(); ++i) {
+    const Neighbourhood& n = union_of[i];
+    long k = std::count_if(particles.begin(), particles.end(), [&](const Pose2& p) { return n.Contains(p); });
+    for (; k < m; ++k) {
+      for (int attempt = 0; attempt < max_attempts; ++attempt) {
+        Pose2 p;
+        for (;;) {
+          const double u = 2 * UniformUnit(rng) - 1, v = 2 * UniformUnit(rng) - 1, t = 2 * UniformUnit(rng) - 1;
+          if (u * u + v * v + t * t <= 1.0) {
+            p = {n.centre.x + u * n.radius_xy, n.centre.y + v * n.radius_xy, WrapHalfPi(n.centre.yaw + t * n.radius_yaw)};
+            break;
+          }
+        }
+        if (std::none_of(union_of.begin(), union_of.begin() + static_cast<std::ptrdiff_t>(i),
+                         [&](const Neighbourhood& e) { return e.Contains(p); })) {
+          particles.push_back(p);
+          break;
+        }
+      }
+    }
+  }
+  return particles;
+}
+
+TEST(RejectionSample, GivesTheDrawsOfOneAtATime) {
+  // Unions as the search makes them (neighbourhoods of one size crowded round a few modes,
+  // across the yaw's wrap) and odd ones (radii apart, centres unwrapped), with an attempt cap
+  // low enough to leave neighbourhoods short and high enough not to.
+  Rng scene(17);
+  int capped = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const int count = 1 + static_cast<int>(scene() % 12);
+    const double r = 0.05 + UniformUnit(scene), ry = 0.02 + 0.5 * UniformUnit(scene);
+    const double spread = trial % 3 == 0 ? 0.05 * r : 2 * r;
+    const bool odd = trial % 7 == 0;
+    std::vector<Neighbourhood> u;
+    for (int k = 0; k < count; ++k) {
+      const double yaw = M_PI_2 * (2 * UniformUnit(scene) - 1) + (odd ? 2.0 : 0.0);
+      u.push_back({{spread * (2 * UniformUnit(scene) - 1), spread * (2 * UniformUnit(scene) - 1),
+                    odd ? yaw : WrapHalfPi(yaw)},
+                   odd ? r * (0.5 + UniformUnit(scene)) : r, ry});
+    }
+    const int m = 1 + static_cast<int>(scene() % 40), attempts = trial % 2 == 0 ? 2 : 50;
+    Rng a(1000 + trial), b(1000 + trial);
+    const std::vector<Pose2> got = RejectionSample(u, m, attempts, a);
+    const std::vector<Pose2> want = OneDrawAtATime(u, m, attempts, b);
+    ASSERT_EQ(got.size(), want.size()) << "trial " << trial;
+    for (std::size_t i = 0; i < got.size(); ++i) {
+      ASSERT_EQ(got[i].x, want[i].x) << "trial " << trial << ", particle " << i;
+      ASSERT_EQ(got[i].y, want[i].y);
+      ASSERT_EQ(got[i].yaw, want[i].yaw);
+    }
+    ASSERT_TRUE(a == b) << "trial " << trial << ": the generator is left elsewhere";
+    if (attempts == 2) {
+      Rng c(1000 + trial);
+      capped += RejectionSample(u, m, 1000, c).size() > got.size();
+    }
+  }
+  EXPECT_GT(capped, 20);  // the cap left neighbourhoods short in some
 }
 
 TEST(RejectionSample, DrawsMPerNeighbourhoodWithEvenDensity) {

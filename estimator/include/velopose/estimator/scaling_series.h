@@ -4,15 +4,15 @@
 
 #include <cstdint>
 #include <functional>
-#include <random>
 #include <vector>
 
 #include "velopose/estimator/params.h"
+#include "velopose/estimator/rng.h"
 #include "velopose/estimator/types.h"
 
 namespace velopose::estimator {
 
-using Rng = std::mt19937_64;
+using Rng = Mt19937_64;
 
 // An ellipsoidal neighbourhood in (x, y, yaw): (dx^2 + dy^2) / r_xy^2 + dyaw^2 / r_yaw^2 <= 1,
 // with dyaw taken modulo pi (a rectangle's orientation is pi-periodic).
