@@ -65,17 +65,15 @@ constexpr double kHalfPi = 1.57079632679489661923;
 // The earlier neighbourhoods a neighbourhood's draws are tested against, as arrays.
 struct Earlier {
   std::vector<double> x, y, yaw, r2, ry2;
-  void clear() {
-    x.clear(), y.clear(), yaw.clear(), r2.clear(), ry2.clear();
-  }
+  void clear() { x.clear(), y.clear(), yaw.clear(), r2.clear(), ry2.clear(); }
   void push_back(const Neighbourhood& e) {
     x.push_back(e.centre.x), y.push_back(e.centre.y), yaw.push_back(e.centre.yaw);
     r2.push_back(e.radius_xy * e.radius_xy), ry2.push_back(e.radius_yaw * e.radius_yaw);
   }
-  // inside[c] |= Neighbourhood::Contains(pose c) for each of them, for poses c < count. The same operations, so the same answers, for poses and
-  // centres whose yaws lie in (-pi/2, pi/2] (their difference then needs at most one turn of pi,
-  // as WrapHalfPi gives it); two poses at a time with SSE2, the divisions only where one of the
-  // two lies within the disc.
+  // inside[c] |= Neighbourhood::Contains(pose c) for each of them, for poses c < count. The same
+  // operations, so the same answers, for poses and centres whose yaws lie in (-pi/2, pi/2] (their
+  // difference then needs at most one turn of pi, as WrapHalfPi gives it); two poses at a time
+  // with SSE2, the divisions only where one of the two lies within the disc.
   void Contain(const double* px, const double* py, const double* pyaw, int count, std::uint64_t* inside) const {
     for (std::size_t j = 0; j < x.size(); ++j) {
       int c = 0;
