@@ -12,16 +12,24 @@ namespace velopose::estimator {
 
 namespace {
 
+// A point of the cube [-1, 1]^3 from three of the generator's values, whether it lies in the unit
+// ball, and the pose it stands for in the ellipsoid `n`.
+struct CubePoint {
+  double u, v, t;
+  CubePoint(std::uint64_t a, std::uint64_t b, std::uint64_t c)
+      : u(2 * UnitOf(a) - 1), v(2 * UnitOf(b) - 1), t(2 * UnitOf(c) - 1) {}
+  bool InBall() const { return u * u + v * v + t * t <= 1.0; }
+  Pose2 In(const Neighbourhood& n) const {
+    return {n.centre.x + u * n.radius_xy, n.centre.y + v * n.radius_xy, WrapHalfPi(n.centre.yaw + t * n.radius_yaw)};
+  }
+};
+
 // Uniform in the ellipsoid: uniform in the unit ball by rejection from the cube (52 % accepted).
 Pose2 DrawIn(const Neighbourhood& n, Rng& rng) {
   for (;;) {
-    const double u = 2 * UniformUnit(rng) - 1;
-    const double v = 2 * UniformUnit(rng) - 1;
-    const double t = 2 * UniformUnit(rng) - 1;
-    if (u * u + v * v + t * t <= 1.0) {
-      return {n.centre.x + u * n.radius_xy, n.centre.y + v * n.radius_xy,
-              WrapHalfPi(n.centre.yaw + t * n.radius_yaw)};
-    }
+    const std::uint64_t a = rng(), b = rng(), c = rng();
+    const CubePoint q(a, b, c);
+    if (q.InBall()) return q.In(n);
   }
 }
 
@@ -122,32 +130,26 @@ int NthSetBit(std::uint64_t bits, int n) {
 void DrawMissing(const Neighbourhood& n, const Earlier& earlier, long need, int max_attempts, Rng& rng,
                  std::vector<Pose2>& particles) {
   constexpr int kBatch = 16;
-  double px[kBatch + 1], py[kBatch + 1], pyaw[kBatch + 1];
-  int triple[kBatch + 1];
-  int attempt = 0;  // the attempts of the particle being drawn so far
+  double px[kBatch], py[kBatch], pyaw[kBatch];
+  int slot[kBatch];  // the triple's place in px, py, pyaw where it lies in the ball
+  int attempt = 0;   // the attempts of the particle being drawn so far
   while (need > 0) {
-    // The batch's triples in the unit ball, in order: their poses, and the triple each is.
+    // The batch's triples in the unit ball, their poses one after the other.
     int count = 0;
     std::uint64_t ball = 0;
     for (int j = 0; j < kBatch; ++j) {
-      const double u = 2 * (static_cast<double>(rng.Peek(3 * j) >> 11) * 0x1.0p-53) - 1;
-      const double v = 2 * (static_cast<double>(rng.Peek(3 * j + 1) >> 11) * 0x1.0p-53) - 1;
-      const double t = 2 * (static_cast<double>(rng.Peek(3 * j + 2) >> 11) * 0x1.0p-53) - 1;
-      px[count] = n.centre.x + u * n.radius_xy;
-      py[count] = n.centre.y + v * n.radius_xy;
-      pyaw[count] = WrapHalfPi(n.centre.yaw + t * n.radius_yaw);
-      triple[count] = j;
-      const bool in_ball = u * u + v * v + t * t <= 1.0;
+      const CubePoint q(rng.Peek(3 * j), rng.Peek(3 * j + 1), rng.Peek(3 * j + 2));
+      const Pose2 p = q.In(n);
+      px[count] = p.x, py[count] = p.y, pyaw[count] = p.yaw;
+      slot[j] = count;
+      const bool in_ball = q.InBall();
       ball |= static_cast<std::uint64_t>(in_ball) << j;
       count += in_ball;
     }
-    std::uint64_t inside[kBatch + 1] = {};
+    std::uint64_t inside[kBatch] = {};
     earlier.Contain(px, py, pyaw, count, inside);
     std::uint64_t use = 0;
-    for (int c = 0; c < count; ++c) use |= (inside[c] ^ 1) << triple[c];
-    // The poses by triple, as the walk below reads them.
-    double bx[kBatch], by[kBatch], byaw[kBatch];
-    for (int c = 0; c < count; ++c) bx[triple[c]] = px[c], by[triple[c]] = py[c], byaw[triple[c]] = pyaw[c];
+    for (int j = 0; j < kBatch; ++j) use |= ((ball >> j) & 1 & (inside[slot[j]] ^ 1)) << j;
     int pos = 0;  // triples of the batch taken
     while (need > 0 && pos < kBatch) {
       const std::uint64_t from = ~std::uint64_t{0} << pos;
@@ -157,7 +159,7 @@ void DrawMissing(const Neighbourhood& n, const Earlier& earlier, long need, int 
         const int j = __builtin_ctzll(usable);
         const int tries = __builtin_popcountll(candidates & ((std::uint64_t{2} << j) - 1));
         if (tries <= budget) {  // drawn at this attempt
-          particles.push_back({bx[j], by[j], byaw[j]});
+          particles.push_back({px[slot[j]], py[slot[j]], pyaw[slot[j]]});
           --need;
           attempt = 0;
           pos = j + 1;
@@ -205,8 +207,11 @@ std::vector<Pose2> RejectionSample(const std::vector<Neighbourhood>& union_of, i
       const double dx = e.centre.x - n.centre.x, dy = e.centre.y - n.centre.y;
       const double reach = (e.radius_xy + n.radius_xy) * (1 + 1e-9) + 1e-12;
       if (dx * dx + dy * dy > reach * reach) continue;
-      near.push_back(j);
-      earlier.push_back(e);
+      if (wrapped) {
+        earlier.push_back(e);
+      } else {
+        near.push_back(j);
+      }
       for (std::size_t q = first[j]; q < first[j + 1]; ++q) already += n.Contains(particles[q]);
     }
     if (wrapped) {

@@ -4,7 +4,7 @@
 // standard engine lacks: the values of the next draws can be read before they are drawn (Peek,
 // up to a block of 312 ahead), which lets the Scaling Series' sampler test a batch of candidate
 // draws at once and then draw only those it uses; and the blocks are computed without a branch
-// per word, which the compiler vectorises.
+// per word (the standard engine's branches on each word's lowest bit).
 
 #include <array>
 #include <cstddef>

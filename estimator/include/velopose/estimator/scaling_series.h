@@ -31,9 +31,10 @@ struct Neighbourhood {
   }
 };
 
-// Uniform draw in the unit interval [0, 1) from 53 bits of the generator: the same bytes on any
-// standard library, unlike std::uniform_real_distribution.
-inline double UniformUnit(Rng& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+// Uniform draw in the unit interval [0, 1) from 53 bits of the generator (UnitOf: of one value it
+// drew): the same bytes on any standard library, unlike std::uniform_real_distribution.
+inline double UnitOf(std::uint64_t bits) { return static_cast<double>(bits >> 11) * 0x1.0p-53; }
+inline double UniformUnit(Rng& rng) { return UnitOf(rng()); }
 
 // Rejection Sampling of Algorithm 1 (lines 4, 10) with Petrovskaya's even-density cover of a
 // union of neighbourhoods: for each neighbourhood in turn, count the particles already inside it,
