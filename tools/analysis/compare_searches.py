@@ -7,13 +7,15 @@ RUN_A and RUN_B are `velopose evaluate` or `evaluate-kitti` output folders over 
 (the same scenario and seed, or the same KITTI sequence), run with different parameters: the
 defaults and the paper's search, say. Their objects.csv rows are paired by frame and object.
 For METHOD (lfm unless given) it prints:
-- each run's estimates more than 5 degrees off, and how many of them are of vehicles seen
-  end-on (the box's axis within --end-on degrees, 15 unless given, of the line of sight);
+- how many of the vehicles are seen end-on (the box's axis within --end-on degrees, 15 unless
+  given, of the line of sight); each run's estimates more than 5 degrees off, how many of them are
+  end-on, and each one's yaw and the truth's;
 - the estimates only one run gets more than 5 degrees off, and in how many of them the wrong
   answer has the higher score (Eq. 2's log-likelihood, objects.csv's `score`): where it does,
   the search found the model's maximum and the model is what is off; where it does not, the
   search lost the better mode;
-- the same for position: the estimates one run places 5 cm or more further off than the other;
+- the same for position: the estimates one run places 5 cm or more further off than the other
+  (the first 10 listed with their sizes);
 - over all paired estimates, how often each run ended with the higher score.
 """
 import argparse
@@ -52,11 +54,15 @@ def main():
     score = lambda r: float(r["score"])  # noqa: E731
     pos = lambda r: float(r["position_error"])  # noqa: E731
     print("%s: %d estimates in both runs" % (args.method, len(keys)))
+    print("  seen end-on (within %.0f deg): %d" % (args.end_on, sum(end_on(a[k], end_limit) for k in keys)))
     for name, run in (("A", a), ("B", b)):
         miss = [k for k in keys if off(run[k])]
-        print("  %s (%s): %d more than 5 deg off, %d of them end-on (within %.0f deg)"
-              % (name, args.run_a if name == "A" else args.run_b, len(miss),
-                 sum(end_on(run[k], end_limit) for k in miss), args.end_on))
+        print("  %s (%s): %d more than 5 deg off, %d of them end-on"
+              % (name, args.run_a if name == "A" else args.run_b, len(miss), sum(end_on(run[k], end_limit) for k in miss)))
+        for k in miss:
+            r = run[k]
+            print("    frame %s object %s at %.1f m: yaw %.3f, the truth's %.3f" % (k[0], k[1], float(r["range"]),
+                                                                              float(r["est_yaw"]), float(r["true_yaw"])))
     for name, x, y in (("A", a, b), ("B", b, a)):
         only = [k for k in keys if off(x[k]) and not off(y[k])]
         higher = sum(score(x[k]) > score(y[k]) for k in only)
@@ -67,9 +73,11 @@ def main():
         print("  %s 5 cm or more further off: %d, scoring higher in %d" % (name, len(worse), higher))
         for k in worse[:10]:
             r, s = x[k], y[k]
-            print("    frame %s object %s: %s points at %.1f m, %.2f m / %.1f deg off (score %.3f) against %.2f m / %.1f deg (%.3f)"
-                  % (k[0], k[1], r["num_points"], float(r["range"]), pos(r), math.degrees(float(r["orientation_error"])),
-                     score(r), pos(s), math.degrees(float(s["orientation_error"])), score(s)))
+            print("    frame %s object %s: %s points at %.1f m, %s x %s m, %.2f m / %.1f deg off (score %.3f) against "
+                  "%s x %s m, %.2f m / %.1f deg (%.3f)"
+                  % (k[0], k[1], r["num_points"], float(r["range"]), r["est_length"], r["est_width"], pos(r),
+                     math.degrees(float(r["orientation_error"])), score(r), s["est_length"], s["est_width"], pos(s),
+                     math.degrees(float(s["orientation_error"])), score(s)))
     a_wins = sum(score(a[k]) > score(b[k]) + 1e-6 for k in keys)
     b_wins = sum(score(b[k]) > score(a[k]) + 1e-6 for k in keys)
     print("  higher score: A in %d, B in %d, the same in %d" % (a_wins, b_wins, len(keys) - a_wins - b_wins))

@@ -19,9 +19,9 @@ import math
 import sys
 
 
-def main():
-    run = sys.argv[1]
-    track = sys.argv[2] if len(sys.argv) > 2 else "track:lfm-sized"
+def load(run, track):
+    """RUN_DIR's rows of `track` (objects.csv), its per-frame method's by (frame, object), the
+    (frame, object) pairs whose heading's sign the track knew, and each track's first frame."""
     per_frame = track.split(":", 1)[1]
     rows = list(csv.DictReader(open(run + "/objects.csv")))
     pf = {(r["frame"], r["object_id"]): r for r in rows if r["method"] == per_frame}
@@ -37,11 +37,24 @@ def main():
     for r in sorted(tr, key=lambda r: int(r["frame"])):
         if r["status"] == "ok":
             first.setdefault(r["track_id"], int(r["frame"]))
+    return tr, pf, has_heading, first
+
+
+def tracked(r, first):
+    """Whether a track's row is of a vehicle-frame tracked for 1 s or more (10 frames at 10 Hz)."""
+    return r["status"] == "ok" and int(r["frame"]) - first[r["track_id"]] >= 10
+
+
+def main():
+    run = sys.argv[1]
+    track = sys.argv[2] if len(sys.argv) > 2 else "track:lfm-sized"
+    per_frame = track.split(":", 1)[1]
+    tr, pf, has_heading, first = load(run, track)
     n = pos_t = pos_p = vel = n_vel = 0.0
     vel_of = {}  # per vehicle: its velocity errors
     moving = heading_ok = 0
     for r in tr:
-        if r["status"] != "ok" or int(r["frame"]) - first[r["track_id"]] < 10:
+        if not tracked(r, first):
             continue
         p = pf[(r["frame"], r["object_id"])]
         if p["status"] != "ok":
